@@ -1,0 +1,11 @@
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+namespace floes::bindings {
+
+void export_simulation(pybind11::module_& m);
+
+}  // namespace floes::bindings

@@ -1,0 +1,60 @@
+// floes._core: the pybind11 module. One export-*.cc per area; this file registers them and maps
+// the core's exceptions onto floes.errors.
+#include "bindings/exports.h"
+
+#include "floes/common.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace py = pybind11;
+
+namespace {
+void raise_as(const char* name, const char* what) {
+  py::object cls = py::module_::import("floes.errors").attr(name);
+  PyErr_SetString(cls.ptr(), what);
+}
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "floes C++ core (bonded-particle sea-ice model)";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const floes::ParameterError& e) {
+      raise_as("ParameterError", e.what());
+    } catch (const floes::StabilityError& e) {
+      raise_as("StabilityError", e.what());
+    } catch (const floes::NonFiniteError& e) {
+      raise_as("NonFiniteError", e.what());
+    }
+  });
+  m.def("build_info", []() {
+    py::dict d;
+    d["version"] = FLOES_VERSION;
+    d["compiler"] = FLOES_COMPILER;
+#ifdef _OPENMP
+    d["openmp"] = true;
+    d["max_threads"] = omp_get_max_threads();
+#else
+    d["openmp"] = false;
+    d["max_threads"] = 1;
+#endif
+    return d;
+  });
+  m.def("set_num_threads", [](int n) {
+    if (n < 1) throw floes::ParameterError(floes::cat("threads = ", n, " is not allowed; it must be >= 1"));
+#ifdef _OPENMP
+    omp_set_num_threads(n);
+#endif
+  });
+  m.def("get_num_threads", []() {
+#ifdef _OPENMP
+    return omp_get_max_threads();
+#else
+    return 1;
+#endif
+  });
+  floes::bindings::export_simulation(m);
+}

@@ -1,0 +1,395 @@
+#include "floes/Simulation.h"
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace floes {
+
+void SimulationOptions::validate() const {
+  require_positive(dt, "dt", "s");
+  require(std::isfinite(dt_safety) && dt_safety > 0.0 && dt_safety <= 1.0,
+          cat("dt_safety = ", dt_safety, " is not allowed; it must lie in (0, 1]"));
+  require(std::isfinite(skin) && (skin < 0.0 || skin > 0.0),
+          cat("skin = ", skin, " m is not allowed; give a length > 0 (or < 0 for the default)"));
+  require(sort_every >= 1, cat("sort_every = ", sort_every, " is not allowed; it must be >= 1"));
+}
+
+Simulation::Simulation(const SimulationOptions& options, const Box& box)
+    : opt_(options), box_(box), model_(make_contact_model(options.contact, options.linear_stiffness)) {
+  opt_.validate();
+  box_.validate();
+}
+
+Id Simulation::add_grain(double x, double y, double r, double h, int material, double vx, double vy,
+                         double wx, double wy, double wz) {
+  require(material >= 0 && material < materials_.size(),
+          cat("material = ", material, " is not a registered material index (0 .. ",
+              materials_.size() - 1, ")"));
+  if (box_.bounded) {
+    for (int k = 0; k < 2; ++k) {
+      const double v = k == 0 ? x : y;
+      require(!box_.periodic[k] || (v >= box_.lo[k] && v < box_.hi[k]),
+              cat("position[", k, "] = ", v, " m lies outside the periodic box [", box_.lo[k], ", ",
+                  box_.hi[k], ")"));
+    }
+  }
+  const Id id = grains_.add(x, y, r, h, material, materials_[material].density, vx, vy, wx, wy, wz);
+  invalidate();
+  lists_valid_ = false;
+  return id;
+}
+
+int Simulation::add_wall(const Wall& w) {
+  w.validate();
+  require(w.material >= 0 && w.material < materials_.size(),
+          cat("wall material = ", w.material, " is not a registered material index"));
+  walls_.push_back(w);
+  invalidate();
+  lists_valid_ = false;
+  return static_cast<int>(walls_.size() - 1);
+}
+
+void Simulation::set_num_threads(int n) {
+  require(n >= 1, cat("threads = ", n, " is not allowed; it must be >= 1"));
+#ifdef _OPENMP
+  omp_set_num_threads(n);
+#endif
+}
+
+// ---------------------------------------------------------------- neighbour lists
+
+namespace {
+std::uint32_t spread_bits(std::uint32_t v) {  // 16 bits -> every other bit of 32
+  v &= 0xffff;
+  v = (v | (v << 8)) & 0x00ff00ff;
+  v = (v | (v << 4)) & 0x0f0f0f0f;
+  v = (v | (v << 2)) & 0x33333333;
+  v = (v | (v << 1)) & 0x55555555;
+  return v;
+}
+}  // namespace
+
+void Simulation::rebuild_lists(bool force_sort) {
+  const size_t n = grains_.size();
+  double rmax = 0.0;
+  for (size_t i = 0; i < n; ++i) rmax = std::max(rmax, grains_.r[i]);
+  if (opt_.skin < 0.0) opt_.skin = 0.1 * (rmax > 0 ? rmax : 1.0);
+  verlet_.skin = opt_.skin;
+  const double cutoff = 2.0 * rmax + opt_.skin;
+  for (int k = 0; k < 2; ++k)
+    require(!(box_.bounded && box_.periodic[k]) || box_.length(k) >= 2.0 * cutoff,
+            cat("box length along axis ", k, " = ", box_.length(k),
+                " m is too short for a periodic axis; it must be >= 2 (2 r_max + skin) = ",
+                2.0 * cutoff, " m"));
+
+  // Histories by id before storage changes.
+  const HistoryTable hist = verlet_.contact_history(grains_);
+  const HistoryTable whist = verlet_.wall_history(grains_);
+
+  if (n > 1 && (force_sort || verlet_.builds % static_cast<size_t>(opt_.sort_every) == 0)) {
+    double lo[2] = {grains_.x[0], grains_.y[0]}, hi[2] = {lo[0], lo[1]};
+    for (size_t i = 0; i < n; ++i) {
+      lo[0] = std::min(lo[0], grains_.x[i]);
+      hi[0] = std::max(hi[0], grains_.x[i]);
+      lo[1] = std::min(lo[1], grains_.y[i]);
+      hi[1] = std::max(hi[1], grains_.y[i]);
+    }
+    std::vector<std::uint64_t> key(n);
+    for (size_t i = 0; i < n; ++i) {
+      const double sx = hi[0] > lo[0] ? (grains_.x[i] - lo[0]) / (hi[0] - lo[0]) : 0.0;
+      const double sy = hi[1] > lo[1] ? (grains_.y[i] - lo[1]) / (hi[1] - lo[1]) : 0.0;
+      const auto qx = static_cast<std::uint32_t>(std::min(65535.0, sx * 65535.0));
+      const auto qy = static_cast<std::uint32_t>(std::min(65535.0, sy * 65535.0));
+      key[i] = (static_cast<std::uint64_t>(spread_bits(qx) | (spread_bits(qy) << 1)) << 32) |
+               static_cast<std::uint64_t>(grains_.id[i]);
+    }
+    std::vector<Index> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](Index a, Index b) { return key[a] < key[b]; });
+    grains_.permute(order);
+  }
+  cells_.build(grains_, box_, cutoff);
+  verlet_.build(grains_, box_, cells_, walls_, time(), hist, whist);
+  lists_valid_ = true;
+}
+
+// ---------------------------------------------------------------- forces
+
+template <class Law>
+void Simulation::compute_contacts(const Law& law, bool increment) {
+  auto& P = verlet_.contacts;
+  const auto& g = grains_;
+  const std::int64_t np = static_cast<std::int64_t>(P.size());
+  const double dt = opt_.dt;
+  const bool limit = opt_.limit_force;
+#pragma omp parallel for schedule(static)
+  for (std::int64_t p = 0; p < np; ++p) {
+    const Index i = P.a[p], j = P.b[p];
+    double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
+    box_.minimum_image(dx, dy);
+    const double rsum = g.r[i] + g.r[j];
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= rsum * rsum) {
+      P.on[p] = 0;
+      P.xi[p] = 0.0;  // a contact's history ends when the disks separate
+      P.fx[p] = P.fy[p] = P.ta[p] = P.tb[p] = 0.0;
+      continue;
+    }
+    const double d = std::sqrt(d2);
+    const double nx = dx / d, ny = dy / d;  // unit normal from i to j
+    const double tx = -ny, ty = nx;         // t = z x n
+    const double li = d * g.r[i] / rsum, lj = d * g.r[j] / rsum;  // lever arms (SPEC.md §2)
+    const double rvx = g.vx[j] - g.vx[i], rvy = g.vy[j] - g.vy[i];
+    const double vn = rvx * nx + rvy * ny;
+    const double vt = rvx * tx + rvy * ty - (li * g.wz[i] + lj * g.wz[j]);
+    ContactGeometry geo;
+    geo.delta = rsum - d;
+    geo.Rstar = g.r[i] * g.r[j] / rsum;
+    geo.mstar = g.m[i] * g.m[j] / (g.m[i] + g.m[j]);
+    geo.hc = g.h[i] + g.h[j];  // DESIgn passes the sum (SPEC.md §3)
+    const PairMaterial& pm = materials_.pair(g.material[i], g.material[j]);
+    const ContactCoefficients c = law.coefficients(geo, pm);
+    const ContactForce f = resolve(c, geo.delta, vn, vt, pm.mu, dt, increment, limit, P.xi[p]);
+    P.on[p] = 1;
+    P.fx[p] = -f.fn * nx + f.ft * tx;
+    P.fy[p] = -f.fn * ny + f.ft * ty;
+    P.ta[p] = li * f.ft;  // M = l n x F_t (z only), the same sign on both grains
+    P.tb[p] = lj * f.ft;
+  }
+}
+
+template <class Law>
+void Simulation::compute_wall_contacts(const Law& law, bool increment) {
+  auto& W = verlet_.wall_pairs;
+  const auto& g = grains_;
+  const std::int64_t np = static_cast<std::int64_t>(W.size());
+  const double dt = opt_.dt, t = time();
+  const bool limit = opt_.limit_force;
+#pragma omp parallel for schedule(static)
+  for (std::int64_t p = 0; p < np; ++p) {
+    const Index i = W.grain[p];
+    const Wall& wall = walls_[W.wall[p]];
+    const Vec2 pos(g.x[i], g.y[i]);
+    const Vec2 dvec = wall.closest_point(pos, t) - pos;  // SPEC.md §9.4
+    const double d = dvec.norm();
+    if (d >= g.r[i] || d == 0.0) {
+      W.on[p] = 0;
+      W.xi[p] = 0.0;
+      W.fx[p] = W.fy[p] = W.tz[p] = 0.0;
+      continue;
+    }
+    const double nx = dvec.x() / d, ny = dvec.y() / d;
+    const double tx = -ny, ty = nx;
+    const double rvx = wall.velocity.x() - g.vx[i], rvy = wall.velocity.y() - g.vy[i];
+    const double vn = rvx * nx + rvy * ny;
+    const double vt = rvx * tx + rvy * ty - d * g.wz[i];
+    ContactGeometry geo;
+    geo.delta = g.r[i] - d;
+    geo.Rstar = g.r[i];  // the wall: infinite radius and mass
+    geo.mstar = g.m[i];
+    geo.hc = 2.0 * g.h[i];
+    const PairMaterial& pm = materials_.pair(g.material[i], wall.material);
+    const ContactCoefficients c = law.coefficients(geo, pm);
+    const ContactForce f = resolve(c, geo.delta, vn, vt, pm.mu, dt, increment, limit, W.xi[p]);
+    W.on[p] = 1;
+    W.fx[p] = -f.fn * nx + f.ft * tx;
+    W.fy[p] = -f.fn * ny + f.ft * ty;
+    W.tz[p] = d * f.ft;
+  }
+}
+
+void Simulation::gather() {
+  auto& g = grains_;
+  const auto& P = verlet_.contacts;
+  const auto& W = verlet_.wall_pairs;
+  const std::int64_t n = static_cast<std::int64_t>(g.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i) {
+    double fx = 0.0, fy = 0.0, mz = 0.0;
+    for (std::int64_t k = P.gather.offsets[i]; k < P.gather.offsets[i + 1]; ++k) {
+      const std::int64_t e = P.gather.entries[k], p = e >> 1;
+      if (!P.on[p]) continue;
+      if (e & 1) {
+        fx -= P.fx[p];
+        fy -= P.fy[p];
+        mz += P.tb[p];
+      } else {
+        fx += P.fx[p];
+        fy += P.fy[p];
+        mz += P.ta[p];
+      }
+    }
+    for (std::int64_t k = W.gather.offsets[i]; k < W.gather.offsets[i + 1]; ++k) {
+      const std::int64_t p = W.gather.entries[k] >> 1;
+      if (!W.on[p]) continue;
+      fx += W.fx[p];
+      fy += W.fy[p];
+      mz += W.tz[p];
+    }
+    g.fx[i] = fx;
+    g.fy[i] = fy;
+    g.mx[i] = 0.0;
+    g.my[i] = 0.0;
+    g.mz[i] = mz;
+  }
+}
+
+void Simulation::compute_forces(bool increment) {
+  if (!lists_valid_ || verlet_.needs_rebuild(grains_, box_, walls_, time())) rebuild_lists(false);
+  std::visit(
+      [&](const auto& law) {
+        compute_contacts(law, increment);
+        compute_wall_contacts(law, increment);
+      },
+      model_);
+  gather();
+  forcing_.apply(grains_, time());
+  forces_valid_ = true;
+}
+
+void Simulation::ensure_forces() {
+  if (!forces_valid_) compute_forces(false);
+}
+
+// ---------------------------------------------------------------- stepping
+
+void Simulation::run(std::int64_t steps) {
+  require(steps >= 0, cat("steps = ", steps, " is not allowed; it must be >= 0"));
+  if (opt_.check_dt) {
+    const double sdt = stable_dt();
+    if (opt_.dt > sdt)
+      throw StabilityError(cat("dt = ", opt_.dt, " s exceeds the stable time step ", sdt,
+                               " s (SPEC.md §8, safety ", opt_.dt_safety,
+                               "); reduce dt or create the simulation with check_dt=False"));
+  }
+  ensure_forces();
+  const double h = 0.5 * opt_.dt;
+  for (std::int64_t s = 0; s < steps; ++s) {
+    VelocityVerlet::kick(grains_, h);
+    VelocityVerlet::drift(grains_, box_, opt_.dt);
+    ++step_;
+    compute_forces(true);
+    VelocityVerlet::kick(grains_, h);
+    check_finite();
+  }
+}
+
+void Simulation::check_finite() const {
+  const auto& g = grains_;
+  const std::int64_t n = static_cast<std::int64_t>(g.size());
+  int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double s = g.x[i] + g.y[i] + g.vx[i] + g.vy[i] + g.wx[i] + g.wy[i] + g.wz[i] + g.tx[i] +
+                     g.ty[i];
+    bad |= std::isfinite(s) ? 0 : 1;
+  }
+  if (!bad) return;
+  // Name the lowest id with a non-finite quantity, the first quantity in this order.
+  Id worst = std::numeric_limits<Id>::max();
+  const char* what = "";
+  double value = 0;
+  struct Q {
+    const char* name;
+    const std::vector<double>* v;
+  };
+  const Q qs[] = {{"position x", &g.x},      {"position y", &g.y},     {"velocity x", &g.vx},
+                  {"velocity y", &g.vy},     {"omega_1", &g.wx},       {"omega_2", &g.wy},
+                  {"omega_z", &g.wz},        {"tilt theta_1", &g.tx},  {"tilt theta_2", &g.ty},
+                  {"force x", &g.fx},        {"force y", &g.fy},       {"moment z", &g.mz}};
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (g.id[i] >= worst) continue;
+    for (const auto& q : qs) {
+      if (!std::isfinite((*q.v)[i])) {
+        worst = g.id[i];
+        what = q.name;
+        value = (*q.v)[i];
+        break;
+      }
+    }
+  }
+  throw NonFiniteError(cat("non-finite ", what, " (", value, ") of grain id ", worst, " at step ",
+                           step_, " (time ", time(), " s)"));
+}
+
+double Simulation::stable_dt() const {
+  const auto& g = grains_;
+  double wmax = 0.0;
+  std::visit(
+      [&](const auto& law) {
+        for (size_t i = 0; i < g.size(); ++i) {
+          // contact with an equal grain at an overlap of 1 % of the radius (SPEC.md §8)
+          const PairMaterial& pm = materials_.pair(g.material[i], g.material[i]);
+          ContactGeometry geo{0.01 * g.r[i], 0.5 * g.r[i], 0.5 * g.m[i], 2.0 * g.h[i]};
+          const ContactCoefficients c = law.coefficients(geo, pm);
+          const double lever = 0.5 * (2.0 * g.r[i] - geo.delta);
+          const double wt = std::sqrt(c.kn / geo.mstar);
+          const double wr = std::sqrt(c.kt * lever * lever / (0.5 * g.Iz[i]));
+          wmax = std::max(wmax, std::max(wt, wr));
+        }
+      },
+      model_);
+  wmax = std::max(wmax, forcing_.fastest_rate(g));
+  if (wmax == 0.0) return std::numeric_limits<double>::infinity();
+  return opt_.dt_safety * 2.0 / wmax;
+}
+
+// ---------------------------------------------------------------- diagnostics
+
+KineticEnergy Simulation::kinetic_energy() const {
+  const auto& g = grains_;
+  KineticEnergy e;
+  for (Id k = 0; k < static_cast<Id>(g.size()); ++k) {  // by id: a fixed summation order
+    const Index i = g.index_of[k];
+    e.translational += 0.5 * g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]);
+    e.rotational += 0.5 * (g.Ix[i] * (g.wx[i] * g.wx[i] + g.wy[i] * g.wy[i]) + g.Iz[i] * g.wz[i] * g.wz[i]);
+  }
+  return e;
+}
+
+Vec2 Simulation::momentum() const {
+  const auto& g = grains_;
+  Vec2 p(0, 0);
+  for (Id k = 0; k < static_cast<Id>(g.size()); ++k) {
+    const Index i = g.index_of[k];
+    p += g.m[i] * Vec2(g.vx[i], g.vy[i]);
+  }
+  return p;
+}
+
+double Simulation::angular_momentum(const Vec2& o) const {
+  const auto& g = grains_;
+  double L = 0.0;
+  for (Id k = 0; k < static_cast<Id>(g.size()); ++k) {
+    const Index i = g.index_of[k];
+    L += g.m[i] * ((g.x[i] - o.x()) * g.vy[i] - (g.y[i] - o.y()) * g.vx[i]) + g.Iz[i] * g.wz[i];
+  }
+  return L;
+}
+
+std::int64_t Simulation::contact_count() const {
+  std::int64_t c = 0;
+  for (auto on : verlet_.contacts.on) c += on;
+  return c;
+}
+
+std::int64_t Simulation::wall_contact_count() const {
+  std::int64_t c = 0;
+  for (auto on : verlet_.wall_pairs.on) c += on;
+  return c;
+}
+
+size_t Simulation::memory_bytes() const {
+  const auto& g = grains_;
+  size_t b = g.id.capacity() * sizeof(Id) + g.material.capacity() * sizeof(int) * 2 +
+             g.index_of.capacity() * sizeof(Index) + g.x.capacity() * sizeof(double) * 22;
+  b += verlet_.contacts.bytes();
+  return b;
+}
+
+}  // namespace floes

@@ -1,0 +1,61 @@
+// Common types, errors and small helpers of the floes core.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace floes {
+
+using Vec2 = Eigen::Vector2d;
+using Id = std::int64_t;  // grain ids: stable, assigned in order of creation
+using Index = std::int32_t;  // storage positions (change with re-sorting)
+
+/// Bad input from a direct user of the core: names the parameter, its value and the allowed range.
+class ParameterError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// A time step above the stable estimate (SPEC.md §8).
+class StabilityError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A non-finite value appeared in the state: names the grain id, the step and the quantity.
+class NonFiniteError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Formats a message from stream-able parts.
+template <class... Parts>
+std::string cat(const Parts&... parts) {
+  std::ostringstream s;
+  s.precision(10);
+  (s << ... << parts);
+  return s.str();
+}
+
+/// Throws ParameterError unless lo < value < hi (open) or lo <= value <= hi (closed ends as given).
+inline void require(bool ok, const std::string& message) {
+  if (!ok) throw ParameterError(message);
+}
+
+inline void require_finite(double v, const std::string& name) {
+  require(std::isfinite(v), cat(name, " = ", v, " is not allowed; it must be a finite number"));
+}
+
+inline void require_positive(double v, const std::string& name, const std::string& unit) {
+  require(std::isfinite(v) && v > 0.0,
+          cat(name, " = ", v, " ", unit, " is not allowed; it must be finite and > 0"));
+}
+
+constexpr double kPi = 3.14159265358979323846;
+
+}  // namespace floes

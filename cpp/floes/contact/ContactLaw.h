@@ -1,0 +1,50 @@
+// The common part of every grain-grain contact law (SPEC.md §3): normal spring-dashpot,
+// tangential spring history with Coulomb cap. A law only supplies its coefficients
+// (k_n, k_t, c_n, c_t) for an overlap; `resolve` does the rest. One templated pair loop runs any
+// law (see Simulation::compute_contacts).
+#pragma once
+
+#include "floes/state/Material.h"
+
+#include <cmath>
+
+namespace floes {
+
+/// What a law needs to know about one contact.
+struct ContactGeometry {
+  double delta;  // overlap r_i + r_j - d > 0 [m]
+  double Rstar;  // effective radius [m]
+  double mstar;  // effective mass [kg]
+  double hc;     // contact thickness (hertz-disk: h_i + h_j) [m]
+};
+
+struct ContactCoefficients {
+  double kn, kt;  // normal and tangential stiffness [N/m]
+  double cn, ct;  // normal and tangential damping [N s/m]
+};
+
+/// The result for one pair: forces on i along n and t, and the new history.
+struct ContactForce {
+  double fn;  // normal force magnitude on i along -n (positive = repulsive) [N]
+  double ft;  // tangential force on i along t [N]
+};
+
+/// Normal and tangential force of a contact with relative normal/tangential velocities vn, vt
+/// (j w.r.t. i; vn < 0 approaching). Updates the spring history xi when `increment`.
+inline ContactForce resolve(const ContactCoefficients& c, double delta, double vn, double vt,
+                            double mu, double dt, bool increment, bool limit_force, double& xi) {
+  ContactForce f;
+  f.fn = c.kn * delta - c.cn * vn;  // F_n,i = -(k_n delta - c_n v_n) n
+  if (limit_force && f.fn < 0.0) f.fn = 0.0;
+  double hist = increment ? xi + vt * dt : xi;
+  f.ft = c.kt * hist + c.ct * vt;
+  const double cap = mu * std::fabs(f.fn);  // Eq. 10
+  if (std::fabs(f.ft) > cap) {
+    f.ft = std::copysign(cap, f.ft);
+    if (increment) hist = c.kt > 0.0 ? f.ft / c.kt : 0.0;  // |k_t xi| = mu |F_n|
+  }
+  if (increment) xi = hist;
+  return f;
+}
+
+}  // namespace floes

@@ -1,0 +1,27 @@
+// `hertz`: LIGGGHTS' sphere-like Hertz law (SPEC.md §3).
+#pragma once
+
+#include "floes/contact/ContactLaw.h"
+
+namespace floes {
+
+struct HertzSphere {
+  struct Params {};
+  Params params;
+  static constexpr const char* name = "hertz";
+
+  ContactCoefficients coefficients(const ContactGeometry& g, const PairMaterial& pm) const {
+    const double root = std::sqrt(g.Rstar * g.delta);
+    const double Sn = 2.0 * pm.Estar * root;
+    const double St = 8.0 * pm.Gstar * root;
+    ContactCoefficients c;
+    c.kn = (4.0 / 3.0) * pm.Estar * root;  // secant stiffness: F = k_n delta
+    c.kt = St;
+    const double k = 2.0 * std::sqrt(5.0 / 6.0) * std::fabs(pm.beta);
+    c.cn = k * std::sqrt(Sn * g.mstar);
+    c.ct = k * std::sqrt(St * g.mstar);
+    return c;
+  }
+};
+
+}  // namespace floes

@@ -1,0 +1,49 @@
+// The domain: unbounded, or periodic along either axis (SPEC.md §1).
+#pragma once
+
+#include "floes/common.h"
+
+namespace floes {
+
+struct Box {
+  bool bounded = false;           // false: unbounded plane (lo, hi unused)
+  double lo[2] = {0.0, 0.0};      // [m]
+  double hi[2] = {0.0, 0.0};      // [m]
+  bool periodic[2] = {false, false};
+
+  double length(int k) const { return hi[k] - lo[k]; }
+  bool any_periodic() const { return bounded && (periodic[0] || periodic[1]); }
+
+  void validate() const;
+
+  /// Minimum-image displacement along periodic axes (exact negation symmetric: f(-d) = -f(d)).
+  void minimum_image(double& dx, double& dy) const {
+    if (!bounded) return;
+    if (periodic[0]) dx = wrap_delta(dx, length(0));
+    if (periodic[1]) dy = wrap_delta(dy, length(1));
+  }
+
+  /// Puts a position back into [lo, hi) along periodic axes.
+  void wrap(double& x, double& y) const {
+    if (!bounded) return;
+    if (periodic[0]) x = wrap_coord(x, lo[0], length(0));
+    if (periodic[1]) y = wrap_coord(y, lo[1], length(1));
+  }
+
+ private:
+  static double wrap_delta(double d, double L) {
+    const double h = 0.5 * L;
+    if (d > h) return d - L * std::floor((d + h) / L);
+    if (d < -h) return d + L * std::floor((h - d) / L);
+    return d;
+  }
+  static double wrap_coord(double x, double lo, double L) {
+    if (x >= lo && x < lo + L) return x;
+    double y = x - L * std::floor((x - lo) / L);
+    if (y >= lo + L) y -= L;  // round-off at the upper edge
+    if (y < lo) y = lo;
+    return y;
+  }
+};
+
+}  // namespace floes

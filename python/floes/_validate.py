@@ -1,0 +1,69 @@
+"""Small checks shared by the Python wrappers: every failure names the parameter, the value and
+the allowed range, before any C++ runs."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .errors import ParameterError
+
+
+def _show(value: Any) -> str:
+    return repr(value) if not isinstance(value, float) else f"{value:g}"
+
+
+def number(name: str, value: Any, unit: str = "", *, lo: float | None = None,
+           hi: float | None = None, lo_open: bool = False, hi_open: bool = False) -> float:
+    """A finite real number within [lo, hi] (ends open when asked)."""
+    u = f" {unit}" if unit else ""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {value!r} is not a number{' [' + unit + ']' if unit else ''}") from None
+    if isinstance(value, bool):
+        raise ParameterError(f"{name} = {value!r} is not a number")
+    if not math.isfinite(v):
+        raise ParameterError(f"{name} = {_show(v)}{u} is not allowed; it must be a finite number")
+    bad = (lo is not None and (v <= lo if lo_open else v < lo)) or (
+        hi is not None and (v >= hi if hi_open else v > hi))
+    if bad:
+        left = "(" if lo_open else "["
+        right = ")" if hi_open else "]"
+        lo_s = "-inf" if lo is None else f"{lo:g}"
+        hi_s = "inf" if hi is None else f"{hi:g}"
+        raise ParameterError(
+            f"{name} = {_show(v)}{u} is not allowed; it must lie in {left}{lo_s}, {hi_s}{right}{u}")
+    return v
+
+
+def positive(name: str, value: Any, unit: str = "") -> float:
+    return number(name, value, unit, lo=0.0, lo_open=True)
+
+
+def array(name: str, value: Any, shape: tuple, unit: str = "", *, positive_values: bool = False,
+          dtype=np.float64) -> np.ndarray:
+    """An array of the given shape (None = any length, shared through `shape`) of finite values."""
+    try:
+        a = np.asarray(value, dtype=dtype)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name}: could not be read as an array of numbers") from None
+    if a.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, a.shape)):
+        want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+        raise ParameterError(f"{name}: shape {a.shape} is not allowed; it must be {want}")
+    if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
+        k = int(np.flatnonzero(~np.isfinite(a.reshape(a.shape[0], -1)).any(axis=1))[0]) if a.ndim else 0
+        raise ParameterError(f"{name}[{k}] is not finite; every value must be a finite number")
+    if positive_values and a.size and not np.all(a > 0):
+        k = int(np.flatnonzero(a.reshape(-1) <= 0)[0])
+        raise ParameterError(
+            f"{name}[{k}] = {_show(float(a.reshape(-1)[k]))} {unit} is not allowed; it must be > 0 {unit}".rstrip())
+    return a
+
+
+def choice(name: str, value: Any, allowed: tuple) -> Any:
+    if value not in allowed:
+        raise ParameterError(f"{name} = {value!r} is not allowed; choose one of {', '.join(map(repr, allowed))}")
+    return value

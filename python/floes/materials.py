@@ -1,0 +1,40 @@
+"""Grain and wall materials (SPEC.md §1)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import _validate as v
+
+
+@dataclass(frozen=True)
+class Material:
+    """A grain or wall material.
+
+    Args:
+        density (float): ice density rho [kg m^-3], > 0. Default 910.
+        young (float): Young modulus E [Pa], > 0. Default 6e9 (Table 1).
+        poisson (float): Poisson ratio nu [-], in (-1, 0.5). Default 0.33.
+        friction (float): Coulomb friction coefficient mu [-] (Eq. 10), >= 0. Default 0.7.
+        restitution (float): restitution coefficient e [-], in (0, 1]. Default 0.5.
+
+    Examples:
+        >>> ice = Material(density=910.0, young=6e9, poisson=0.33, friction=0.7, restitution=0.5)
+        >>> ice.young
+        6000000000.0
+    """
+
+    density: float = 910.0
+    young: float = 6e9
+    poisson: float = 0.33
+    friction: float = 0.7
+    restitution: float = 0.5
+
+    def __post_init__(self):
+        object.__setattr__(self, "density", v.positive("density", self.density, "kg/m^3"))
+        object.__setattr__(self, "young", v.positive("young", self.young, "Pa"))
+        object.__setattr__(self, "poisson", v.number("poisson", self.poisson, lo=-1.0, hi=0.5,
+                                                     lo_open=True, hi_open=True))
+        object.__setattr__(self, "friction", v.number("friction", self.friction, lo=0.0))
+        object.__setattr__(self, "restitution", v.number("restitution", self.restitution, lo=0.0,
+                                                         hi=1.0, lo_open=True))
