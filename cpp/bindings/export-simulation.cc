@@ -83,7 +83,8 @@ void export_simulation(py::module_& m) {
       .def(py::init([](double dt, const std::string& contact, double linear_stiffness,
                        bool limit_force, bool check_dt, double dt_safety, double skin,
                        int sort_every, bool bounded, std::array<double, 2> lo,
-                       std::array<double, 2> hi, std::array<bool, 2> periodic) {
+                       std::array<double, 2> hi, std::array<bool, 2> periodic,
+                       const std::string& quasi3d, std::uint64_t seed) {
              SimulationOptions o;
              o.dt = dt;
              o.contact = contact;
@@ -93,6 +94,8 @@ void export_simulation(py::module_& m) {
              o.dt_safety = dt_safety;
              o.skin = skin;
              o.sort_every = sort_every;
+             o.quasi3d = quasi3d;
+             o.seed = seed;
              Box b;
              b.bounded = bounded;
              for (int k = 0; k < 2; ++k) {
@@ -106,7 +109,8 @@ void export_simulation(py::module_& m) {
            py::arg("limit_force") = false, py::arg("check_dt") = true, py::arg("dt_safety") = 0.2,
            py::arg("skin") = -1.0, py::arg("sort_every") = 20, py::arg("bounded") = false,
            py::arg("lo") = std::array<double, 2>{0, 0}, py::arg("hi") = std::array<double, 2>{0, 0},
-           py::arg("periodic") = std::array<bool, 2>{false, false})
+           py::arg("periodic") = std::array<bool, 2>{false, false}, py::arg("quasi3d") = "planar",
+           py::arg("seed") = 0)
       .def("add_material",
            [](Simulation& s, double density, double young, double poisson, double friction,
               double restitution) {

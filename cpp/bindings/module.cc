@@ -57,4 +57,5 @@ PYBIND11_MODULE(_core, m) {
 #endif
   });
   floes::bindings::export_simulation(m);
+  floes::bindings::export_bonds(m);
 }

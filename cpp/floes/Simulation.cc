@@ -1,5 +1,7 @@
 #include "floes/Simulation.h"
 
+#include "floes/bond/ParallelBond.h"
+
 #include <algorithm>
 #include <limits>
 #include <numeric>
@@ -17,12 +19,18 @@ void SimulationOptions::validate() const {
   require(std::isfinite(skin) && (skin < 0.0 || skin > 0.0),
           cat("skin = ", skin, " m is not allowed; give a length > 0 (or < 0 for the default)"));
   require(sort_every >= 1, cat("sort_every = ", sort_every, " is not allowed; it must be >= 1"));
+  require(quasi3d == "planar" || quasi3d == "design" || quasi3d == "heave",
+          cat("quasi3d = '", quasi3d, "' is not allowed; choose 'planar', 'design' or 'heave'"));
 }
 
 Simulation::Simulation(const SimulationOptions& options, const Box& box)
     : opt_(options), box_(box), model_(make_contact_model(options.contact, options.linear_stiffness)) {
   opt_.validate();
   box_.validate();
+  q3d_ = opt_.quasi3d == "design" ? Quasi3D::Design
+         : opt_.quasi3d == "heave" ? Quasi3D::Heave
+                                   : Quasi3D::Planar;
+  rng_.state = opt_.seed;
 }
 
 Id Simulation::add_grain(double x, double y, double r, double h, int material, double vx, double vy,
@@ -112,6 +120,7 @@ void Simulation::rebuild_lists(bool force_sort) {
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](Index a, Index b) { return key[a] < key[b]; });
     grains_.permute(order);
+    bonds_dirty_ = true;
   }
   cells_.build(grains_, box_, cutoff);
   verlet_.build(grains_, box_, cells_, walls_, time(), hist, whist);
@@ -207,6 +216,7 @@ void Simulation::gather() {
   auto& g = grains_;
   const auto& P = verlet_.contacts;
   const auto& W = verlet_.wall_pairs;
+  const auto& B = bonds_;
   const std::int64_t n = static_cast<std::int64_t>(g.size());
 #pragma omp parallel for schedule(static)
   for (std::int64_t i = 0; i < n; ++i) {
@@ -231,10 +241,32 @@ void Simulation::gather() {
       fy += W.fy[p];
       mz += W.tz[p];
     }
+    double mx = 0.0, my = 0.0;
+    if (!B.gather.offsets.empty()) {
+      for (std::int64_t k = B.gather.offsets[i]; k < B.gather.offsets[i + 1]; ++k) {
+        const std::int64_t e = B.gather.entries[k], p = e >> 1;
+        if (!B.intact[p]) continue;
+        if (e & 1) {
+          fx -= B.fx[p];
+          fy -= B.fy[p];
+          mx += B.mjx[p];
+          my += B.mjy[p];
+          mz += B.mjz[p];
+        } else {
+          fx += B.fx[p];
+          fy += B.fy[p];
+          mx += B.mix[p];
+          my += B.miy[p];
+          mz += B.miz[p];
+        }
+      }
+    }
     g.fx[i] = fx;
     g.fy[i] = fy;
-    g.mx[i] = 0.0;
-    g.my[i] = 0.0;
+    g.pfx[i] = fx;
+    g.pfy[i] = fy;
+    g.mx[i] = mx;
+    g.my[i] = my;
     g.mz[i] = mz;
   }
 }
@@ -247,6 +279,8 @@ void Simulation::compute_forces(bool increment) {
         compute_wall_contacts(law, increment);
       },
       model_);
+  if (bonds_dirty_) refresh_bonds();
+  compute_bonds(increment);
   gather();
   forcing_.apply(grains_, time());
   forces_valid_ = true;
@@ -269,13 +303,17 @@ void Simulation::run(std::int64_t steps) {
   }
   ensure_forces();
   const double h = 0.5 * opt_.dt;
+  const bool prescribed = !groups_.empty();
   for (std::int64_t s = 0; s < steps; ++s) {
     VelocityVerlet::kick(grains_, h);
+    if (prescribed) apply_prescribed(time() + h);  // the half-step velocity drives the drift
     VelocityVerlet::drift(grains_, box_, opt_.dt);
     ++step_;
     compute_forces(true);
     VelocityVerlet::kick(grains_, h);
+    if (prescribed) apply_prescribed(time());
     check_finite();
+    end_of_step();
   }
 }
 
@@ -334,6 +372,18 @@ double Simulation::stable_dt() const {
         }
       },
       model_);
+  // bonds: axial, shear, in-plane and out-of-plane bending and twist (SPEC.md §8)
+  for (size_t p = 0; p < bonds_.size(); ++p) {
+    if (!bonds_.intact[p]) continue;
+    const Index i = g.index_of[bonds_.i[p]], j = g.index_of[bonds_.j[p]];
+    const BondGeometry q = BondGeometry::make(bond_types_[bonds_.type[p]], g.r[i], g.r[j], bonds_.h[p]);
+    const double ms = g.m[i] * g.m[j] / (g.m[i] + g.m[j]);
+    const double Izs = g.Iz[i] * g.Iz[j] / (g.Iz[i] + g.Iz[j]);
+    const double Ixs = g.Ix[i] * g.Ix[j] / (g.Ix[i] + g.Ix[j]);
+    const double k[5] = {q.kn * q.S / ms, q.kt * q.S / ms, q.kn * q.Iz / Izs, q.kn * q.Ix / Ixs,
+                         q.kt * q.J / Ixs};
+    for (double v : k) wmax = std::max(wmax, std::sqrt(v));
+  }
   wmax = std::max(wmax, forcing_.fastest_rate(g));
   if (wmax == 0.0) return std::numeric_limits<double>::infinity();
   return opt_.dt_safety * 2.0 / wmax;
@@ -390,6 +440,287 @@ size_t Simulation::memory_bytes() const {
              g.index_of.capacity() * sizeof(Index) + g.x.capacity() * sizeof(double) * 22;
   b += verlet_.contacts.bytes();
   return b;
+}
+
+// ---------------------------------------------------------------- bonds
+
+int Simulation::add_bond_type(const BondType& t) {
+  t.validate();
+  bond_types_.push_back(t);
+  return static_cast<int>(bond_types_.size() - 1);
+}
+
+double Simulation::draw_bond_thickness(const BondType& t) {
+  if (t.thickness_spread == 0.0) return t.thickness;
+  return t.thickness + t.thickness_spread * (rng_.uniform() - 0.5);  // SPEC.md §9.7
+}
+
+size_t Simulation::add_bonds(const std::vector<Id>& bi, const std::vector<Id>& bj, int type) {
+  require(type >= 0 && type < static_cast<int>(bond_types_.size()),
+          cat("bond type = ", type, " is not a registered bond type index"));
+  require(bi.size() == bj.size(),
+          cat("add_bonds: i has ", bi.size(), " ids but j has ", bj.size()));
+  std::vector<std::uint64_t> existing;
+  for (size_t p = 0; p < bonds_.size(); ++p)
+    if (bonds_.intact[p]) existing.push_back(pair_key(bonds_.i[p], bonds_.j[p]));
+  std::sort(existing.begin(), existing.end());
+  std::vector<std::uint64_t> fresh;
+  for (size_t k = 0; k < bi.size(); ++k) {
+    grains_.at(bi[k]);
+    grains_.at(bj[k]);
+    require(bi[k] != bj[k], cat("add_bonds: bond ", k, " joins grain ", bi[k], " to itself"));
+    const std::uint64_t key = pair_key(std::min(bi[k], bj[k]), std::max(bi[k], bj[k]));
+    require(!std::binary_search(existing.begin(), existing.end(), key),
+            cat("add_bonds: grains ", bi[k], " and ", bj[k], " are already bonded"));
+    fresh.push_back(key);
+  }
+  std::sort(fresh.begin(), fresh.end());
+  require(std::adjacent_find(fresh.begin(), fresh.end()) == fresh.end(),
+          "add_bonds: the same pair is given twice");
+  const BondType& t = bond_types_[type];
+  for (size_t k = 0; k < bi.size(); ++k) bonds_.add(bi[k], bj[k], type, draw_bond_thickness(t), time());
+  bonds_dirty_ = true;
+  invalidate();
+  return bi.size();
+}
+
+size_t Simulation::bond_neighbours(double max_gap, int type) {
+  require(type >= 0 && type < static_cast<int>(bond_types_.size()),
+          cat("bond type = ", type, " is not a registered bond type index"));
+  const auto pairs = pairs_within_gap(grains_, box_, max_gap);
+  std::vector<std::uint64_t> existing;
+  for (size_t p = 0; p < bonds_.size(); ++p)
+    if (bonds_.intact[p]) existing.push_back(pair_key(bonds_.i[p], bonds_.j[p]));
+  std::sort(existing.begin(), existing.end());
+  const BondType& t = bond_types_[type];
+  size_t made = 0;
+  for (const auto& [i, j] : pairs) {  // sorted by (i, j): thicknesses drawn in this order
+    if (std::binary_search(existing.begin(), existing.end(), pair_key(i, j))) continue;
+    bonds_.add(i, j, type, draw_bond_thickness(t), time());
+    ++made;
+  }
+  if (made) {
+    bonds_dirty_ = true;
+    invalidate();
+  }
+  return made;
+}
+
+void Simulation::schedule_bonding(double max_gap, int type, double every, std::vector<double> at) {
+  require(type >= 0 && type < static_cast<int>(bond_types_.size()),
+          cat("bond type = ", type, " is not a registered bond type index"));
+  require(std::isfinite(max_gap) && max_gap >= 0.0,
+          cat("max_gap = ", max_gap, " m is not allowed; it must be >= 0"));
+  require((every > 0.0) != !at.empty(), "schedule_bonding: give either every > 0 [s] or times at");
+  require(std::isfinite(every) && every >= 0.0, cat("every = ", every, " s is not allowed; it must be > 0"));
+  for (double t : at) require(std::isfinite(t) && t > time(),
+                              cat("at: time ", t, " s is not allowed; times must be later than now (", time(), " s)"));
+  std::sort(at.begin(), at.end());
+  BondingSchedule b;
+  b.max_gap = max_gap;
+  b.type = type;
+  b.every = every;
+  b.at = std::move(at);
+  // intervals count from now
+  if (every > 0.0) b.done = static_cast<std::int64_t>(std::floor(time() / every + 1e-9));
+  schedules_.push_back(b);
+}
+
+void Simulation::refresh_bonds() {
+  auto& B = bonds_;
+  const size_t nb = B.size();
+  std::vector<Id> ka(nb), kb(nb);
+  for (size_t p = 0; p < nb; ++p) {
+    B.a[p] = grains_.index_of[B.i[p]];
+    B.b[p] = grains_.index_of[B.j[p]];
+    ka[p] = B.j[p];
+    kb[p] = B.i[p];
+  }
+  build_gather(grains_.size(), B.a, B.b, ka, kb, B.gather);
+  bonds_dirty_ = false;
+}
+
+void Simulation::compute_bonds(bool increment) {
+  auto& B = bonds_;
+  const std::int64_t nb = static_cast<std::int64_t>(B.size());
+  if (nb == 0) return;
+  const double dt = opt_.dt;
+  const double* zdot = nullptr;
+  if (q3d_ == Quasi3D::Heave) {
+    zdot_.assign(grains_.size(), 0.0);
+    forcing_.heave_rate(grains_, time(), zdot_);
+    zdot = zdot_.data();
+  }
+  std::vector<double> gamma(bond_types_.size());
+  for (size_t k = 0; k < bond_types_.size(); ++k) gamma[k] = bond_types_[k].gamma(dt);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t p = 0; p < nb; ++p) {
+    if (!B.intact[p]) continue;
+    const int t = B.type[p];
+    ParallelBond::eval(B, static_cast<size_t>(p), grains_, box_, bond_types_[t], gamma[t], dt, q3d_,
+                       zdot, increment);
+  }
+}
+
+void Simulation::end_of_step() {
+  auto& B = bonds_;
+  const std::int64_t nb = static_cast<std::int64_t>(B.size());
+  int any = 0;
+#pragma omp parallel for schedule(static) reduction(| : any)
+  for (std::int64_t p = 0; p < nb; ++p) any |= (B.intact[p] && B.failing[p]) ? 1 : 0;
+  if (any) {
+    const double t = time();
+    for (std::int64_t p = 0; p < nb; ++p) {
+      if (!B.intact[p] || !B.failing[p]) continue;
+      const Index i = grains_.index_of[B.i[p]], j = grains_.index_of[B.j[p]];
+      double dx = grains_.x[j] - grains_.x[i], dy = grains_.y[j] - grains_.y[i];
+      box_.minimum_image(dx, dy);
+      const double s = grains_.r[i] / (grains_.r[i] + grains_.r[j]);  // l_i / d
+      double px = grains_.x[i] + s * dx, py = grains_.y[i] + s * dy;
+      box_.wrap(px, py);
+      B.intact[p] = 0;
+      B.failed[p] = t;
+      B.mode[p] = B.failing[p];
+      failures_.push_back(Failure{t, B.i[p], B.j[p], px, py, B.failing[p], p});
+    }
+    bonds_dirty_ = true;
+  }
+  for (auto& sch : schedules_) {
+    // a bonding due at time T happens at the end of the first step with time >= T
+    while (time() >= sch.next_time() - 1e-9 * opt_.dt) {
+      bond_neighbours(sch.max_gap, sch.type);
+      ++sch.done;
+    }
+  }
+  forces_valid_ = true;  // new bonds start with zero force: the stored forces stay valid
+}
+
+// ---------------------------------------------------------------- prescribed motion
+
+int Simulation::prescribe_motion(const std::vector<Id>& ids, const TimeFunction& velocity,
+                                 const TimeFunction& omega, bool omega_full) {
+  require(!ids.empty(), "prescribe_motion: the group names no grain");
+  for (Id gid : ids) grains_.at(gid);
+  release_motion(ids);
+  PrescribedGroup grp{ids, velocity, omega, omega_full};
+  std::sort(grp.ids.begin(), grp.ids.end());
+  grp.ids.erase(std::unique(grp.ids.begin(), grp.ids.end()), grp.ids.end());
+  groups_.push_back(std::move(grp));
+  const int k = static_cast<int>(groups_.size() - 1);
+  for (Id gid : groups_[k].ids) grains_.prescribed[grains_.index_of[gid]] = k;
+  apply_prescribed(time());
+  invalidate();
+  return k;
+}
+
+void Simulation::release_motion(const std::vector<Id>& ids) {
+  for (Id gid : ids) grains_.at(gid);
+  std::vector<Id> sorted(ids);
+  std::sort(sorted.begin(), sorted.end());
+  for (Id gid : sorted) grains_.prescribed[grains_.index_of[gid]] = -1;
+  for (auto& grp : groups_) {
+    std::vector<Id> keep;
+    std::set_difference(grp.ids.begin(), grp.ids.end(), sorted.begin(), sorted.end(),
+                        std::back_inserter(keep));
+    grp.ids.swap(keep);
+  }
+  // drop empty groups at the end, renumbering the rest
+  std::vector<PrescribedGroup> kept;
+  for (auto& grp : groups_)
+    if (!grp.ids.empty()) kept.push_back(std::move(grp));
+  groups_.swap(kept);
+  for (auto& p : grains_.prescribed) p = -1;
+  for (size_t k = 0; k < groups_.size(); ++k)
+    for (Id gid : groups_[k].ids) grains_.prescribed[grains_.index_of[gid]] = static_cast<int>(k);
+}
+
+void Simulation::apply_prescribed(double t) {
+  for (const auto& grp : groups_) {
+    const Eigen::Vector3d v = grp.velocity.at(t);
+    const Eigen::Vector3d w = grp.omega.at(t);
+    for (Id gid : grp.ids) {
+      const Index i = grains_.index_of[gid];
+      grains_.vx[i] = v[0];
+      grains_.vy[i] = v[1];
+      if (grp.omega_full) {
+        grains_.wx[i] = w[0];
+        grains_.wy[i] = w[1];
+        grains_.wz[i] = w[2];
+      } else {
+        grains_.wx[i] = 0.0;
+        grains_.wy[i] = 0.0;
+        grains_.wz[i] = w[0];
+      }
+    }
+  }
+}
+
+Vec2 Simulation::group_force(const std::vector<Id>& ids) {
+  ensure_forces();
+  std::vector<Id> sorted(ids);
+  std::sort(sorted.begin(), sorted.end());
+  Vec2 f(0, 0);
+  for (Id gid : sorted) {
+    const Index i = grains_.at(gid);
+    f += Vec2(grains_.pfx[i], grains_.pfy[i]);
+  }
+  return f;
+}
+
+std::vector<double> Simulation::grain_stress(StressSource source) {
+  ensure_forces();
+  const auto& g = grains_;
+  const size_t n = g.size();
+  std::vector<double> s(4 * n, 0.0);
+  // sigma_i = -(1/(pi r_i^2 h_i)) sum_j sym(l_i n (x) F_ij), F_ij the force on i (SPEC.md §6)
+  auto add = [&](Index i, double l, double nx, double ny, double fx, double fy) {
+    const double c = -l / (kPi * g.r[i] * g.r[i] * g.h[i]);
+    const double off = 0.5 * (nx * fy + ny * fx);
+    s[4 * i + 0] += c * nx * fx;
+    s[4 * i + 1] += c * off;
+    s[4 * i + 2] += c * off;
+    s[4 * i + 3] += c * ny * fy;
+  };
+  auto pair_geometry = [&](Index i, Index j, double& nx, double& ny, double& li, double& lj) {
+    double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
+    box_.minimum_image(dx, dy);
+    const double d = std::sqrt(dx * dx + dy * dy);
+    nx = dx / d;
+    ny = dy / d;
+    li = d * g.r[i] / (g.r[i] + g.r[j]);
+    lj = d * g.r[j] / (g.r[i] + g.r[j]);
+  };
+  if (source != StressSource::Bonds) {
+    const auto& P = verlet_.contacts;
+    for (size_t p = 0; p < P.size(); ++p) {
+      if (!P.on[p]) continue;
+      double nx, ny, li, lj;
+      pair_geometry(P.a[p], P.b[p], nx, ny, li, lj);
+      add(P.a[p], li, nx, ny, P.fx[p], P.fy[p]);
+      add(P.b[p], lj, -nx, -ny, -P.fx[p], -P.fy[p]);
+    }
+    const auto& W = verlet_.wall_pairs;
+    for (size_t p = 0; p < W.size(); ++p) {
+      if (!W.on[p]) continue;
+      const Index i = W.grain[p];
+      const Vec2 pos(g.x[i], g.y[i]);
+      const Vec2 dv = walls_[W.wall[p]].closest_point(pos, time()) - pos;
+      const double d = dv.norm();
+      add(i, d, dv.x() / d, dv.y() / d, W.fx[p], W.fy[p]);
+    }
+  }
+  if (source != StressSource::Contacts) {
+    const auto& B = bonds_;
+    for (size_t p = 0; p < B.size(); ++p) {
+      if (!B.intact[p]) continue;
+      const Index i = g.index_of[B.i[p]], j = g.index_of[B.j[p]];
+      double nx, ny, li, lj;
+      pair_geometry(i, j, nx, ny, li, lj);
+      add(i, li, nx, ny, B.fx[p], B.fy[p]);
+      add(j, lj, -nx, -ny, -B.fx[p], -B.fy[p]);
+    }
+  }
+  return s;
 }
 
 }  // namespace floes

@@ -2,11 +2,15 @@
 // force models, and runs steps (SPEC.md §2, §8, §9).
 #pragma once
 
+#include "floes/bond/BondCreation.h"
+#include "floes/bond/BondType.h"
 #include "floes/contact/Registry.h"
 #include "floes/forcing/Forcing.h"
+#include "floes/integrate/PrescribedMotion.h"
 #include "floes/integrate/VelocityVerlet.h"
 #include "floes/neighbor/CellList.h"
 #include "floes/neighbor/VerletList.h"
+#include "floes/state/Bonds.h"
 #include "floes/state/Box.h"
 #include "floes/state/Grains.h"
 #include "floes/state/Material.h"
@@ -28,9 +32,22 @@ struct SimulationOptions {
   double dt_safety = 0.2;        // s in dt_stable = s min 2/omega (SPEC.md §8)
   double skin = -1.0;            // Verlet skin [m]; < 0: 0.1 x the largest radius at first build
   int sort_every = 20;           // re-sort grains along a Morton curve every this many list builds
+  std::string quasi3d = "planar";  // vertical bond shear: "planar" | "design" | "heave" (SPEC.md §4)
+  std::uint64_t seed = 0;        // seed of the simulation's generator (bond thicknesses)
 
   void validate() const;
 };
+
+/// One bond failure (SPEC.md §9.6).
+struct Failure {
+  double time;     // end of the step in which it failed [s]
+  Id i, j;         // grain ids
+  double x, y;     // the bond point [m]
+  int mode;        // FailureMode
+  std::int64_t bond;  // bond index
+};
+
+enum class StressSource { Contacts, Bonds, All };
 
 struct KineticEnergy {
   double translational = 0, rotational = 0;  // [J]
@@ -46,6 +63,37 @@ class Simulation {
   Id add_grain(double x, double y, double r, double h, int material, double vx = 0, double vy = 0,
                double wx = 0, double wy = 0, double wz = 0);
   int add_wall(const Wall& w);
+
+  // ---- bonds (SPEC.md §4)
+  int add_bond_type(const BondType& t);
+  /// Bonds explicit id pairs (each with its own drawn thickness); returns the number made.
+  size_t add_bonds(const std::vector<Id>& i, const std::vector<Id>& j, int type);
+  /// Bonds every not-yet-bonded pair with gap below max_gap [m]; returns the number made.
+  size_t bond_neighbours(double max_gap, int type);
+  /// Repeats bond_neighbours at the given times or every `every` seconds (refreezing).
+  void schedule_bonding(double max_gap, int type, double every, std::vector<double> at);
+  const Bonds& bonds() const { return bonds_; }
+  Bonds& mutable_bonds() { invalidate(); bonds_dirty_ = true; return bonds_; }
+  const std::vector<BondType>& bond_types() const { return bond_types_; }
+  const std::vector<Failure>& failures() const { return failures_; }
+  std::vector<Failure>& mutable_failures() { return failures_; }
+  const std::vector<BondingSchedule>& schedules() const { return schedules_; }
+  std::vector<BondingSchedule>& mutable_schedules() { return schedules_; }
+  Random& rng() { return rng_; }
+  const Random& rng() const { return rng_; }
+
+  // ---- prescribed motion (SPEC.md §9.8)
+  /// The group's grains get u and omega from the functions instead of integration; a grain
+  /// already in another group moves to this one. Returns the group index.
+  int prescribe_motion(const std::vector<Id>& ids, const TimeFunction& velocity,
+                       const TimeFunction& omega, bool omega_full);
+  void release_motion(const std::vector<Id>& ids);
+  const std::vector<PrescribedGroup>& groups() const { return groups_; }
+  /// Sum of contact, wall and bond forces on the grains (latest evaluation) [N].
+  Vec2 group_force(const std::vector<Id>& ids);
+  /// Love-Weber stress per grain, by storage position: (sxx, sxy, syx, syy) [Pa], compression
+  /// positive (SPEC.md §6).
+  std::vector<double> grain_stress(StressSource source);
 
   // ---- running
   /// Runs `steps` velocity-Verlet steps. Throws StabilityError (dt > stable_dt with check_dt)
@@ -70,6 +118,7 @@ class Simulation {
   Vec2 momentum() const;
   double angular_momentum(const Vec2& origin) const;  // z: orbital + spin [kg m^2/s]
   std::int64_t contact_count() const;                  // touching grain pairs
+  std::int64_t bond_count() const { return static_cast<std::int64_t>(bonds_.intact_count()); }
   std::int64_t wall_contact_count() const;
   const VerletList& neighbours() const { return verlet_; }
   size_t memory_bytes() const;
@@ -92,6 +141,11 @@ class Simulation {
   void compute_wall_contacts(const Law& law, bool increment);
   void gather();
   void check_finite() const;
+  void refresh_bonds();
+  void compute_bonds(bool increment);
+  void apply_prescribed(double t);
+  void end_of_step();
+  double draw_bond_thickness(const BondType& t);
 
   SimulationOptions opt_;
   Box box_;
@@ -100,6 +154,15 @@ class Simulation {
   std::vector<Wall> walls_;
   ContactModel model_;
   Forcing forcing_;
+  Quasi3D q3d_ = Quasi3D::Planar;
+  std::vector<BondType> bond_types_;
+  Bonds bonds_;
+  std::vector<Failure> failures_;
+  std::vector<BondingSchedule> schedules_;
+  std::vector<PrescribedGroup> groups_;
+  std::vector<double> zdot_;
+  Random rng_;
+  bool bonds_dirty_ = true;
   CellList cells_;
   VerletList verlet_;
   std::int64_t step_ = 0;

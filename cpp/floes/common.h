@@ -58,4 +58,18 @@ inline void require_positive(double v, const std::string& name, const std::strin
 
 constexpr double kPi = 3.14159265358979323846;
 
+/// SplitMix64: a small, fast generator whose whole state is one 64-bit word, so that a
+/// checkpoint holds it exactly (SPEC.md §8).
+struct Random {
+  std::uint64_t state = 0;
+  std::uint64_t next() {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  /// Uniform in [0, 1).
+  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+};
+
 }  // namespace floes

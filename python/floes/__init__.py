@@ -7,8 +7,9 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version as _version
 
-from . import _core
+from . import _core, analysis
 from .errors import NonFiniteError, ParameterError, StabilityError
+from .bonds import BondType, Ramp
 from .materials import Material
 from .simulation import Box, Grains, Linear, Simulation
 
@@ -37,6 +38,6 @@ def get_num_threads() -> int:
 
 
 __all__ = [
-    "Box", "Grains", "Linear", "Material", "NonFiniteError", "ParameterError", "Simulation",
+    "BondType", "Box", "Grains", "Ramp", "Linear", "Material", "NonFiniteError", "ParameterError", "Simulation",
     "StabilityError", "build_info", "get_num_threads", "set_num_threads", "__version__",
 ]

@@ -10,6 +10,7 @@ import numpy as np
 from . import _core
 from . import _validate as v
 from .errors import ParameterError
+from .bonds import BondsMixin
 from .forcing import ForcingMixin
 from .materials import Material
 
@@ -113,7 +114,7 @@ class Grains:
         return f"<floes.Grains: {len(self)} grains>"
 
 
-class Simulation(ForcingMixin):
+class Simulation(BondsMixin, ForcingMixin):
     """A floes simulation: grains, walls and contacts stepped by velocity Verlet.
 
     Args:
@@ -126,7 +127,10 @@ class Simulation(ForcingMixin):
         limit_force (bool): clamp attractive normal damping forces at zero.
         skin (float | None): Verlet skin [m]; None: 0.1 × the largest radius.
         sort_every (int): re-sort grains along a space-filling curve every this many list builds.
-        seed (int): seed of the simulation's random generator (bond thicknesses, spectra).
+        seed (int): seed of the simulation's random generator (bond thicknesses).
+        quasi3d (str): vertical bond shear variant (SPEC.md §4): ``"planar"`` (default, the
+            paper as printed: f_z ≡ 0), ``"design"`` (DESIgn's code: f_z of co-tilting
+            neighbours acts) or ``"heave"`` (centres heave with the surface).
 
     Examples:
         >>> import floes
@@ -141,7 +145,8 @@ class Simulation(ForcingMixin):
 
     def __init__(self, dt: float, contact: str | Linear = "hertz-disk", box: Box | None = None, *,
                  check_dt: bool = True, dt_safety: float = 0.2, limit_force: bool = False,
-                 skin: float | None = None, sort_every: int = 20, seed: int = 0):
+                 skin: float | None = None, sort_every: int = 20, seed: int = 0,
+                 quasi3d: str = "planar"):
         dt = v.positive("dt", dt, "s")
         if isinstance(contact, Linear):
             law, k = "linear", contact.stiffness
@@ -160,11 +165,12 @@ class Simulation(ForcingMixin):
         self.box = box
         self.contact = contact
         self.seed = int(seed)
+        self.quasi3d = v.choice("quasi3d", quasi3d, ("planar", "design", "heave"))
         self._materials: dict[Material, int] = {}
         self._material_list: list[Material] = []
         kw: dict[str, Any] = dict(dt=dt, contact=law, linear_stiffness=k, limit_force=bool(limit_force),
                                   check_dt=bool(check_dt), dt_safety=dt_safety, skin=skin_value,
-                                  sort_every=int(sort_every))
+                                  sort_every=int(sort_every), quasi3d=quasi3d, seed=int(seed))
         if box is not None:
             kw.update(bounded=True, lo=box.lo, hi=box.hi, periodic=box.periodic)
         self._cpp = _core.Simulation(**kw)
@@ -227,7 +233,7 @@ class Simulation(ForcingMixin):
                             f"position[{q}, {k}] = {pos[q, k]:g} m lies outside the periodic box "
                             f"[{self.box.lo[k]:g}, {self.box.hi[k]:g}) m")
         ids = self._cpp.add_grains(pos, rad, thk, mat, vel, om)
-        self._cache = None
+        self._invalidate()
         return ids
 
     def add_wall(self, start, end, material: Material, velocity=(0.0, 0.0),
@@ -251,6 +257,9 @@ class Simulation(ForcingMixin):
         vel = v.array("velocity", velocity, (2,), "m/s")
         k = self._material_index(material, "material")
         return self._cpp.add_wall(tuple(a), tuple(b), tuple(vel), k, bool(infinite))
+
+    def _invalidate(self) -> None:
+        self._cache = None
 
     # ------------------------------------------------------------------ running
     def run(self, steps: int | None = None, time: float | None = None) -> None:

@@ -5,6 +5,8 @@
 
 #include "floes/state/Grains.h"
 
+#include <vector>
+
 namespace floes {
 
 class Forcing {
@@ -14,6 +16,11 @@ class Forcing {
   void apply(Grains& g, double t) const { (void)g; (void)t; }
   /// The fastest forcing mode [rad/s] for the stable time step (e.g. the wave tilt mode); 0 if none.
   double fastest_rate(const Grains& g) const { (void)g; return 0.0; }
+  /// Vertical velocity of the grain centres (the `heave` variant, SPEC.md §4), by storage
+  /// position; zdot is sized by the caller and zero without waves.
+  void heave_rate(const Grains& g, double t, std::vector<double>& zdot) const {
+    (void)g; (void)t; (void)zdot;
+  }
 };
 
 }  // namespace floes

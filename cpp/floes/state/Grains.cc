@@ -30,7 +30,7 @@ Id Grains::add(double px, double py, double radius, double thickness, int mat, d
   tx.push_back(0.0);
   ty.push_back(0.0);
   phi.push_back(0.0);
-  for (auto* f : {&fx, &fy, &mx, &my, &mz}) f->push_back(0.0);
+  for (auto* f : {&fx, &fy, &mx, &my, &mz, &pfx, &pfy}) f->push_back(0.0);
   prescribed.push_back(-1);
   index_of.push_back(static_cast<Index>(id.size() - 1));
   return gid;
@@ -48,7 +48,7 @@ void apply(std::vector<T>& v, const std::vector<Index>& order, std::vector<T>& s
 void Grains::permute(const std::vector<Index>& order) {
   std::vector<double> sd;
   for (auto* v : {&r, &h, &m, &Ix, &Iz, &x, &y, &vx, &vy, &wx, &wy, &wz, &tx, &ty, &phi, &fx, &fy,
-                  &mx, &my, &mz})
+                  &mx, &my, &mz, &pfx, &pfy})
     apply(*v, order, sd);
   std::vector<Id> si;
   apply(id, order, si);

@@ -22,6 +22,8 @@ struct Grains {
   std::vector<double> phi;         // in-plane orientation [rad] (output only)
   // total force and moment of the latest evaluation [N], [N m]
   std::vector<double> fx, fy, mx, my, mz;
+  // the pair part of the force (contacts, walls, bonds; no external forcing) [N]
+  std::vector<double> pfx, pfy;
   // prescribed motion: -1 = integrated; otherwise the index of the group that sets u and omega
   std::vector<int> prescribed;
 

@@ -1,0 +1,149 @@
+// Bonds, bond creation and schedules, prescribed motion, stress diagnostics.
+#include "bindings/exports.h"
+
+#include "floes/Simulation.h"
+
+#include <pybind11/functional.h>
+
+namespace py = pybind11;
+
+namespace floes::bindings {
+
+namespace {
+
+template <class T>
+py::array_t<T> to_array(const std::vector<T>& v) {
+  return py::array_t<T>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
+TimeFunction make_function(py::object spec) {
+  // spec: ("constant", (a, b, c)) | ("ramp", (start3), (end3), t0, t1) | ("callback", f)
+  TimeFunction f;
+  auto t = spec.cast<py::tuple>();
+  const auto kind = t[0].cast<std::string>();
+  auto vec = [](py::handle h) {
+    auto a = h.cast<std::array<double, 3>>();
+    return Eigen::Vector3d(a[0], a[1], a[2]);
+  };
+  if (kind == "constant") {
+    f.kind = TimeFunction::Kind::Constant;
+    f.start = vec(t[1]);
+  } else if (kind == "ramp") {
+    f.kind = TimeFunction::Kind::Ramp;
+    f.start = vec(t[1]);
+    f.end = vec(t[2]);
+    f.t0 = t[3].cast<double>();
+    f.t1 = t[4].cast<double>();
+  } else if (kind == "callback") {
+    f.kind = TimeFunction::Kind::Callback;
+    py::function fn = t[1].cast<py::function>();
+    f.callback = [fn](double time) {
+      py::gil_scoped_acquire gil;
+      auto a = fn(time).cast<std::array<double, 3>>();
+      for (double x : a)
+        if (!std::isfinite(x))
+          throw ParameterError(cat("prescribed motion: the callable returned a non-finite value at t = ", time, " s"));
+      return Eigen::Vector3d(a[0], a[1], a[2]);
+    };
+  } else {
+    throw ParameterError("unknown time function kind '" + kind + "'");
+  }
+  return f;
+}
+
+}  // namespace
+
+void export_bonds(py::module_& m) {
+  auto cls = py::class_<Simulation>(m.attr("Simulation"));
+  cls.def("add_bond_type",
+          [](Simulation& s, double width_ratio, double length_ratio, double young,
+             double stiffness_ratio, double tensile, double compressive, double shear,
+             double thickness, double spread, double retention, double relaxation_time) {
+            BondType t{width_ratio, length_ratio, young,     stiffness_ratio, tensile,     compressive,
+                       shear,       thickness,    spread,    retention,       relaxation_time};
+            return s.add_bond_type(t);
+          })
+      .def("add_bonds", &Simulation::add_bonds)
+      .def("bond_neighbours", &Simulation::bond_neighbours)
+      .def("schedule_bonding", &Simulation::schedule_bonding)
+      .def("bond_count", &Simulation::bond_count)
+      .def("bonds",
+           [](const Simulation& s) {
+             const Bonds& B = s.bonds();
+             py::dict d;
+             d["i"] = to_array(B.i);
+             d["j"] = to_array(B.j);
+             d["type"] = to_array(B.type);
+             d["thickness"] = to_array(B.h);
+             d["created"] = to_array(B.created);
+             d["normal_force"] = to_array(B.fn);
+             d["shear_force"] = to_array(B.ft);
+             d["vertical_shear"] = to_array(B.fz);
+             d["twist"] = to_array(B.mtw);
+             d["bend_horizontal"] = to_array(B.mbt);
+             d["bend_vertical"] = to_array(B.mbz);
+             std::vector<bool> intact(B.intact.begin(), B.intact.end());
+             py::array_t<bool> ia(static_cast<py::ssize_t>(B.size()));
+             auto w = ia.mutable_unchecked<1>();
+             for (size_t p = 0; p < B.size(); ++p) w(p) = B.intact[p] != 0;
+             d["intact"] = ia;
+             d["failure_time"] = to_array(B.failed);
+             d["failure_mode"] = to_array(B.mode);
+             return d;
+           })
+      .def("failures",
+           [](const Simulation& s) {
+             const auto& F = s.failures();
+             std::vector<double> t, x, y;
+             std::vector<std::int64_t> i, j, bond;
+             std::vector<std::int8_t> mode;
+             for (const auto& f : F) {
+               t.push_back(f.time);
+               i.push_back(f.i);
+               j.push_back(f.j);
+               x.push_back(f.x);
+               y.push_back(f.y);
+               mode.push_back(static_cast<std::int8_t>(f.mode));
+               bond.push_back(f.bond);
+             }
+             py::dict d;
+             d["time"] = to_array(t);
+             d["i"] = to_array(i);
+             d["j"] = to_array(j);
+             d["x"] = to_array(x);
+             d["y"] = to_array(y);
+             d["mode"] = to_array(mode);
+             d["bond"] = to_array(bond);
+             return d;
+           })
+      .def("prescribe_motion",
+           [](Simulation& s, const std::vector<Id>& ids, py::object vel, py::object omega,
+              bool omega_full) {
+             return s.prescribe_motion(ids, make_function(vel), make_function(omega), omega_full);
+           })
+      .def("release_motion", &Simulation::release_motion)
+      .def("group_force",
+           [](Simulation& s, const std::vector<Id>& ids) {
+             const Vec2 f = s.group_force(ids);
+             return std::array<double, 2>{f.x(), f.y()};
+           })
+      .def("grain_stress", [](Simulation& s, const std::string& source) {
+        StressSource src = source == "bonds"      ? StressSource::Bonds
+                           : source == "contacts" ? StressSource::Contacts
+                                                  : StressSource::All;
+        const auto v = s.grain_stress(src);
+        const Grains& g = s.grains();
+        py::array_t<double> out({static_cast<py::ssize_t>(g.size()), py::ssize_t(2), py::ssize_t(2)});
+        auto o = out.mutable_unchecked<3>();
+        for (size_t k = 0; k < g.size(); ++k) {
+          const Index i = g.index_of[k];
+          o(k, 0, 0) = v[4 * i];
+          o(k, 0, 1) = v[4 * i + 1];
+          o(k, 1, 0) = v[4 * i + 2];
+          o(k, 1, 1) = v[4 * i + 3];
+        }
+        return out;
+      });
+}
+
+}  // namespace floes::bindings

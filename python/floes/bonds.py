@@ -1,0 +1,300 @@
+"""Bonds, bond creation, prescribed motion and stress diagnostics (SPEC.md §4, §6, §9).
+
+The methods live on ``floes.Simulation`` through ``BondsMixin``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from . import _validate as v
+from .errors import ParameterError
+
+FAILURE_MODES = {1: "tension", 2: "compression", 3: "shear"}
+
+
+@dataclass(frozen=True)
+class BondType:
+    """A family of parallel bonds (SPEC.md §1, Eqs. 11-22).
+
+    Args:
+        width_ratio (float): λ_R in (0, 1]; bond half-width R = λ_R min(r_i, r_j) [-].
+        length_ratio (float): λ_b in (0, 1]; bond length b = λ_b (r_i + r_j) [-].
+        young (float): bond Young modulus E_b [Pa], > 0; k_n = E_b / b.
+        stiffness_ratio (float): λ_ns = k_n / k_t [-], > 0.
+        tensile_strength (float): σ_t,max [Pa], > 0.
+        compressive_strength (float): σ_c,max [Pa], > 0.
+        shear_strength (float): τ_max [Pa], > 0.
+        thickness (float): mean bond thickness h_m [m], > 0.
+        thickness_spread (float): δ_h [m] in [0, 2 h_m); each bond's h is uniform in
+            [h_m − δ_h/2, h_m + δ_h/2], drawn from the simulation's seeded generator.
+        retention (float | None): γ_d per step in (0, 1] (1 = purely elastic). Default 1.
+        relaxation_time (float | None): τ_b [s] > 0 instead of `retention`: γ_d = exp(−Δt/τ_b).
+
+    Examples:
+        >>> bt = BondType(width_ratio=1.0, length_ratio=0.8, young=6e9, stiffness_ratio=2.5,
+        ...               tensile_strength=1e5, compressive_strength=1e6, shear_strength=1e6,
+        ...               thickness=1.0, thickness_spread=0.0, retention=0.995)
+        >>> bt.retention
+        0.995
+    """
+
+    width_ratio: float = 1.0
+    length_ratio: float = 0.8
+    young: float = 6e9
+    stiffness_ratio: float = 2.5
+    tensile_strength: float = 1e5
+    compressive_strength: float = 1e6
+    shear_strength: float = 1e6
+    thickness: float = 1.0
+    thickness_spread: float = 0.0
+    retention: float | None = None
+    relaxation_time: float | None = None
+
+    def __post_init__(self):
+        def put(name, value):
+            object.__setattr__(self, name, value)
+
+        put("width_ratio", v.number("width_ratio", self.width_ratio, lo=0.0, hi=1.0, lo_open=True))
+        put("length_ratio", v.number("length_ratio", self.length_ratio, lo=0.0, hi=1.0, lo_open=True))
+        put("young", v.positive("young", self.young, "Pa"))
+        put("stiffness_ratio", v.positive("stiffness_ratio", self.stiffness_ratio))
+        put("tensile_strength", v.positive("tensile_strength", self.tensile_strength, "Pa"))
+        put("compressive_strength", v.positive("compressive_strength", self.compressive_strength, "Pa"))
+        put("shear_strength", v.positive("shear_strength", self.shear_strength, "Pa"))
+        put("thickness", v.positive("thickness", self.thickness, "m"))
+        put("thickness_spread", v.number("thickness_spread", self.thickness_spread, "m", lo=0.0,
+                                         hi=2.0 * self.thickness, hi_open=True))
+        if self.retention is not None and self.relaxation_time is not None:
+            raise ParameterError("BondType: give either retention (per step) or relaxation_time [s], not both")
+        if self.retention is not None:
+            put("retention", v.number("retention", self.retention, lo=0.0, hi=1.0, lo_open=True))
+        if self.relaxation_time is not None:
+            put("relaxation_time", v.positive("relaxation_time", self.relaxation_time, "s"))
+
+    def gamma(self, dt: float) -> float:
+        """The retention factor γ_d per step of length dt [s]."""
+        if self.relaxation_time is not None:
+            return float(np.exp(-dt / self.relaxation_time))
+        return 1.0 if self.retention is None else self.retention
+
+
+@dataclass(frozen=True)
+class Ramp:
+    """A value ramped linearly in time: `start` until t0, `end` after t1, linear between.
+
+    Args:
+        start (float | sequence): value at t <= t0 (velocity [m/s] or ω [rad/s]).
+        end (float | sequence): value at t >= t1.
+        t0 (float): ramp start [s].
+        t1 (float): ramp end [s], > t0.
+    """
+
+    start: Any
+    end: Any
+    t0: float = 0.0
+    t1: float = 1.0
+
+    def __post_init__(self):
+        v.number("t0", self.t0, "s")
+        v.number("t1", self.t1, "s")
+        if not self.t1 > self.t0:
+            raise ParameterError(f"Ramp: t1 = {self.t1:g} s is not allowed; it must be > t0 = {self.t0:g} s")
+
+
+class Table(dict):
+    """A table by column (a dict of equal-length NumPy arrays)."""
+
+    def __len__(self):
+        for col in self.values():
+            return len(col)
+        return 0
+
+    def __repr__(self):
+        return f"<floes table: {len(self)} rows; columns {', '.join(self.keys())}>"
+
+
+def _vec3(name: str, value, n: int, unit: str) -> tuple:
+    a = v.array(name, value, (n,), unit)
+    out = np.zeros(3)
+    out[:n] = a
+    return tuple(out)
+
+
+def _time_function(name: str, value, n: int, unit: str):
+    """Encodes a constant, Ramp or callable for the core (3 components, first n used)."""
+    if isinstance(value, Ramp):
+        return ("ramp", _vec3(f"{name}.start", np.atleast_1d(value.start), n, unit),
+                _vec3(f"{name}.end", np.atleast_1d(value.end), n, unit), float(value.t0),
+                float(value.t1))
+    if callable(value):
+        fn: Callable = value
+
+        def call(t):
+            out = np.zeros(3)
+            out[:n] = np.asarray(fn(t), dtype=float).reshape(-1)[:n]
+            return tuple(out)
+
+        return ("callback", call)
+    return ("constant", _vec3(name, np.atleast_1d(value), n, unit))
+
+
+class BondsMixin:
+    """Bond, prescribed-motion and stress methods of ``floes.Simulation``."""
+
+    _cpp: Any
+
+    def _bond_type_index(self, bond_type: BondType) -> int:
+        if not isinstance(bond_type, BondType):
+            raise ParameterError(f"bond_type = {bond_type!r} is not allowed; give a floes.BondType")
+        table = self.__dict__.setdefault("_bond_types", {})
+        if bond_type not in table:
+            retention = 1.0 if bond_type.retention is None else bond_type.retention
+            relax = 0.0 if bond_type.relaxation_time is None else bond_type.relaxation_time
+            table[bond_type] = self._cpp.add_bond_type(
+                bond_type.width_ratio, bond_type.length_ratio, bond_type.young,
+                bond_type.stiffness_ratio, bond_type.tensile_strength,
+                bond_type.compressive_strength, bond_type.shear_strength, bond_type.thickness,
+                bond_type.thickness_spread, retention, relax)
+        return table[bond_type]
+
+    @property
+    def bond_types(self) -> list:
+        """The registered bond types, by type index."""
+        table = self.__dict__.get("_bond_types", {})
+        return [bt for bt, _ in sorted(table.items(), key=lambda kv: kv[1])]
+
+    def _ids(self, name: str, ids) -> np.ndarray:
+        a = np.asarray(ids)
+        if a.ndim == 0:
+            a = a.reshape(1)
+        if a.ndim != 1 or (a.size and a.dtype.kind not in "iu"):
+            raise ParameterError(f"{name}: give a 1-D array of integer grain ids")
+        n = self.n_grains
+        bad = (a < 0) | (a >= n)
+        if bad.any():
+            raise ParameterError(f"{name}: grain id {int(a[bad][0])} is unknown; ids run from 0 to {n - 1}")
+        return a.astype(np.int64)
+
+    def add_bonds(self, i, j, bond_type: BondType) -> int:
+        """Bonds grains i[k] and j[k] (ids) with new bonds of `bond_type` (zero initial state).
+
+        Returns:
+            int: the number of bonds made.
+        """
+        a, b = self._ids("i", i), self._ids("j", j)
+        if a.shape != b.shape:
+            raise ParameterError(f"add_bonds: i has {a.size} ids but j has {b.size}")
+        same = a == b
+        if same.any():
+            raise ParameterError(f"add_bonds: bond {int(np.flatnonzero(same)[0])} joins grain {int(a[same][0])} to itself")
+        k = self._bond_type_index(bond_type)
+        self._invalidate()
+        return int(self._cpp.add_bonds(a.tolist(), b.tolist(), k))
+
+    def bond_neighbours(self, max_gap: float, bond_type: BondType) -> int:
+        """Bonds every not-yet-bonded pair whose gap d − r_i − r_j is below `max_gap` [m].
+
+        Returns:
+            int: the number of bonds made.
+        """
+        gap = v.number("max_gap", max_gap, "m", lo=0.0)
+        k = self._bond_type_index(bond_type)
+        self._invalidate()
+        return int(self._cpp.bond_neighbours(gap, k))
+
+    def schedule_bonding(self, max_gap: float, bond_type: BondType, every: float | None = None,
+                         at: Sequence[float] | None = None) -> None:
+        """Repeats ``bond_neighbours`` at the times `at` [s] or every `every` seconds (refreezing).
+
+        A bonding due at time T happens at the end of the first step with time >= T.
+        """
+        gap = v.number("max_gap", max_gap, "m", lo=0.0)
+        if (every is None) == (at is None):
+            raise ParameterError("schedule_bonding: give exactly one of every [s] or at (times [s])")
+        k = self._bond_type_index(bond_type)
+        if every is not None:
+            self._cpp.schedule_bonding(gap, k, v.positive("every", every, "s"), [])
+        else:
+            times = v.array("at", at, (None,), "s")
+            if times.size == 0:
+                raise ParameterError("at: give at least one time [s]")
+            if np.any(times <= self.time):
+                raise ParameterError(f"at: times must be later than the current time {self.time:g} s")
+            self._cpp.schedule_bonding(gap, k, 0.0, times.tolist())
+
+    @property
+    def bonds(self):
+        """All bonds ever made (broken ones with intact = False and their last state).
+
+        Columns: i, j (grain ids, i < j), type, thickness [m], created [s], normal_force
+        (f_n, + = compression) [N], shear_force (f_t) [N], vertical_shear (f_z) [N], twist
+        (m_tw, about n) [N m], bend_horizontal (m_bt, about the horizontal axis t: out-of-plane
+        bending) [N m], bend_vertical (m_bz, about z: in-plane bending) [N m], intact (bool),
+        failure_time [s] (NaN while intact), failure_mode (0 none, 1 tension, 2 compression,
+        3 shear).
+        """
+        return Table(self._cpp.bonds())
+
+    def bond_count(self) -> int:
+        """Number of intact bonds."""
+        return int(self._cpp.bond_count())
+
+    @property
+    def failures(self):
+        """Bond failures in order: columns time [s], i, j (ids), x, y (bond point) [m], mode
+        (1 tension, 2 compression, 3 shear), bond (index into ``sim.bonds``)."""
+        return Table(self._cpp.failures())
+
+    def prescribe_motion(self, ids, velocity=(0.0, 0.0), omega=0.0) -> None:
+        """Sets the velocity and angular velocity of a group of grains from time functions.
+
+        Args:
+            ids (array of int): the grains (ids). Calling again for a grain replaces its motion.
+            velocity: (vx, vy) [m/s], a ``floes.Ramp`` of such, or a callable t -> (vx, vy).
+            omega: a scalar ω_z [rad/s] (ω_1 = ω_2 = 0: tilt held), a 3-vector (ω_1, ω_2, ω_z),
+                a ``floes.Ramp`` of either, or a callable t -> either.
+
+        The group's reaction force is ``group_force(ids)`` (SPEC.md §9.8).
+        """
+        a = self._ids("ids", ids)
+        if a.size == 0:
+            raise ParameterError("ids: the group names no grain")
+        vel = _time_function("velocity", velocity, 2, "m/s")
+
+        def size(x):
+            if isinstance(x, Ramp):
+                return np.size(x.start)
+            if callable(x):
+                return np.size(x(self.time))
+            return np.size(x)
+
+        n_omega = size(omega)
+        if n_omega not in (1, 3):
+            raise ParameterError(f"omega: give a scalar omega_z or a 3-vector [rad/s], not {n_omega} values")
+        om = _time_function("omega", omega, n_omega, "rad/s")
+        self._invalidate()
+        self._cpp.prescribe_motion(a.tolist(), vel, om, n_omega == 3)
+
+    def release_motion(self, ids) -> None:
+        """Returns the grains to integrated motion."""
+        self._cpp.release_motion(self._ids("ids", ids).tolist())
+        self._invalidate()
+
+    def group_force(self, ids) -> np.ndarray:
+        """Sum of the contact, wall and bond forces on the grains [N] (2,), from the latest
+        force evaluation (external forcing excluded): the reaction force of a strain test."""
+        return np.array(self._cpp.group_force(self._ids("ids", ids).tolist()))
+
+    def grain_stress(self, source: str = "all") -> np.ndarray:
+        """Love-Weber stress tensor of each grain [Pa], (N, 2, 2) ordered by id, compression
+        positive: σ_i = −(1/(π r_i² h_i)) Σ_j sym(ℓ_i n ⊗ F_ij) (SPEC.md §6).
+
+        Args:
+            source (str): "bonds", "contacts" (grain and wall contacts) or "all".
+        """
+        v.choice("source", source, ("bonds", "contacts", "all"))
+        return np.asarray(self._cpp.grain_stress(source))
