@@ -7,6 +7,7 @@
 namespace floes::bindings {
 
 void export_simulation(pybind11::module_& m);
-void export_bonds(pybind11::module_& m);  // adds methods to Simulation: after export_simulation
+void export_bonds(pybind11::module_& m);
+void export_state(pybind11::module_& m);  // adds methods to Simulation: after export_simulation
 
 }  // namespace floes::bindings

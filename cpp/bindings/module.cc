@@ -58,4 +58,5 @@ PYBIND11_MODULE(_core, m) {
   });
   floes::bindings::export_simulation(m);
   floes::bindings::export_bonds(m);
+  floes::bindings::export_state(m);
 }

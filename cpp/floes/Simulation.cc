@@ -723,4 +723,36 @@ std::vector<double> Simulation::grain_stress(StressSource source) {
   return s;
 }
 
+// ---------------------------------------------------------------- restart
+
+void Simulation::restore(std::int64_t step, const HistoryTable& contacts, const HistoryTable& walls) {
+  require(step >= 0, cat("step = ", step, " is not allowed; it must be >= 0"));
+  step_ = step;
+  for (Id k = 0; k < static_cast<Id>(grains_.size()); ++k)
+    require(grains_.index_of[k] >= 0 && grains_.index_of[k] < static_cast<Index>(grains_.size()),
+            "restore: grain storage does not match the ids");
+  // Keep the stored forces of the last evaluation: re-evaluating them here would use the
+  // full-step velocities instead of the half-step ones and break bitwise continuation.
+  std::vector<std::vector<double>*> arrays = {&grains_.fx, &grains_.fy, &grains_.mx, &grains_.my,
+                                              &grains_.mz, &grains_.pfx, &grains_.pfy};
+  const size_t n = grains_.size();
+  std::vector<std::vector<double>> by_id(arrays.size(), std::vector<double>(n));
+  for (size_t q = 0; q < arrays.size(); ++q)
+    for (size_t k = 0; k < n; ++k) by_id[q][k] = (*arrays[q])[grains_.index_of[k]];
+  // Per-pair results (for stresses and counts) come from an evaluation without increments.
+  lists_valid_ = false;
+  bonds_dirty_ = true;
+  rebuild_lists(true);
+  for (size_t p = 0; p < verlet_.contacts.size(); ++p)
+    verlet_.contacts.xi[p] = lookup(contacts, pair_key(grains_.id[verlet_.contacts.a[p]],
+                                                       grains_.id[verlet_.contacts.b[p]]));
+  for (size_t p = 0; p < verlet_.wall_pairs.size(); ++p)
+    verlet_.wall_pairs.xi[p] = lookup(walls, pair_key(grains_.id[verlet_.wall_pairs.grain[p]],
+                                                      static_cast<Id>(verlet_.wall_pairs.wall[p])));
+  compute_forces(false);
+  for (size_t q = 0; q < arrays.size(); ++q)
+    for (size_t k = 0; k < n; ++k) (*arrays[q])[grains_.index_of[k]] = by_id[q][k];
+  forces_valid_ = true;
+}
+
 }  // namespace floes

@@ -123,6 +123,16 @@ class Simulation {
   const VerletList& neighbours() const { return verlet_; }
   size_t memory_bytes() const;
 
+  // ---- checkpoint and restart (SPEC.md §8): the complete dynamic state
+  /// Contact and wall-contact histories by id (see HistoryTable).
+  HistoryTable contact_histories() const { return verlet_.contact_history(grains_); }
+  HistoryTable wall_histories() const { return verlet_.wall_history(grains_); }
+  /// Restores a checkpointed state after the grains, bonds, groups and schedules have been put
+  /// back (mutable_grains / mutable_bonds ...): the step counter, the histories and the forces
+  /// of the last evaluation (grain arrays fx .. mz, pfx, pfy as stored), so that the run
+  /// continues bitwise.
+  void restore(std::int64_t step, const HistoryTable& contacts, const HistoryTable& walls);
+
   /// Evaluates forces from the stored state without increments if they are not valid (§9.1).
   void ensure_forces();
   void set_num_threads(int n);
