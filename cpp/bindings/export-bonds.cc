@@ -118,8 +118,9 @@ void export_bonds(py::module_& m) {
            })
       .def("prescribe_motion",
            [](Simulation& s, const std::vector<Id>& ids, py::object vel, py::object omega,
-              bool omega_full) {
-             return s.prescribe_motion(ids, make_function(vel), make_function(omega), omega_full);
+              bool omega_full, bool omega_free) {
+             return s.prescribe_motion(ids, make_function(vel), make_function(omega), omega_full,
+                                       omega_free);
            })
       .def("release_motion", &Simulation::release_motion)
       .def("group_force",

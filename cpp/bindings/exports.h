@@ -9,5 +9,6 @@ namespace floes::bindings {
 void export_simulation(pybind11::module_& m);
 void export_bonds(pybind11::module_& m);
 void export_state(pybind11::module_& m);  // adds methods to Simulation: after export_simulation
+void export_forcing(pybind11::module_& m);  // adds forcing_* methods to Simulation: after export_simulation
 
 }  // namespace floes::bindings

@@ -49,6 +49,8 @@ PYBIND11_MODULE(_core, m) {
     omp_set_num_threads(n);
 #endif
   });
+  m.def("set_parallel_threshold", [](std::int64_t n) { floes::parallel_min() = n < 0 ? 0 : n; },
+        "Loops over fewer items than this run on one thread (default 2048; tests set 0).");
   m.def("get_num_threads", []() {
 #ifdef _OPENMP
     return omp_get_max_threads();
@@ -59,4 +61,5 @@ PYBIND11_MODULE(_core, m) {
   floes::bindings::export_simulation(m);
   floes::bindings::export_bonds(m);
   floes::bindings::export_state(m);
+  floes::bindings::export_forcing(m);
 }

@@ -136,7 +136,7 @@ void Simulation::compute_contacts(const Law& law, bool increment) {
   const std::int64_t np = static_cast<std::int64_t>(P.size());
   const double dt = opt_.dt;
   const bool limit = opt_.limit_force;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if(np > parallel_min())
   for (std::int64_t p = 0; p < np; ++p) {
     const Index i = P.a[p], j = P.b[p];
     double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
@@ -179,7 +179,7 @@ void Simulation::compute_wall_contacts(const Law& law, bool increment) {
   const std::int64_t np = static_cast<std::int64_t>(W.size());
   const double dt = opt_.dt, t = time();
   const bool limit = opt_.limit_force;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if(np > parallel_min())
   for (std::int64_t p = 0; p < np; ++p) {
     const Index i = W.grain[p];
     const Wall& wall = walls_[W.wall[p]];
@@ -218,7 +218,7 @@ void Simulation::gather() {
   const auto& W = verlet_.wall_pairs;
   const auto& B = bonds_;
   const std::int64_t n = static_cast<std::int64_t>(g.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if(n > parallel_min())
   for (std::int64_t i = 0; i < n; ++i) {
     double fx = 0.0, fy = 0.0, mz = 0.0;
     for (std::int64_t k = P.gather.offsets[i]; k < P.gather.offsets[i + 1]; ++k) {
@@ -294,6 +294,7 @@ void Simulation::ensure_forces() {
 
 void Simulation::run(std::int64_t steps) {
   require(steps >= 0, cat("steps = ", steps, " is not allowed; it must be >= 0"));
+  forcing_.validate_for_run(grains_, time(), static_cast<double>(step_ + steps) * opt_.dt);
   if (opt_.check_dt) {
     const double sdt = stable_dt();
     if (opt_.dt > sdt)
@@ -321,7 +322,7 @@ void Simulation::check_finite() const {
   const auto& g = grains_;
   const std::int64_t n = static_cast<std::int64_t>(g.size());
   int bad = 0;
-#pragma omp parallel for schedule(static) reduction(| : bad)
+#pragma omp parallel for schedule(static) reduction(| : bad) if(n > parallel_min())
   for (std::int64_t i = 0; i < n; ++i) {
     const double s = g.x[i] + g.y[i] + g.vx[i] + g.vy[i] + g.wx[i] + g.wy[i] + g.wz[i] + g.tx[i] +
                      g.ty[i];
@@ -553,7 +554,7 @@ void Simulation::compute_bonds(bool increment) {
   }
   std::vector<double> gamma(bond_types_.size());
   for (size_t k = 0; k < bond_types_.size(); ++k) gamma[k] = bond_types_[k].gamma(dt);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if(nb > parallel_min())
   for (std::int64_t p = 0; p < nb; ++p) {
     if (!B.intact[p]) continue;
     const int t = B.type[p];
@@ -566,7 +567,7 @@ void Simulation::end_of_step() {
   auto& B = bonds_;
   const std::int64_t nb = static_cast<std::int64_t>(B.size());
   int any = 0;
-#pragma omp parallel for schedule(static) reduction(| : any)
+#pragma omp parallel for schedule(static) reduction(| : any) if(nb > parallel_min())
   for (std::int64_t p = 0; p < nb; ++p) any |= (B.intact[p] && B.failing[p]) ? 1 : 0;
   if (any) {
     const double t = time();
@@ -598,16 +599,19 @@ void Simulation::end_of_step() {
 // ---------------------------------------------------------------- prescribed motion
 
 int Simulation::prescribe_motion(const std::vector<Id>& ids, const TimeFunction& velocity,
-                                 const TimeFunction& omega, bool omega_full) {
+                                 const TimeFunction& omega, bool omega_full, bool omega_free) {
   require(!ids.empty(), "prescribe_motion: the group names no grain");
   for (Id gid : ids) grains_.at(gid);
   release_motion(ids);
-  PrescribedGroup grp{ids, velocity, omega, omega_full};
+  PrescribedGroup grp{ids, velocity, omega, omega_full, omega_free};
   std::sort(grp.ids.begin(), grp.ids.end());
   grp.ids.erase(std::unique(grp.ids.begin(), grp.ids.end()), grp.ids.end());
   groups_.push_back(std::move(grp));
   const int k = static_cast<int>(groups_.size() - 1);
-  for (Id gid : groups_[k].ids) grains_.prescribed[grains_.index_of[gid]] = k;
+  for (Id gid : groups_[k].ids) {
+    grains_.prescribed[grains_.index_of[gid]] = k;
+    grains_.prescribed_omega[grains_.index_of[gid]] = omega_free ? 0 : 1;
+  }
   apply_prescribed(time());
   invalidate();
   return k;
@@ -630,8 +634,12 @@ void Simulation::release_motion(const std::vector<Id>& ids) {
     if (!grp.ids.empty()) kept.push_back(std::move(grp));
   groups_.swap(kept);
   for (auto& p : grains_.prescribed) p = -1;
+  for (auto& p : grains_.prescribed_omega) p = 0;
   for (size_t k = 0; k < groups_.size(); ++k)
-    for (Id gid : groups_[k].ids) grains_.prescribed[grains_.index_of[gid]] = static_cast<int>(k);
+    for (Id gid : groups_[k].ids) {
+      grains_.prescribed[grains_.index_of[gid]] = static_cast<int>(k);
+      grains_.prescribed_omega[grains_.index_of[gid]] = groups_[k].omega_free ? 0 : 1;
+    }
 }
 
 void Simulation::apply_prescribed(double t) {
@@ -642,6 +650,7 @@ void Simulation::apply_prescribed(double t) {
       const Index i = grains_.index_of[gid];
       grains_.vx[i] = v[0];
       grains_.vy[i] = v[1];
+      if (grp.omega_free) continue;
       if (grp.omega_full) {
         grains_.wx[i] = w[0];
         grains_.wy[i] = w[1];

@@ -86,7 +86,7 @@ class Simulation {
   /// The group's grains get u and omega from the functions instead of integration; a grain
   /// already in another group moves to this one. Returns the group index.
   int prescribe_motion(const std::vector<Id>& ids, const TimeFunction& velocity,
-                       const TimeFunction& omega, bool omega_full);
+                       const TimeFunction& omega, bool omega_full, bool omega_free = false);
   void release_motion(const std::vector<Id>& ids);
   const std::vector<PrescribedGroup>& groups() const { return groups_; }
   /// Sum of contact, wall and bond forces on the grains (latest evaluation) [N].

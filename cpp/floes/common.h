@@ -58,6 +58,15 @@ inline void require_positive(double v, const std::string& name, const std::strin
 
 constexpr double kPi = 3.14159265358979323846;
 
+/// Loops shorter than this run on one thread: a parallel region costs more than it saves, and
+/// on a loaded machine a waiting thread can cost a whole time slice. (Results do not depend on
+/// it: every loop is deterministic for any thread count.)
+/// Tests lower it to exercise the threads on small systems.
+inline std::int64_t& parallel_min() {
+  static std::int64_t value = 2048;
+  return value;
+}
+
 /// SplitMix64: a small, fast generator whose whole state is one 64-bit word, so that a
 /// checkpoint holds it exactly (SPEC.md §8).
 struct Random {

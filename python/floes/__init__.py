@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from importlib.metadata import PackageNotFoundError, version as _version
 
-from . import _core, analysis
+from . import _core, analysis, sample
 from .errors import NonFiniteError, ParameterError, StabilityError
 from .bonds import BondType, Ramp
 from .materials import Material

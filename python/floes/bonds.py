@@ -256,7 +256,8 @@ class BondsMixin:
             ids (array of int): the grains (ids). Calling again for a grain replaces its motion.
             velocity: (vx, vy) [m/s], a ``floes.Ramp`` of such, or a callable t -> (vx, vy).
             omega: a scalar ω_z [rad/s] (ω_1 = ω_2 = 0: tilt held), a 3-vector (ω_1, ω_2, ω_z),
-                a ``floes.Ramp`` of either, or a callable t -> either.
+                a ``floes.Ramp`` of either, a callable t -> either, or None: only the velocity
+                is prescribed and the rotation is integrated (e.g. a free tip of a cantilever).
 
         The group's reaction force is ``group_force(ids)`` (SPEC.md §9.8).
         """
@@ -272,12 +273,13 @@ class BondsMixin:
                 return np.size(x(self.time))
             return np.size(x)
 
-        n_omega = size(omega)
+        free = omega is None
+        n_omega = 1 if free else size(omega)
         if n_omega not in (1, 3):
             raise ParameterError(f"omega: give a scalar omega_z or a 3-vector [rad/s], not {n_omega} values")
-        om = _time_function("omega", omega, n_omega, "rad/s")
+        om = _time_function("omega", 0.0 if free else omega, n_omega, "rad/s")
         self._invalidate()
-        self._cpp.prescribe_motion(a.tolist(), vel, om, n_omega == 3)
+        self._cpp.prescribe_motion(a.tolist(), vel, om, n_omega == 3, free)
 
     def release_motion(self, ids) -> None:
         """Returns the grains to integrated motion."""

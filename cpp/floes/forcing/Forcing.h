@@ -1,26 +1,87 @@
-// External forcing of the grains (SPEC.md §5): drag, Coriolis, waves. Applied per grain after the
-// pair forces are gathered, so it keeps pair-first-then-gather determinism.
-// (Owned by the forcing work: issue "Forcing and waves". With no terms set it adds nothing.)
+// External forcing of the grains (SPEC.md §5): air and water drag (Eqs. 28-30), Coriolis
+// (Eq. 23), wind and current fields, surface waves (Sect. 6.3: orbital current and wave torque,
+// Eq. 34 in rotation angles). Applied per grain after the pair forces are gathered: each grain's
+// external force depends on its own state only, so results stay bitwise identical for any
+// number of threads. With no terms set it adds nothing.
 #pragma once
 
+#include "floes/forcing/Fields.h"
+#include "floes/forcing/Waves.h"
 #include "floes/state/Grains.h"
 
 #include <vector>
 
 namespace floes {
 
+/// Drag parameters (Eqs. 28-30). The coefficients have no default: drag exists once set.
+struct DragParams {
+  double air_density = 1.3;       // rho_a [kg m^-3]
+  double water_density = 1025.0;  // rho_w [kg m^-3]
+  double skin_air = 0.0;          // C_ha [-]
+  double skin_water = 0.0;        // C_hw [-]
+  double form_air = 0.0;          // C_va [-]
+  double form_water = 0.0;        // C_vw [-]
+
+  void validate() const;
+};
+
 class Forcing {
  public:
-  /// Adds the external forces and moments at time t [s] to g.fx, fy, mx, my, mz, using the
-  /// current (half-step) velocities.
-  void apply(Grains& g, double t) const { (void)g; (void)t; }
-  /// The fastest forcing mode [rad/s] for the stable time step (e.g. the wave tilt mode); 0 if none.
-  double fastest_rate(const Grains& g) const { (void)g; return 0.0; }
-  /// Vertical velocity of the grain centres (the `heave` variant, SPEC.md §4), by storage
-  /// position; zdot is sized by the caller and zero without waves.
-  void heave_rate(const Grains& g, double t, std::vector<double>& zdot) const {
-    (void)g; (void)t; (void)zdot;
+  static constexpr double kEarthRotation = 7.2921e-5;  // Omega [rad/s] (SPEC.md §5)
+  static constexpr double kDefaultWaterDensity = 1025.0;
+
+  // ---- configuration
+  void set_drag(const DragParams& p);
+  void clear_drag() { has_drag_ = false; }
+  bool has_drag() const { return has_drag_; }
+  const DragParams& drag() const { return drag_; }
+  /// Water density used by the wave torque: the drag's, else 1025 kg m^-3 [kg m^-3].
+  double water_density() const { return has_drag_ ? drag_.water_density : kDefaultWaterDensity; }
+
+  /// Wind u_a and current u_w (two components, [m/s]); an inactive Field clears them.
+  void set_wind(Field f);
+  void set_current(Field f);
+  /// Latitude [degrees] for Coriolis (one component, values in [-90, 90]); inactive: no Coriolis.
+  void set_latitude(Field f);
+  const Field& wind() const { return wind_; }
+  const Field& current() const { return current_; }
+  const Field& latitude() const { return latitude_; }
+
+  void set_waves(Waves w) { waves_ = std::move(w); }
+  void clear_waves() { waves_ = Waves(); }
+  const Waves& waves() const { return waves_; }
+
+  bool any() const {
+    return has_drag_ || wind_.active() || current_.active() || latitude_.active() ||
+           waves_.active();
   }
+
+  // ---- running
+  /// Checks before a run over times [t0, t1] [s]: wind or current without drag (ParameterError),
+  /// grid time cover, floating grains (density <= water density) when drag is set.
+  void validate_for_run(const Grains& g, double t0, double t1) const;
+
+  /// Adds the external forces and moments at time t [s] to g.fx, fy, mx, my, mz, using the
+  /// current (half-step) velocities. Throws ParameterError if a grid does not cover a grain
+  /// (naming the grain, its position and the grid's extent) or the time.
+  void apply(Grains& g, double t) const;
+
+  /// The fastest forcing mode [rad/s] for the stable time step: the wave tilt mode sqrt(c/I_x)
+  /// with c = (pi/4) ((rho + rho_w)/2) g r^4 (SPEC.md §8); 0 without waves.
+  double fastest_rate(const Grains& g) const;
+
+  /// Vertical velocity of the grain centres (the `heave` variant, SPEC.md §4), by storage
+  /// position: d(xi_bar)/dt at x_i with the waves' averaging rule and the ramp's rate; zero
+  /// without waves. zdot is sized by the caller (g.size()).
+  void heave_rate(const Grains& g, double t, std::vector<double>& zdot) const;
+
+ private:
+  void report_uncovered(const Grains& g, double t) const;
+
+  bool has_drag_ = false;
+  DragParams drag_;
+  Field wind_, current_, latitude_;
+  Waves waves_;
 };
 
 }  // namespace floes

@@ -39,6 +39,7 @@ struct PrescribedGroup {
   TimeFunction velocity;   // components 0, 1 used [m/s]
   TimeFunction omega;      // [rad/s]
   bool omega_full = false; // false: a scalar sets omega_z, omega_1 = omega_2 = 0 (tilt held)
+  bool omega_free = false; // true: only the velocity is prescribed; omega is integrated
 };
 
 }  // namespace floes

@@ -4,12 +4,14 @@ namespace floes {
 
 void VelocityVerlet::kick(Grains& g, double h) {
   const std::int64_t n = static_cast<std::int64_t>(g.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if(n > parallel_min())
   for (std::int64_t i = 0; i < n; ++i) {
-    if (g.prescribed[i] >= 0) continue;
-    const double inv_m = 1.0 / g.m[i];
-    g.vx[i] += h * g.fx[i] * inv_m;
-    g.vy[i] += h * g.fy[i] * inv_m;
+    if (g.prescribed[i] < 0) {
+      const double inv_m = 1.0 / g.m[i];
+      g.vx[i] += h * g.fx[i] * inv_m;
+      g.vy[i] += h * g.fy[i] * inv_m;
+    }
+    if (g.prescribed_omega[i]) continue;
     // Eq. 7: I_x d(omega_h)/dt = (I_z - I_x) omega_z (n x omega)_h + M_h, n x omega = (-w2, w1)
     const double w1 = g.wx[i], w2 = g.wy[i], w3 = g.wz[i];
     const double gyro = (g.Iz[i] - g.Ix[i]) * w3;
@@ -21,7 +23,7 @@ void VelocityVerlet::kick(Grains& g, double h) {
 
 void VelocityVerlet::drift(Grains& g, const Box& box, double dt) {
   const std::int64_t n = static_cast<std::int64_t>(g.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if(n > parallel_min())
   for (std::int64_t i = 0; i < n; ++i) {
     g.x[i] += dt * g.vx[i];
     g.y[i] += dt * g.vy[i];

@@ -9,7 +9,7 @@ namespace floes {
 
 struct VelocityVerlet {
   /// u += F/m h; omega from Eqs. 7-8 with the gyroscopic term evaluated explicitly with the
-  /// velocities at the start of the kick. Grains under prescribed motion are skipped.
+  /// velocities at the start of the kick. Prescribed velocities and angular velocities are skipped.
   static void kick(Grains& g, double h);
   /// x += u dt (wrapped into periodic boxes); theta += omega_h dt; phi += omega_z dt.
   static void drift(Grains& g, const Box& box, double dt);

@@ -31,9 +31,12 @@ std::unique_ptr<Simulation> make_benchmark(const BenchmarkSpec& spec, const Simu
       double x = (c + 0.5 * (r % 2)) * a, y = r * a * ratio;
       double rad = spec.radius;
       if (spec.packing == "poly") {
-        rad = spec.radius * (0.8 + 0.2 * (0.5 + 0.5 * u(rng)));  // 0.8 .. 1.0 of the lattice radius
-        x += 0.05 * spec.radius * u(rng);
-        y += 0.05 * spec.radius * u(rng);
+        // A dense contact network: radii 1.0 .. 1.1 of half the lattice spacing and centres
+        // jittered by up to 1 % of it, so nearly every neighbour pair overlaps (by 0 .. 10 % of
+        // the spacing, with jitter), with forces that vary from contact to contact.
+        rad = 0.5 * a * (1.05 + 0.05 * u(rng));
+        x += 0.01 * a * u(rng);
+        y += 0.01 * a * u(rng);
       }
       box.wrap(x, y);
       sim->add_grain(x, y, rad, 1.5, mat, 0.01 * u(rng), 0.01 * u(rng), 0, 0, 0);

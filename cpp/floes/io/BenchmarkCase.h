@@ -1,5 +1,6 @@
 // Generated benchmark systems for floes-sim (until a case file is given): a squeezed periodic
-// triangular lattice (six contacts per grain) or a polydisperse jittered packing.
+// triangular lattice (six contacts per grain) or a polydisperse, jittered, overlapping pack on
+// the same lattice (nearly six contacts per grain, contact forces varying from pair to pair).
 #pragma once
 
 #include "floes/Simulation.h"

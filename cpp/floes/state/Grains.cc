@@ -32,6 +32,7 @@ Id Grains::add(double px, double py, double radius, double thickness, int mat, d
   phi.push_back(0.0);
   for (auto* f : {&fx, &fy, &mx, &my, &mz, &pfx, &pfy}) f->push_back(0.0);
   prescribed.push_back(-1);
+  prescribed_omega.push_back(0);
   index_of.push_back(static_cast<Index>(id.size() - 1));
   return gid;
 }
@@ -55,6 +56,8 @@ void Grains::permute(const std::vector<Index>& order) {
   std::vector<int> sn;
   apply(material, order, sn);
   apply(prescribed, order, sn);
+  std::vector<std::uint8_t> su;
+  apply(prescribed_omega, order, su);
   for (size_t k = 0; k < id.size(); ++k) index_of[id[k]] = static_cast<Index>(k);
 }
 

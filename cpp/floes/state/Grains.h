@@ -26,6 +26,7 @@ struct Grains {
   std::vector<double> pfx, pfy;
   // prescribed motion: -1 = integrated; otherwise the index of the group that sets u and omega
   std::vector<int> prescribed;
+  std::vector<std::uint8_t> prescribed_omega;  // 1: omega is prescribed too (else integrated)
 
   std::vector<Index> index_of;  // id -> storage position (ids are 0 .. n_ids-1)
 

@@ -1,0 +1,148 @@
+#include "floes/forcing/Fields.h"
+
+#include <algorithm>
+
+namespace floes {
+
+namespace {
+// Times within this fraction of the record spacing beyond a grid's first or last record count as
+// covered (time = step * dt carries round-off).
+constexpr double kTimeSlack = 1e-9;
+
+void check_axis(const std::string& field, const char* axis, const Axis& a, bool allow_single,
+                const char* unit) {
+  require(a.n >= (allow_single ? 1 : 2),
+          cat(field, " grid: the ", axis, " axis has ", a.n, " nodes; it needs at least ",
+              allow_single ? 1 : 2));
+  require(std::isfinite(a.start), cat(field, " grid: ", axis, " start = ", a.start, " ", unit,
+                                      " is not allowed; it must be finite"));
+  if (a.n >= 2)
+    require(std::isfinite(a.step) && a.step > 0.0,
+            cat(field, " grid: ", axis, " spacing = ", a.step, " ", unit,
+                " is not allowed; the axis must be increasing (spacing > 0)"));
+}
+}  // namespace
+
+Field Field::constant(const std::string& name, const std::vector<double>& values) {
+  require(!values.empty() && values.size() <= 2,
+          cat(name, ": a constant field has 1 or 2 components, not ", values.size()));
+  for (size_t c = 0; c < values.size(); ++c)
+    require_finite(values[c], cat(name, "[", c, "]"));
+  Field f;
+  f.kind_ = Kind::Constant;
+  f.name_ = name;
+  f.ncomp_ = static_cast<int>(values.size());
+  f.const_ = values;
+  return f;
+}
+
+Field Field::grid(const std::string& name, int components, const Axis& x, const Axis& y,
+                  const Axis& t, std::vector<double> data) {
+  require(components == 1 || components == 2,
+          cat(name, " grid: components = ", components, " is not allowed; it must be 1 or 2"));
+  check_axis(name, "x", x, false, "m");
+  check_axis(name, "y", y, false, "m");
+  check_axis(name, "time", t, true, "s");
+  const size_t want = static_cast<size_t>(components) * t.n * y.n * x.n;
+  require(data.size() == want, cat(name, " grid: ", data.size(), " values given; the axes need ",
+                                   components, " x ", t.n, " x ", y.n, " x ", x.n, " = ", want));
+  for (size_t k = 0; k < data.size(); ++k)
+    if (!std::isfinite(data[k])) {
+      const size_t plane = static_cast<size_t>(x.n) * y.n;
+      const size_t c = k / (plane * t.n), it = (k / plane) % t.n, iy = (k / x.n) % y.n,
+                   ix = k % x.n;
+      throw ParameterError(cat(name, " grid: value [component ", c, ", t ", it, ", y ", iy,
+                               ", x ", ix, "] = ", data[k],
+                               " is not allowed; every value must be finite"));
+    }
+  Field f;
+  f.kind_ = Kind::Grid;
+  f.name_ = name;
+  f.ncomp_ = components;
+  f.ax_[0] = x;
+  f.ax_[1] = y;
+  f.ax_[2] = t;
+  if (t.n == 1) f.ax_[2].step = 1.0;
+  f.data_ = std::move(data);
+  return f;
+}
+
+Field Field::function(const std::string& name, int components, Callback cb) {
+  require(components == 1 || components == 2,
+          cat(name, ": components = ", components, " is not allowed; it must be 1 or 2"));
+  require(static_cast<bool>(cb), cat(name, ": the function is empty"));
+  Field f;
+  f.kind_ = Kind::Function;
+  f.name_ = name;
+  f.ncomp_ = components;
+  f.cb_ = std::make_shared<const Callback>(std::move(cb));
+  return f;
+}
+
+void Field::restrict_range(double lo, double hi, const std::string& unit) {
+  lo_ = lo;
+  hi_ = hi;
+  unit_ = unit;
+  const std::vector<double>& v = kind_ == Kind::Grid ? data_ : const_;
+  for (size_t k = 0; k < v.size(); ++k)
+    require(v[k] >= lo && v[k] <= hi,
+            cat(name_, (kind_ == Kind::Grid ? " grid value [" : " value ["), k, "] = ", v[k], " ",
+                unit, " is not allowed; it must lie in [", lo, ", ", hi, "] ", unit));
+}
+
+std::string Field::extent() const {
+  if (kind_ != Kind::Grid) return "everywhere";
+  std::string s = cat("x in [", ax_[0].start, ", ", ax_[0].end(), "] m, y in [", ax_[1].start,
+                      ", ", ax_[1].end(), "] m, ");
+  if (ax_[2].n == 1) return s + "any time (one record: constant in time)";
+  return s + cat("t in [", ax_[2].start, ", ", ax_[2].end(), "] s");
+}
+
+void Field::check_time_cover(double t0, double t1) const {
+  if (kind_ != Kind::Grid || ax_[2].n == 1) return;
+  const Axis& a = ax_[2];
+  const double slack = kTimeSlack * a.step;
+  const bool ok = t0 >= a.start - slack && t1 <= a.end() + slack;
+  require(ok, cat(name_, " grid does not cover the run's times [", t0, ", ", t1,
+                  "] s: its records span t in [", a.start, ", ", a.end(),
+                  "] s (no extrapolation, SPEC.md §9.10); extend the grid or shorten the run"));
+}
+
+void Field::prepare(const double* x, const double* y, size_t n, double t) const {
+  if (kind_ == Kind::Grid) {
+    const Axis& a = ax_[2];
+    if (a.n == 1) {
+      tw_ = AxisWeight{0, 0.0};
+      tk1_ = 0;
+      return;
+    }
+    const double u = (t - a.start) / a.step;
+    const double top = static_cast<double>(a.n - 1);
+    if (!(u >= -kTimeSlack && u <= top + kTimeSlack))
+      throw ParameterError(cat(name_, " grid does not cover time t = ", t, " s: its records span t in [",
+                               a.start, ", ", a.end(), "] s (no extrapolation, SPEC.md §9.10)"));
+    const double uc = std::min(std::max(u, 0.0), top);
+    int k = std::min(static_cast<int>(uc), a.n - 2);
+    tw_ = AxisWeight{k, uc - k};
+    tk1_ = k + 1;
+  } else if (kind_ == Kind::Function) {
+    bx_.assign(x, x + n);
+    by_.assign(y, y + n);
+    buf_.assign(static_cast<size_t>(ncomp_) * n, 0.0);
+    nbuf_ = n;
+    (*cb_)(bx_, by_, t, buf_);
+    require(buf_.size() == static_cast<size_t>(ncomp_) * n,
+            cat(name_, " function returned ", buf_.size(), " values; ", ncomp_ * n, " expected"));
+    for (size_t k = 0; k < buf_.size(); ++k)
+      require(std::isfinite(buf_[k]), cat(name_, " function returned a non-finite value (",
+                                          buf_[k], ") at position (", bx_[k % n], ", ",
+                                          by_[k % n], ") m, t = ", t, " s"));
+    for (size_t k = 0; k < buf_.size(); ++k)
+      require(buf_[k] >= lo_ && buf_[k] <= hi_,
+              cat(name_, " function returned ", buf_[k], " ", unit_, " at position (", bx_[k % n],
+                  ", ", by_[k % n], ") m, t = ", t, " s; values must lie in [", lo_, ", ", hi_,
+                  "] ", unit_));
+  }
+}
+
+}  // namespace floes

@@ -1,0 +1,104 @@
+// Surface waves (Sect. 6.3, SPEC.md §5): a sum of linear components
+//   xi = S(t/t_ramp) sum_n a_n cos(k_n . x - omega_n t + phi_n)                        (Eq. 31)
+// in deep water (omega^2 = g k) or finite depth H (omega^2 = g k tanh kH, solved once per
+// component by safeguarded Newton). Per grain it gives the grain-averaged surface slope (for the
+// wave torque, Eq. 34), the orbital current (Eqs. 32-33; finite depth: omega a coth(kH), §9.9)
+// and the heave rate d(xi_bar)/dt, by one of two averaging rules:
+//   diameter: slope_k = (xi(x + r e_k) - xi(x - r e_k)) / 2r, current and heave x sin(kr)/(kr);
+//   disk:     slope, current and heave x 2 J1(kr)/(kr) (the exact average over the disk).
+//
+// Two evaluation paths give the same sums: a direct one for any list of components, and a
+// lattice one for spectra discretised on a uniform wavenumber grid k_f = k0 + f dk times a set
+// of directions (Waves.jonswap's default), where exp(i k_f s) follows from exp(i k0 s) by the
+// recurrence z <- z exp(i dk s): per grain and direction a few sines, per component a few
+// multiplications.
+#pragma once
+
+#include "floes/common.h"
+
+#include <limits>
+#include <vector>
+
+namespace floes {
+
+enum class WaveAverage { Diameter, Disk };
+
+struct WaveSpec {
+  std::vector<double> amplitude;  // a_n [m], >= 0
+  std::vector<double> omega;      // angular frequency omega_n [rad/s], > 0
+  std::vector<double> direction;  // propagation direction, counter-clockwise from +x [rad]
+  std::vector<double> phase;      // phi_n [rad]
+  double depth = std::numeric_limits<double>::infinity();  // H [m]; infinite = deep water
+  double gravity = 9.81;          // g [m/s^2]
+  WaveAverage average = WaveAverage::Diameter;
+  double ramp = 0.0;              // t_ramp [s]; 0 = on at t = 0
+  // Optional lattice layout (components ordered n = f * nd + d, wavenumber k0 + f dk, direction
+  // of d the same for every f): enables the fast path. nf = 0: none.
+  int lattice_nf = 0, lattice_nd = 0;
+  double lattice_k0 = 0.0, lattice_dk = 0.0;
+
+  void validate() const;
+};
+
+/// What a grain sees of the waves (ramp included).
+struct WaveSample {
+  double s1 = 0, s2 = 0;  // grain-averaged surface slope d(xi)/dx1, d(xi)/dx2 [-]
+  double ux = 0, uy = 0;  // grain-averaged orbital current [m/s]
+};
+
+/// Solves omega^2 = g k tanh(k H) for k (H infinite: k = omega^2 / g) [rad/m].
+double wavenumber(double omega, double depth, double gravity);
+
+class Waves {
+ public:
+  Waves() = default;
+  explicit Waves(const WaveSpec& spec);
+
+  bool active() const { return !a_.empty(); }
+  size_t size() const { return a_.size(); }
+  const WaveSpec& spec() const { return spec_; }
+  const std::vector<double>& wavenumbers() const { return k_; }
+  double gravity() const { return spec_.gravity; }
+  bool lattice() const { return nf_ > 0; }
+
+  double ramp_factor(double t) const;  // S(t / t_ramp)
+  double ramp_rate(double t) const;    // dS/dt [1/s]
+
+  /// Surface elevation at a point (no averaging), ramp included [m].
+  double elevation(double x, double y, double t) const;
+
+  /// Serial per-evaluation set-up at time t (component phases, ramp). Call before sample/heave.
+  void prepare(double t) const;
+  /// Doubles of per-thread scratch that sample() and heave() need.
+  size_t scratch_size() const;
+  /// Slope and (if want_current) orbital current seen by a grain of radius r at (x, y).
+  void sample(double x, double y, double r, bool want_current, double* scratch,
+              WaveSample& out) const;
+  /// d(xi_bar)/dt at (x, y) for a grain of radius r, with the averaging rule and the ramp rate.
+  double heave(double x, double y, double r, double* scratch) const;
+
+ private:
+  template <bool Disk, bool Slope, bool Current, bool Heave, bool Fast>
+  void direct(double x, double y, double r, double* scratch, double* out) const;
+  template <bool Disk, bool Slope, bool Current, bool Heave, bool Fast>
+  void on_lattice(double x, double y, double r, double* scratch, double* out) const;
+  template <bool Slope, bool Current, bool Heave>
+  void dispatch(double x, double y, double r, double* scratch, double* out) const;
+  template <bool Disk, bool Slope, bool Current, bool Heave>
+  void dispatch_rule(double x, double y, double r, double* scratch, double* out) const;
+
+  WaveSpec spec_;
+  // per component
+  std::vector<double> a_, w_, k_, kx_, ky_, ux_, uy_, orb_;  // orb_ = omega a coth(kH) [m/s]
+  double kmax_ = 0.0;
+  // lattice: nf frequencies x nd directions
+  int nf_ = 0, nd_ = 0;
+  double k0_ = 0.0, dk_ = 0.0;
+  std::vector<double> kf_, wf_, cothf_, cd_, sd_;
+  // per evaluation (prepare): phase phi_n - omega_n t reduced to [-pi, pi], and for the lattice
+  // a_n exp(i (phi_n - omega_n t))
+  mutable std::vector<double> c_, pr_, pi_;
+  mutable double S_ = 1.0, dS_ = 0.0;
+};
+
+}  // namespace floes
