@@ -58,6 +58,8 @@ py::array_t<double> by_id(const Grains& g, const std::vector<double>& v) {
 }  // namespace
 
 void export_forcing(py::module_& m) {
+  m.def("wave_number", &wavenumber, py::arg("omega"), py::arg("depth"), py::arg("gravity"),
+        "k [rad/m] solving omega^2 = g k tanh(k H) (H = inf: deep water)");
   auto cls = py::class_<Simulation>(m.attr("Simulation"));
   cls.def("forcing_set_drag",
           [](Simulation& s, double ra, double rw, double cha, double chw, double cva, double cvw) {

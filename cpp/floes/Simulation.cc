@@ -440,6 +440,9 @@ size_t Simulation::memory_bytes() const {
   size_t b = g.id.capacity() * sizeof(Id) + g.material.capacity() * sizeof(int) * 2 +
              g.index_of.capacity() * sizeof(Index) + g.x.capacity() * sizeof(double) * 22;
   b += verlet_.contacts.bytes();
+  // bonds: 2 ids, type, 23 doubles, 4 bytes of flags, 2 storage positions, gather entries
+  b += bonds_.size() * (2 * sizeof(Id) + sizeof(int) + 23 * sizeof(double) + 4 + 2 * sizeof(Index)) +
+       bonds_.gather.entries.capacity() * 8 + bonds_.gather.offsets.capacity() * 8;
   return b;
 }
 
@@ -538,12 +541,14 @@ void Simulation::refresh_bonds() {
     kb[p] = B.i[p];
   }
   build_gather(grains_.size(), B.a, B.b, ka, kb, B.gather);
+  for (size_t p = 0; p < nb; ++p) ParallelBond::prepare(B, p, grains_, bond_types_[B.type[p]]);
   bonds_dirty_ = false;
 }
 
 void Simulation::compute_bonds(bool increment) {
   auto& B = bonds_;
   const std::int64_t nb = static_cast<std::int64_t>(B.size());
+  any_failing_ = false;
   if (nb == 0) return;
   const double dt = opt_.dt;
   const double* zdot = nullptr;
@@ -554,22 +559,22 @@ void Simulation::compute_bonds(bool increment) {
   }
   std::vector<double> gamma(bond_types_.size());
   for (size_t k = 0; k < bond_types_.size(); ++k) gamma[k] = bond_types_[k].gamma(dt);
-#pragma omp parallel for schedule(static) if(nb > parallel_min())
+  int any = 0;
+#pragma omp parallel for schedule(static) reduction(| : any) if(nb > parallel_min())
   for (std::int64_t p = 0; p < nb; ++p) {
     if (!B.intact[p]) continue;
     const int t = B.type[p];
     ParallelBond::eval(B, static_cast<size_t>(p), grains_, box_, bond_types_[t], gamma[t], dt, q3d_,
                        zdot, increment);
+    any |= B.failing[p] ? 1 : 0;
   }
+  any_failing_ = any != 0;
 }
 
 void Simulation::end_of_step() {
   auto& B = bonds_;
   const std::int64_t nb = static_cast<std::int64_t>(B.size());
-  int any = 0;
-#pragma omp parallel for schedule(static) reduction(| : any) if(nb > parallel_min())
-  for (std::int64_t p = 0; p < nb; ++p) any |= (B.intact[p] && B.failing[p]) ? 1 : 0;
-  if (any) {
+  if (any_failing_) {
     const double t = time();
     for (std::int64_t p = 0; p < nb; ++p) {
       if (!B.intact[p] || !B.failing[p]) continue;

@@ -173,6 +173,7 @@ class Simulation {
   std::vector<double> zdot_;
   Random rng_;
   bool bonds_dirty_ = true;
+  bool any_failing_ = false;  // some intact bond failed in the latest evaluation
   CellList cells_;
   VerletList verlet_;
   std::int64_t step_ = 0;

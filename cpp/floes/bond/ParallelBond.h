@@ -56,8 +56,26 @@ inline FailureMode failure_mode(const BondType& t, const BondStress& s) {
 }
 
 struct ParallelBond {
+  /// Fills bond p's precomputed constants (Bonds::kSn ..) from its geometry.
+  static void prepare(Bonds& B, size_t p, const Grains& g, const BondType& type) {
+    const Index i = B.a[p], j = B.b[p];
+    const double h = B.h[p];
+    const BondGeometry q = BondGeometry::make(type, g.r[i], g.r[j], h);
+    B.kSn[p] = q.kn * q.S;
+    B.kSt[p] = q.kt * q.S;
+    B.kJ[p] = q.kt * q.J;
+    B.kIx[p] = q.kn * q.Ix;
+    B.kIz[p] = q.kn * q.Iz;
+    B.invS[p] = 1.0 / q.S;
+    B.RJ[p] = q.R / q.J;
+    B.hIx[p] = h / q.Ix;
+    B.RIz[p] = q.R / q.Iz;
+    B.lfrac[p] = g.r[i] / (g.r[i] + g.r[j]);
+  }
+
   /// Updates bond p's state (if `increment`), its forces/moments on both grains and its
   /// failure flag. zdot: vertical velocities of the grain centres (heave variant) or null.
+  /// Needs prepare() after creation and after every re-sort.
   static void eval(Bonds& B, size_t p, const Grains& g, const Box& box, const BondType& type,
                    double gamma, double dt, Quasi3D q3d, const double* zdot, bool increment) {
     const Index i = B.a[p], j = B.b[p];
@@ -65,10 +83,7 @@ struct ParallelBond {
     box.minimum_image(dx, dy);
     const double d = std::sqrt(dx * dx + dy * dy);
     const double nx = dx / d, ny = dy / d, tx = -ny, ty = nx;
-    const double rsum = g.r[i] + g.r[j];
-    const double li = d * g.r[i] / rsum, lj = d * g.r[j] / rsum;
-    const double h = B.h[p];
-    const BondGeometry q = BondGeometry::make(type, g.r[i], g.r[j], h);
+    const double li = d * B.lfrac[p], lj = d - li;
     if (increment) {
       // relative velocity of j's bond point w.r.t. i's (Eqs. 14-15)
       const double rvx = g.vx[j] - g.vx[i], rvy = g.vy[j] - g.vy[i];
@@ -76,16 +91,16 @@ struct ParallelBond {
       const double du_t = rvx * tx + rvy * ty - (li * g.wz[i] + lj * g.wz[j]);
       const double dwx = g.wx[j] - g.wx[i], dwy = g.wy[j] - g.wy[i], dwz = g.wz[j] - g.wz[i];
       const double dw_n = dwx * nx + dwy * ny, dw_t = dwx * tx + dwy * ty;
-      B.fn[p] = gamma * B.fn[p] - q.kn * q.S * dt * du_n;  // Eqs. 14-17
-      B.ft[p] = gamma * B.ft[p] + q.kt * q.S * dt * du_t;
+      B.fn[p] = gamma * B.fn[p] - B.kSn[p] * dt * du_n;  // Eqs. 14-17
+      B.ft[p] = gamma * B.ft[p] + B.kSt[p] * dt * du_t;
       if (q3d != Quasi3D::Planar) {
         double du_z = li * (g.wx[i] * tx + g.wy[i] * ty) + lj * (g.wx[j] * tx + g.wy[j] * ty);
         if (zdot) du_z += zdot[j] - zdot[i];
-        B.fz[p] = gamma * B.fz[p] + q.kt * q.S * dt * du_z;
+        B.fz[p] = gamma * B.fz[p] + B.kSt[p] * dt * du_z;
       }
-      B.mtw[p] = gamma * B.mtw[p] + q.kt * q.J * dt * dw_n;
-      B.mbt[p] = gamma * B.mbt[p] + q.kn * q.Ix * dt * dw_t;
-      B.mbz[p] = gamma * B.mbz[p] + q.kn * q.Iz * dt * dwz;
+      B.mtw[p] = gamma * B.mtw[p] + B.kJ[p] * dt * dw_n;
+      B.mbt[p] = gamma * B.mbt[p] + B.kIx[p] * dt * dw_t;
+      B.mbz[p] = gamma * B.mbz[p] + B.kIz[p] * dt * dwz;
     }
     const double fn = B.fn[p], ft = B.ft[p], fz = B.fz[p];
     const double mtw = B.mtw[p], mbt = B.mbt[p], mbz = B.mbz[p];
@@ -101,7 +116,12 @@ struct ParallelBond {
     B.mjx[p] = -lj * fz * tx - own_x;
     B.mjy[p] = -lj * fz * ty - own_y;
     B.mjz[p] = lj * ft - mbz;
-    const BondStress s = bond_stress(q, h, fn, ft, fz, mtw, mbt, mbz);
+    // Eqs. 19-21 with the precomputed section constants
+    BondStress s;
+    s.tau = std::sqrt(ft * ft + fz * fz) * B.invS[p] + std::fabs(mtw) * B.RJ[p];
+    const double bend = std::fabs(mbt) * B.hIx[p] + std::fabs(mbz) * B.RIz[p];
+    s.sigma_t = -fn * B.invS[p] + bend;
+    s.sigma_c = fn * B.invS[p] + bend;
     B.failing[p] = static_cast<std::int8_t>(failure_mode(type, s));
   }
 };

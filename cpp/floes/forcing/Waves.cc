@@ -23,6 +23,60 @@ void trig_array(const double* __restrict x, double* __restrict s, double* __rest
   }
 }
 
+/// One frequency row of the lattice sums, over the directions d (vectorised over d):
+/// w = z P = a exp(i psi); accumulate; z <- z q (the next wavenumber).
+template <bool DiameterSlope, bool DiskSlope, bool Current, bool Heave>
+inline void lattice_row(size_t nd, double* __restrict zr, double* __restrict zi,
+                        const double* __restrict qr, const double* __restrict qi,
+                        const double* __restrict Pr, const double* __restrict Pi,
+                        const double* __restrict Xi, const double* __restrict Yi,
+                        double* __restrict A1, double* __restrict A2, double* __restrict U,
+                        double* __restrict Z1, double* __restrict Z2, double Kf, double Hf,
+                        double Wf, double Gf) {
+  for (size_t d = 0; d < nd; ++d) {
+    const double wr = zr[d] * Pr[d] - zi[d] * Pi[d];  // a cos(psi)
+    const double wi = zr[d] * Pi[d] + zi[d] * Pr[d];  // a sin(psi)
+    if constexpr (DiameterSlope) {
+      A1[d] += wi * Xi[d];  // a sin(psi) sin(k_f c_d r)
+      A2[d] += wi * Yi[d];
+    }
+    if constexpr (DiskSlope) A1[d] += wi * Kf;
+    if constexpr (Current) U[d] += wr * Hf;
+    if constexpr (Heave) {
+      Z1[d] += wi * Wf;
+      Z2[d] += wr * Gf;
+    }
+    const double nzr = zr[d] * qr[d] - zi[d] * qi[d];
+    zi[d] = zr[d] * qi[d] + zi[d] * qr[d];
+    zr[d] = nzr;
+  }
+}
+
+/// z <- z q elementwise (complex).
+inline void rotate(size_t n, double* __restrict zr, double* __restrict zi,
+                   const double* __restrict qr, const double* __restrict qi) {
+  for (size_t d = 0; d < n; ++d) {
+    const double nzr = zr[d] * qr[d] - zi[d] * qi[d];
+    zi[d] = zr[d] * qi[d] + zi[d] * qr[d];
+    zr[d] = nzr;
+  }
+}
+
+/// The lattice's per-direction arguments: k0 s_d, dk s_d, k0 c_d r, dk c_d r, k0 s_d r, dk s_d r.
+inline void lattice_args(size_t nd, const double* __restrict cd, const double* __restrict sd,
+                         double x, double y, double r, double k0, double dk,
+                         double* __restrict arg) {
+  for (size_t d = 0; d < nd; ++d) {
+    const double s = x * cd[d] + y * sd[d];
+    arg[d] = k0 * s;
+    arg[nd + d] = dk * s;
+    arg[2 * nd + d] = k0 * (cd[d] * r);
+    arg[3 * nd + d] = dk * (cd[d] * r);
+    arg[4 * nd + d] = k0 * (sd[d] * r);
+    arg[5 * nd + d] = dk * (sd[d] * r);
+  }
+}
+
 }  // namespace
 
 void WaveSpec::validate() const {
@@ -105,8 +159,8 @@ Waves::Waves(const WaveSpec& spec) : spec_(spec) {
       const int f = static_cast<int>(j) / nd_;
       const double kl = k0_ + f * dk_;
       require(std::abs(k - kl) <= 1e-8 * kl,
-              cat("waves: component ", j, " has wavenumber ", k, " rad/m by the dispersion relation, not the lattice's ",
-                  kl, " rad/m"));
+              cat("waves: component ", j, " has wavenumber ", k,
+                  " rad/m by the dispersion relation, not the lattice's ", kl, " rad/m"));
       k = kl;
     }
     const double th = spec_.direction[j];
@@ -187,9 +241,9 @@ template <bool Disk, bool Slope, bool Current, bool Heave, bool Fast>
 void Waves::direct(double x, double y, double r, double* scr, double* out) const {
   const size_t n = a_.size();
   constexpr bool kRadius = !Disk && (Slope || Current || Heave);  // sines of k r needed
-  double* __restrict arg = scr;       // 4n: psi, kx r, ky r, k r
-  double* __restrict S = scr + 4 * n;  // 4n sines
-  double* __restrict C = scr + 8 * n;  // 4n cosines
+  double* __restrict arg = scr;          // 4n: psi, kx r, ky r, k r
+  double* __restrict S = scr + 4 * n;    // 4n sines
+  double* __restrict C = scr + 8 * n;    // 4n cosines
   double* __restrict fk = scr + 12 * n;  // averaging factor of current and heave
   const double* __restrict kx = kx_.data();
   const double* __restrict ky = ky_.data();
@@ -266,20 +320,8 @@ void Waves::on_lattice(double x, double y, double r, double* scr, double* out) c
   const double k0 = k0_, dk = dk_;
   // Blocks of arg: [0] k0 s_d, [1] dk s_d, [2] k0 c_d r, [3] dk c_d r, [4] k0 s_d r, [5] dk s_d r,
   // then k_f r; exp(i arg) = C + i S.
-  for (size_t d = 0; d < nd; ++d) {
-    const double s = x * cd[d] + y * sd[d];
-    arg[d] = k0 * s;
-    arg[nd + d] = dk * s;
-    arg[2 * nd + d] = k0 * (cd[d] * r);
-    arg[3 * nd + d] = dk * (cd[d] * r);
-    arg[4 * nd + d] = k0 * (sd[d] * r);
-    arg[5 * nd + d] = dk * (sd[d] * r);
-    A1[d] = 0.0;
-    A2[d] = 0.0;
-    U[d] = 0.0;
-    Z1[d] = 0.0;
-    Z2[d] = 0.0;
-  }
+  lattice_args(nd, cd, sd, x, y, r, k0, dk, arg);
+  std::fill(A1, A1 + 5 * nd, 0.0);
   for (size_t f = 0; f < nf; ++f) arg[6 * nd + f] = kf_[f] * r;
   if constexpr (kXY) {
     trig_array<Fast>(arg, S, C, na);
@@ -311,33 +353,11 @@ void Waves::on_lattice(double x, double y, double r, double* scr, double* out) c
     const double Kf = kf_[f] * G[f];              // disk slope factor
     const double Hf = wf_[f] * cothf_[f] * G[f];  // current factor
     const double Wf = wf_[f] * G[f], Gf = G[f];   // heave factors
-    for (size_t d = 0; d < nd; ++d) {
-      const double wr = zr[d] * Pr[d] - zi[d] * Pi[d];  // a cos(psi)
-      const double wi = zr[d] * Pi[d] + zi[d] * Pr[d];  // a sin(psi)
-      if constexpr (kXY) {
-        A1[d] += wi * Xi[d];  // a sin(psi) sin(k_f c_d r)
-        A2[d] += wi * Yi[d];
-      } else if constexpr (Slope) {
-        A1[d] += wi * Kf;
-      }
-      if constexpr (Current) U[d] += wr * Hf;
-      if constexpr (Heave) {
-        Z1[d] += wi * Wf;
-        Z2[d] += wr * Gf;
-      }
-      const double nzr = zr[d] * qr[d] - zi[d] * qi[d];  // exp(i k_{f+1} s_d)
-      zi[d] = zr[d] * qi[d] + zi[d] * qr[d];
-      zr[d] = nzr;
-    }
+    lattice_row<kXY, Disk && Slope, Current, Heave>(nd, zr, zi, qr, qi, Pr, Pi, Xi, Yi, A1, A2, U,
+                                                     Z1, Z2, Kf, Hf, Wf, Gf);
     if constexpr (kXY) {
-      for (size_t d = 0; d < nd; ++d) {
-        const double nxr = Xr[d] * QXr[d] - Xi[d] * QXi[d];
-        Xi[d] = Xr[d] * QXi[d] + Xi[d] * QXr[d];
-        Xr[d] = nxr;
-        const double nyr = Yr[d] * QYr[d] - Yi[d] * QYi[d];
-        Yi[d] = Yr[d] * QYi[d] + Yi[d] * QYr[d];
-        Yr[d] = nyr;
-      }
+      rotate(nd, Xr, Xi, QXr, QXi);
+      rotate(nd, Yr, Yi, QYr, QYi);
     }
   }
   double s1 = 0, s2 = 0, ux = 0, uy = 0, z1 = 0, z2 = 0;

@@ -18,6 +18,7 @@ void Bonds::add(Id gi, Id gj, int t, double thickness, double time) {
   failing.push_back(0);
   a.push_back(0);
   b.push_back(0);
+  for (auto* v : {&kSn, &kSt, &kJ, &kIx, &kIz, &invS, &RJ, &hIx, &RIz, &lfrac}) v->push_back(0.0);
 }
 
 size_t Bonds::intact_count() const {

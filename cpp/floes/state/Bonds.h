@@ -31,6 +31,9 @@ struct Bonds {
   // storage positions of i and j (refreshed after re-sorting) and the gather lists
   std::vector<Index> a, b;
   GatherIndex gather;
+  // per-bond constants of Eqs. 11-21, precomputed with the storage positions (radii and h are
+  // fixed): k_n S, k_t S, k_t J, k_n I_x, k_n I_z, 1/S, R/J, h/I_x, R/I_z, r_i/(r_i + r_j)
+  std::vector<double> kSn, kSt, kJ, kIx, kIz, invS, RJ, hIx, RIz, lfrac;
 
   size_t size() const { return i.size(); }
   void add(Id gi, Id gj, int type, double h, double time);

@@ -1,0 +1,268 @@
+// Reads a prepared case (floes prepare) and builds the simulation through the C++ API, then puts
+// the stored state back exactly as the Python binding's set_state does, so that floes-sim and
+// `floes run` step bitwise identical states.
+#include "case_file.h"
+
+#include "hdf5_util.h"
+
+#include <algorithm>
+#include <map>
+
+namespace floes::app {
+
+namespace {
+
+TimeFunction time_function(hid_t g, const std::string& prefix) {
+  TimeFunction f;
+  const auto kind = read_attr<std::int64_t>(g, prefix + "_kind");
+  const auto s = read_attr_vector<double>(g, prefix + "_start");
+  const auto e = read_attr_vector<double>(g, prefix + "_end");
+  if (s.size() != 3 || e.size() != 3)
+    throw ParameterError("prepared case: " + prefix + "_start and _end must hold 3 values");
+  f.start = Eigen::Vector3d(s[0], s[1], s[2]);
+  f.end = Eigen::Vector3d(e[0], e[1], e[2]);
+  f.t0 = read_attr<double>(g, prefix + "_t0");
+  f.t1 = read_attr<double>(g, prefix + "_t1");
+  if (kind == 0) f.kind = TimeFunction::Kind::Constant;
+  else if (kind == 1) f.kind = TimeFunction::Kind::Ramp;
+  else throw ParameterError(cat("prepared case: ", prefix, "_kind = ", kind, " is not a constant (0) or ramp (1)"));
+  return f;
+}
+
+template <class T>
+void need_size(const std::vector<T>& v, size_t n, const std::string& what) {
+  if (v.size() != n)
+    throw ParameterError(cat("prepared case: state/", what, " has ", v.size(), " values, expected ", n));
+}
+
+// The state arrays of sim._cpp.get_state() (python/floes/io/checkpoint.py) put back: grains by id
+// (including the forces of the last evaluation), bonds, failures, schedules, generator, histories.
+void restore_state(Simulation& s, hid_t f) {
+  static const char* doubles[] = {"x",  "y",  "vx", "vy", "wx", "wy", "wz",  "tx",  "ty",
+                                  "phi", "fx", "fy", "mx", "my", "mz", "pfx", "pfy"};
+  Grains& g = s.mutable_grains();
+  std::vector<double>* fields[] = {&g.x,  &g.y,  &g.vx, &g.vy, &g.wx, &g.wy, &g.wz,  &g.tx,  &g.ty,
+                                   &g.phi, &g.fx, &g.fy, &g.mx, &g.my, &g.mz, &g.pfx, &g.pfy};
+  const size_t n = g.size();
+  for (size_t q = 0; q < sizeof(doubles) / sizeof(*doubles); ++q) {
+    const auto v = read_vector<double>(f, std::string("state/") + doubles[q]);
+    need_size(v, n, doubles[q]);
+    for (size_t i = 0; i < n; ++i) (*fields[q])[g.index_of[i]] = v[i];
+  }
+  Bonds B;
+  const auto bi = read_vector<std::int64_t>(f, "state/bond_i");
+  const auto bj = read_vector<std::int64_t>(f, "state/bond_j");
+  const auto bt = read_vector<std::int32_t>(f, "state/bond_type");
+  const auto bh = read_vector<double>(f, "state/bond_h");
+  const auto bc = read_vector<double>(f, "state/bond_created");
+  const size_t nb = bi.size();
+  need_size(bj, nb, "bond_j");
+  need_size(bt, nb, "bond_type");
+  need_size(bh, nb, "bond_h");
+  need_size(bc, nb, "bond_created");
+  for (size_t p = 0; p < nb; ++p) {
+    if (bt[p] < 0 || bt[p] >= static_cast<int>(s.bond_types().size()))
+      throw ParameterError(cat("prepared case: bond ", p, " has an unknown type ", bt[p]));
+    g.at(bi[p]);
+    g.at(bj[p]);
+    B.add(bi[p], bj[p], bt[p], bh[p], bc[p]);
+  }
+  B.fn = read_vector<double>(f, "state/bond_fn");
+  B.ft = read_vector<double>(f, "state/bond_ft");
+  B.fz = read_vector<double>(f, "state/bond_fz");
+  B.mtw = read_vector<double>(f, "state/bond_mtw");
+  B.mbt = read_vector<double>(f, "state/bond_mbt");
+  B.mbz = read_vector<double>(f, "state/bond_mbz");
+  B.intact = read_vector<std::uint8_t>(f, "state/bond_intact");
+  B.failed = read_vector<double>(f, "state/bond_failed");
+  B.mode = read_vector<std::int8_t>(f, "state/bond_mode");
+  B.failing = read_vector<std::int8_t>(f, "state/bond_failing");
+  for (auto* v : {&B.fn, &B.ft, &B.fz, &B.mtw, &B.mbt, &B.mbz, &B.failed}) need_size(*v, nb, "bond arrays");
+  need_size(B.intact, nb, "bond_intact");
+  need_size(B.mode, nb, "bond_mode");
+  need_size(B.failing, nb, "bond_failing");
+  s.mutable_bonds() = std::move(B);
+  auto& F = s.mutable_failures();
+  F.clear();
+  const auto ft = read_vector<double>(f, "state/failure_time");
+  const auto fx = read_vector<double>(f, "state/failure_x");
+  const auto fy = read_vector<double>(f, "state/failure_y");
+  const auto fi = read_vector<std::int64_t>(f, "state/failure_i");
+  const auto fj = read_vector<std::int64_t>(f, "state/failure_j");
+  const auto fb = read_vector<std::int64_t>(f, "state/failure_bond");
+  const auto fm = read_vector<std::int64_t>(f, "state/failure_mode");
+  for (size_t k = 0; k < ft.size(); ++k)
+    F.push_back(Failure{ft[k], fi[k], fj[k], fx[k], fy[k], static_cast<int>(fm[k]), fb[k]});
+  const auto done = read_vector<std::int64_t>(f, "state/schedule_done");
+  auto& sch = s.mutable_schedules();
+  if (done.size() != sch.size())
+    throw ParameterError(cat("prepared case: the state has ", done.size(), " bonding schedules, the configuration ",
+                             sch.size()));
+  for (size_t k = 0; k < sch.size(); ++k) sch[k].done = done[k];
+  Handle st(H5Gopen2(f, "state", H5P_DEFAULT), "group state");
+  s.rng().state = read_attr<std::uint64_t>(st, "rng_state");
+  auto table = [&](const char* kk, const char* kv) {
+    const auto keys = read_vector<std::uint64_t>(f, std::string("state/") + kk);
+    const auto vals = read_vector<double>(f, std::string("state/") + kv);
+    need_size(vals, keys.size(), kv);
+    HistoryTable t;
+    for (size_t k = 0; k < keys.size(); ++k) t.emplace_back(keys[k], vals[k]);
+    std::sort(t.begin(), t.end());
+    return t;
+  };
+  s.restore(read_attr<std::int64_t>(st, "step"), table("contact_keys", "contact_xi"),
+            table("wall_keys", "wall_xi"));
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start <= s.size()) {
+    const size_t end = s.find(sep, start);
+    const std::string part = s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (!part.empty()) out.push_back(part);
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+PreparedCase load_prepared_case(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported as exceptions
+  Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "file " + path);
+  if (!has_attr(f, "floes_kind") || read_attr_string(f, "floes_kind") != "prepared-case")
+    throw ParameterError(path + ": not a prepared case of floes (make one with: floes prepare case.toml -o " +
+                         path + ")");
+  const auto format = read_attr<std::int64_t>(f, "floes_format");
+  if (format != 1)
+    throw ParameterError(cat(path, ": prepared-case format ", format, " is not supported (this floes-sim reads 1)"));
+  Handle c = open_group(f, "config");
+  if (has_attr(c, "forcing"))
+    throw ParameterError(path + ": the case has external forcing (" + read_attr_string(c, "forcing") +
+                         "); this floes-sim cannot apply forcing yet: run the case with `floes run`");
+  SimulationOptions o;
+  o.dt = read_attr<double>(c, "dt");
+  o.contact = read_attr_string(c, "contact");
+  o.linear_stiffness = read_attr<double>(c, "linear_stiffness");
+  o.limit_force = read_attr<std::int64_t>(c, "limit_force") != 0;
+  o.check_dt = read_attr<std::int64_t>(c, "check_dt") != 0;
+  o.dt_safety = read_attr<double>(c, "dt_safety");
+  o.skin = read_attr<double>(c, "skin");
+  o.sort_every = static_cast<int>(read_attr<std::int64_t>(c, "sort_every"));
+  o.quasi3d = read_attr_string(c, "quasi3d");
+  o.seed = read_attr<std::uint64_t>(c, "seed");
+  Box box;
+  {
+    Handle b = open_group(c, "box");
+    box.bounded = read_attr<std::int64_t>(b, "bounded") != 0;
+    const auto lo = read_attr_vector<double>(b, "lo"), hi = read_attr_vector<double>(b, "hi");
+    const auto per = read_attr_vector<std::int32_t>(b, "periodic");
+    for (int k = 0; k < 2; ++k) {
+      box.lo[k] = lo.at(k);
+      box.hi[k] = hi.at(k);
+      box.periodic[k] = per.at(k) != 0;
+    }
+  }
+  PreparedCase out;
+  out.sim = std::make_unique<Simulation>(o, box);
+  Simulation& s = *out.sim;
+  const auto mats = read_vector<double>(c, "materials");
+  for (size_t k = 0; k + 5 <= mats.size(); k += 5)
+    s.add_material(Material{mats[k], mats[k + 1], mats[k + 2], mats[k + 3], mats[k + 4]});
+  // grains in id order, at their stored state (positions are set again by the state below)
+  const auto r = read_vector<double>(c, "grains/radius");
+  const auto h = read_vector<double>(c, "grains/thickness");
+  const auto m = read_vector<std::int32_t>(c, "grains/material");
+  const auto x = read_vector<double>(f, "state/x"), y = read_vector<double>(f, "state/y");
+  const size_t n = r.size();
+  need_size(h, n, "config/grains/thickness");
+  need_size(m, n, "config/grains/material");
+  need_size(x, n, "x");
+  need_size(y, n, "y");
+  for (size_t k = 0; k < n; ++k) s.add_grain(x[k], y[k], r[k], h[k], m[k]);
+  {
+    const auto ws = read_vector<double>(c, "walls/start"), we = read_vector<double>(c, "walls/end");
+    const auto wv = read_vector<double>(c, "walls/velocity");
+    const auto wm = read_vector<std::int32_t>(c, "walls/material");
+    const auto wi = read_vector<std::int8_t>(c, "walls/infinite");
+    for (size_t k = 0; k < wm.size(); ++k) {
+      Wall w;
+      w.start = Vec2(ws[2 * k], ws[2 * k + 1]);
+      w.end = Vec2(we[2 * k], we[2 * k + 1]);
+      w.velocity = Vec2(wv[2 * k], wv[2 * k + 1]);
+      w.material = wm[k];
+      w.infinite = wi[k] != 0;
+      s.add_wall(w);
+    }
+  }
+  const auto bts = read_vector<double>(c, "bond_types");
+  for (size_t k = 0; k + 11 <= bts.size(); k += 11)
+    s.add_bond_type(BondType{bts[k], bts[k + 1], bts[k + 2], bts[k + 3], bts[k + 4], bts[k + 5],
+                             bts[k + 6], bts[k + 7], bts[k + 8], bts[k + 9], bts[k + 10]});
+  // prescribed motion and bonding schedules, in the order of the Python calls
+  {
+    Handle mo = open_group(c, "motion");
+    hsize_t count = 0;
+    H5Gget_num_objs(mo, &count);
+    for (hsize_t k = 0; k < count; ++k) {
+      Handle g = open_group(mo, std::to_string(k));
+      const auto ids = read_vector<std::int64_t>(g, "ids");
+      const std::string action = read_attr_string(g, "action");
+      if (action == "release") {
+        s.release_motion(std::vector<Id>(ids.begin(), ids.end()));
+      } else {
+        s.prescribe_motion(std::vector<Id>(ids.begin(), ids.end()), time_function(g, "velocity"),
+                           time_function(g, "omega"), read_attr<std::int64_t>(g, "omega_full") != 0,
+                           read_attr<std::int64_t>(g, "omega_free") != 0);
+      }
+    }
+    Handle sc = open_group(c, "schedules");
+    count = 0;
+    H5Gget_num_objs(sc, &count);
+    for (hsize_t k = 0; k < count; ++k) {
+      Handle g = open_group(sc, std::to_string(k));
+      s.schedule_bonding(read_attr<double>(g, "max_gap"), static_cast<int>(read_attr<std::int64_t>(g, "type")),
+                         read_attr<double>(g, "every"), read_vector<double>(g, "at"));
+    }
+  }
+  restore_state(s, f);
+  // the run and its output
+  Handle run = open_group(f, "run");
+  RunSettings& rs = out.run;
+  rs.steps = read_attr<std::int64_t>(run, "steps");
+  rs.every = read_attr<std::int64_t>(run, "every");
+  rs.interval = read_attr<double>(run, "interval");
+  rs.fields = split(read_attr_string(run, "fields"), ',');
+  rs.stress = read_attr_string(run, "stress");
+  {
+    Handle groups = open_group(run, "groups");
+    hsize_t count = 0;
+    H5Gget_num_objs(groups, &count);
+    std::map<std::string, std::pair<std::string, std::vector<Id>>> sorted;
+    for (hsize_t k = 0; k < count; ++k) {
+      char name[64];
+      H5Gget_objname_by_idx(groups, k, name, sizeof(name));
+      Handle d(H5Dopen2(groups, name, H5P_DEFAULT), "group ids");
+      const auto ids = read_vector<std::int64_t>(groups, name);
+      sorted[name] = {read_attr_string(d, "label"), std::vector<Id>(ids.begin(), ids.end())};
+    }
+    for (auto& kv : sorted) {
+      rs.group_labels.push_back(kv.second.first);
+      rs.group_ids.push_back(kv.second.second);
+    }
+  }
+  rs.case_toml = exists(f, "parameters/case_toml") ? read_string(f, "parameters/case_toml") : "";
+  if (exists(f, "h5md/creator")) {
+    Handle cr = open_group(f, "h5md/creator");
+    if (has_attr(cr, "git_revision")) rs.creator_git = read_attr_string(cr, "git_revision");
+  }
+  for (const auto& fld : rs.fields)
+    if (fld != "position" && fld != "velocity" && fld != "omega" && fld != "tilt" && fld != "angle" &&
+        fld != "force" && fld != "moment")
+      throw ParameterError(path + ": run/fields names an unknown field '" + fld + "'");
+  return out;
+}
+
+}  // namespace floes::app
