@@ -114,6 +114,69 @@ void restore_state(Simulation& s, hid_t f) {
             table("wall_keys", "wall_xi"));
 }
 
+Axis axis(hid_t g, const std::string& name) {
+  const auto a = read_attr_vector<double>(g, name);
+  if (a.size() != 3) throw ParameterError("prepared case: a grid axis needs [start, step, n]");
+  return Axis{a[0], a[1], static_cast<int>(a[2])};
+}
+
+// config/forcing/ (python/floes/io/prepared.py) through the C++ Forcing API, as the Python binding
+// (cpp/bindings/export-forcing.cc) sets it.
+void apply_forcing(Simulation& s, hid_t c) {
+  Handle fo = open_group(c, "forcing");
+  Forcing& F = s.forcing();
+  if (exists(fo, "drag")) {
+    Handle d = open_group(fo, "drag");
+    DragParams p;
+    p.air_density = read_attr<double>(d, "air_density");
+    p.water_density = read_attr<double>(d, "water_density");
+    p.skin_air = read_attr<double>(d, "skin_air");
+    p.skin_water = read_attr<double>(d, "skin_water");
+    p.form_air = read_attr<double>(d, "form_air");
+    p.form_water = read_attr<double>(d, "form_water");
+    F.set_drag(p);
+  }
+  for (const std::string which : {"wind", "current", "latitude"}) {
+    if (!exists(fo, which)) continue;
+    Handle g = open_group(fo, which);
+    const std::string kind = read_attr_string(g, "kind");
+    const int comps = which == "latitude" ? 1 : 2;
+    Field field;
+    if (kind == "constant") {
+      field = Field::constant(which, read_attr_vector<double>(g, "values"));
+    } else if (kind == "grid") {
+      field = Field::grid(which, comps, axis(g, "x"), axis(g, "y"), axis(g, "t"), read_vector<double>(g, "data"));
+    } else {
+      throw ParameterError("prepared case: forcing/" + which + " has an unknown kind '" + kind + "'");
+    }
+    if (which == "wind") F.set_wind(std::move(field));
+    else if (which == "current") F.set_current(std::move(field));
+    else F.set_latitude(std::move(field));
+  }
+  if (exists(fo, "waves")) {
+    Handle g = open_group(fo, "waves");
+    WaveSpec w;
+    w.amplitude = read_vector<double>(g, "amplitude");
+    w.omega = read_vector<double>(g, "omega");
+    w.direction = read_vector<double>(g, "direction");
+    w.phase = read_vector<double>(g, "phase");
+    w.depth = read_attr<double>(g, "depth");
+    w.gravity = read_attr<double>(g, "gravity");
+    const std::string average = read_attr_string(g, "average");
+    if (average == "diameter") w.average = WaveAverage::Diameter;
+    else if (average == "disk") w.average = WaveAverage::Disk;
+    else throw ParameterError("prepared case: forcing/waves has an unknown average '" + average + "'");
+    w.ramp = read_attr<double>(g, "ramp");
+    const auto lat = read_attr_vector<std::int64_t>(g, "lattice");
+    const auto lk = read_attr_vector<double>(g, "lattice_k");
+    w.lattice_nf = static_cast<int>(lat.at(0));
+    w.lattice_nd = static_cast<int>(lat.at(1));
+    w.lattice_k0 = lk.at(0);
+    w.lattice_dk = lk.at(1);
+    F.set_waves(Waves(w));
+  }
+}
+
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
   size_t start = 0;
@@ -139,9 +202,6 @@ PreparedCase load_prepared_case(const std::string& path) {
   if (format != 1)
     throw ParameterError(cat(path, ": prepared-case format ", format, " is not supported (this floes-sim reads 1)"));
   Handle c = open_group(f, "config");
-  if (has_attr(c, "forcing"))
-    throw ParameterError(path + ": the case has external forcing (" + read_attr_string(c, "forcing") +
-                         "); this floes-sim cannot apply forcing yet: run the case with `floes run`");
   SimulationOptions o;
   o.dt = read_attr<double>(c, "dt");
   o.contact = read_attr_string(c, "contact");
@@ -227,6 +287,7 @@ PreparedCase load_prepared_case(const std::string& path) {
                          read_attr<double>(g, "every"), read_vector<double>(g, "at"));
     }
   }
+  if (exists(c, "forcing")) apply_forcing(s, c);
   restore_state(s, f);
   // the run and its output
   Handle run = open_group(f, "run");

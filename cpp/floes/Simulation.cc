@@ -272,7 +272,12 @@ void Simulation::gather() {
 }
 
 void Simulation::compute_forces(bool increment) {
-  if (!lists_valid_ || verlet_.needs_rebuild(grains_, box_, walls_, time())) rebuild_lists(false);
+  // Within run() the drift has already applied the rebuild rule to the grains (moved_).
+  const bool rebuild = !lists_valid_ ||
+                       (moved_known_ ? (moved_ || verlet_.walls_moved(walls_, time()))
+                                     : verlet_.needs_rebuild(grains_, box_, walls_, time()));
+  moved_known_ = false;
+  if (rebuild) rebuild_lists(false);
   std::visit(
       [&](const auto& law) {
         compute_contacts(law, increment);
@@ -308,12 +313,16 @@ void Simulation::run(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) {
     VelocityVerlet::kick(grains_, h);
     if (prescribed) apply_prescribed(time() + h);  // the half-step velocity drives the drift
-    VelocityVerlet::drift(grains_, box_, opt_.dt);
+    const size_t n = grains_.size();
+    const int flags = VelocityVerlet::drift(grains_, box_, opt_.dt, verlet_.x0(n), verlet_.y0(n),
+                                            0.25 * opt_.skin * opt_.skin);
+    moved_ = (flags & VelocityVerlet::kMoved) != 0 || verlet_.x0(n) == nullptr;
+    moved_known_ = true;
     ++step_;
     compute_forces(true);
-    VelocityVerlet::kick(grains_, h);
+    const bool finite = VelocityVerlet::kick(grains_, h);
     if (prescribed) apply_prescribed(time());
-    check_finite();
+    if (!finite || (flags & VelocityVerlet::kNonFinite) || prescribed) check_finite();
     end_of_step();
   }
 }

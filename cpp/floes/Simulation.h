@@ -173,7 +173,8 @@ class Simulation {
   std::vector<double> zdot_;
   Random rng_;
   bool bonds_dirty_ = true;
-  bool any_failing_ = false;  // some intact bond failed in the latest evaluation
+  bool any_failing_ = false;
+  bool moved_ = false, moved_known_ = false;  // the drift's verdict on the list rebuild rule  // some intact bond failed in the latest evaluation
   CellList cells_;
   VerletList verlet_;
   std::int64_t step_ = 0;

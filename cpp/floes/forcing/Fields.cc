@@ -85,8 +85,7 @@ void Field::restrict_range(double lo, double hi, const std::string& unit) {
   unit_ = unit;
   const std::vector<double>& v = kind_ == Kind::Grid ? data_ : const_;
   for (size_t k = 0; k < v.size(); ++k)
-    require(v[k] >= lo && v[k] <= hi,
-            cat(name_, (kind_ == Kind::Grid ? " grid value [" : " value ["), k, "] = ", v[k], " ",
+    if (!(v[k] >= lo && v[k] <= hi)) throw ParameterError(cat(name_, (kind_ == Kind::Grid ? " grid value [" : " value ["), k, "] = ", v[k], " ",
                 unit, " is not allowed; it must lie in [", lo, ", ", hi, "] ", unit));
 }
 
@@ -134,12 +133,11 @@ void Field::prepare(const double* x, const double* y, size_t n, double t) const 
     require(buf_.size() == static_cast<size_t>(ncomp_) * n,
             cat(name_, " function returned ", buf_.size(), " values; ", ncomp_ * n, " expected"));
     for (size_t k = 0; k < buf_.size(); ++k)
-      require(std::isfinite(buf_[k]), cat(name_, " function returned a non-finite value (",
+      if (!(std::isfinite(buf_[k]))) throw ParameterError(cat(name_, " function returned a non-finite value (",
                                           buf_[k], ") at position (", bx_[k % n], ", ",
                                           by_[k % n], ") m, t = ", t, " s"));
     for (size_t k = 0; k < buf_.size(); ++k)
-      require(buf_[k] >= lo_ && buf_[k] <= hi_,
-              cat(name_, " function returned ", buf_[k], " ", unit_, " at position (", bx_[k % n],
+      if (!(buf_[k] >= lo_ && buf_[k] <= hi_)) throw ParameterError(cat(name_, " function returned ", buf_[k], " ", unit_, " at position (", bx_[k % n],
                   ", ", by_[k % n], ") m, t = ", t, " s; values must lie in [", lo_, ", ", hi_,
                   "] ", unit_));
   }

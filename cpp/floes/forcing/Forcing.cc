@@ -64,8 +64,7 @@ void Forcing::validate_for_run(const Grains& g, double t0, double t1) const {
     for (size_t k = 0; k < g.size(); ++k) {
       const Index i = g.index_of[k];
       const double rho = g.m[i] / (kPi * g.h[i] * g.r[i] * g.r[i]);
-      require(rho <= rw * (1.0 + 1e-12),
-              cat("grain id ", k, " has density ", rho, " kg/m^3 > water_density ", rw,
+      if (!(rho <= rw * (1.0 + 1e-12))) throw ParameterError(cat("grain id ", k, " has density ", rho, " kg/m^3 > water_density ", rw,
                   " kg/m^3: it would not float (negative freeboard in Eq. 28); use a lighter "
                   "material or a denser water"));
     }

@@ -86,11 +86,9 @@ void WaveSpec::validate() const {
           cat("waves: amplitude, omega, direction and phase must have the same length (", n, ", ",
               omega.size(), ", ", direction.size(), ", ", phase.size(), ")"));
   for (size_t j = 0; j < n; ++j) {
-    require(std::isfinite(amplitude[j]) && amplitude[j] >= 0.0,
-            cat("waves: amplitude[", j, "] = ", amplitude[j],
+    if (!(std::isfinite(amplitude[j]) && amplitude[j] >= 0.0)) throw ParameterError(cat("waves: amplitude[", j, "] = ", amplitude[j],
                 " m is not allowed; it must be finite and >= 0 m"));
-    require(std::isfinite(omega[j]) && omega[j] > 0.0,
-            cat("waves: omega[", j, "] = ", omega[j],
+    if (!(std::isfinite(omega[j]) && omega[j] > 0.0)) throw ParameterError(cat("waves: omega[", j, "] = ", omega[j],
                 " rad/s is not allowed; it must be finite and > 0 (period > 0 s)"));
     require_finite(direction[j], cat("waves: direction[", j, "] [rad]"));
     require_finite(phase[j], cat("waves: phase[", j, "] [rad]"));
@@ -158,8 +156,7 @@ Waves::Waves(const WaveSpec& spec) : spec_(spec) {
     if (nf_ > 0) {
       const int f = static_cast<int>(j) / nd_;
       const double kl = k0_ + f * dk_;
-      require(std::abs(k - kl) <= 1e-8 * kl,
-              cat("waves: component ", j, " has wavenumber ", k,
+      if (!(std::abs(k - kl) <= 1e-8 * kl)) throw ParameterError(cat("waves: component ", j, " has wavenumber ", k,
                   " rad/m by the dispersion relation, not the lattice's ", kl, " rad/m"));
       k = kl;
     }
@@ -189,8 +186,7 @@ Waves::Waves(const WaveSpec& spec) : spec_(spec) {
       cothf_[f] = std::isfinite(H) ? 1.0 / std::tanh(kf_[f] * H) : 1.0;
       for (int d = 0; d < nd_; ++d) {
         const size_t j = static_cast<size_t>(f) * nd_ + d;
-        require(w_[j] == wf_[f] && spec_.direction[j] == spec_.direction[d],
-                cat("waves: component ", j, " does not follow the lattice layout (same omega for "
+        if (!(w_[j] == wf_[f] && spec_.direction[j] == spec_.direction[d])) throw ParameterError(cat("waves: component ", j, " does not follow the lattice layout (same omega for "
                     "a frequency, same direction for a direction index)"));
       }
     }

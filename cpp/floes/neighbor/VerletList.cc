@@ -37,6 +37,13 @@ double lookup(const HistoryTable& table, std::uint64_t key) {
   return (it != table.end() && it->first == key) ? it->second : 0.0;
 }
 
+bool VerletList::walls_moved(const std::vector<Wall>& walls, double time) const {
+  const double limit2 = 0.25 * skin * skin;
+  for (const auto& w : walls)
+    if ((w.velocity * (time - t0_)).squaredNorm() > limit2) return true;
+  return false;
+}
+
 bool VerletList::needs_rebuild(const Grains& g, const Box& box, const std::vector<Wall>& walls,
                                double time) const {
   if (x0_.size() != g.size()) return true;

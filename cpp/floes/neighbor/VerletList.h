@@ -55,6 +55,11 @@ class VerletList {
  public:
   double skin = 0.0;  // [m]
 
+  /// Positions at the last build (null before the first) and the walls' part of the rule.
+  const double* x0(size_t n) const { return x0_.size() == n ? x0_.data() : nullptr; }
+  const double* y0(size_t n) const { return y0_.size() == n ? y0_.data() : nullptr; }
+  bool walls_moved(const std::vector<Wall>& walls, double time) const;
+
   /// True when some grain (or wall) moved more than skin/2 since the last build.
   bool needs_rebuild(const Grains& g, const Box& box, const std::vector<Wall>& walls,
                      double time) const;
