@@ -388,3 +388,14 @@ def test_bad_bonds_and_groups():
         sim.schedule_bonding(max_gap=1.0, bond_type=bt)
     with pytest.raises(floes.ParameterError, match="quasi3d"):
         floes.Simulation(dt=1e-3, quasi3d="full3d")
+
+
+def test_broken_fraction_and_breaking_rate():
+    from floes.analysis import breaking_rate, broken_fraction
+
+    assert broken_fraction([True, False, False, True]) == 0.5
+    assert broken_fraction([True, False, True], created=[0.0, 0.0, 5.0], time=1.0) == 0.5
+    centres, rate = breaking_rate([0.1, 0.2, 0.3, 1.5], 0.0, 2.0, 1.0)
+    assert np.allclose(centres, [0.5, 1.5]) and np.allclose(rate, [3.0, 1.0])
+    with pytest.raises(floes.ParameterError, match="bin_width"):
+        breaking_rate([0.1], 0.0, 1.0, 0.0)

@@ -7,12 +7,15 @@
 See docs/analysis.md for methods and units.
 """
 
+from .breaking import breaking_rate, broken_fraction
 from .floes import Floes, disk_hull_area, find_floes, find_floes_from_arrays
 from .fsd import Histogram, PowerLawFit, histogram, power_law_fit, rank_order
 from .stress import PrincipalStresses, principal_stresses, volume_averaged_stress
 
 __all__ = [
     "Floes",
+    "breaking_rate",
+    "broken_fraction",
     "Histogram",
     "PowerLawFit",
     "PrincipalStresses",
