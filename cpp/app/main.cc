@@ -157,6 +157,12 @@ int main(int argc, char** argv) {
       usage();
       return 2;
     }
+    if (FILE* probe = std::fopen(case_path.c_str(), "rb")) {
+      std::fclose(probe);
+    } else {
+      std::fprintf(stderr, "floes-sim: error: no such file: %s\n", case_path.c_str());
+      return 2;
+    }
 #ifdef FLOES_HAVE_HDF5
     if (out_path.empty()) {
       std::fprintf(stderr, "floes-sim: give the output file: floes-sim %s -o out.h5\n", case_path.c_str());

@@ -14,7 +14,9 @@ namespace {
 
 using Arr = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-std::vector<double> to_vec(const Arr& a) { return std::vector<double>(a.data(), a.data() + a.size()); }
+std::vector<double> to_vec(const Arr& a) {
+  return std::vector<double>(a.data(), a.data() + a.size());
+}
 
 void set_field(Simulation& s, const std::string& which, Field f) {
   Forcing& F = s.forcing();
@@ -22,7 +24,8 @@ void set_field(Simulation& s, const std::string& which, Field f) {
   else if (which == "current") F.set_current(std::move(f));
   else if (which == "latitude") F.set_latitude(std::move(f));
   else
-    throw ParameterError(cat("field = '", which, "' is not allowed; choose 'wind', 'current' or 'latitude'"));
+    throw ParameterError(
+        cat("field = '", which, "' is not allowed; choose 'wind', 'current' or 'latitude'"));
 }
 
 int components_of(const std::string& which) { return which == "latitude" ? 1 : 2; }
@@ -92,9 +95,11 @@ void export_forcing(py::module_& m) {
       .def("forcing_set_function",
            [](Simulation& s, const std::string& which, py::function fn) {
              const int nc = components_of(which);
-             set_field(s, which, Field::function(which, nc, python_callback(std::move(fn), nc, which)));
+             set_field(s, which,
+                       Field::function(which, nc, python_callback(std::move(fn), nc, which)));
            })
-      .def("forcing_clear_field", [](Simulation& s, const std::string& which) { set_field(s, which, Field()); })
+      .def("forcing_clear_field",
+           [](Simulation& s, const std::string& which) { set_field(s, which, Field()); })
       .def("forcing_set_waves",
            [](Simulation& s, Arr a, Arr omega, Arr direction, Arr phase, double depth,
               double gravity, const std::string& average, double ramp, int nf, int nd, double k0,
@@ -109,7 +114,8 @@ void export_forcing(py::module_& m) {
              if (average == "diameter") w.average = WaveAverage::Diameter;
              else if (average == "disk") w.average = WaveAverage::Disk;
              else
-               throw ParameterError(cat("average = '", average, "' is not allowed; choose 'diameter' or 'disk'"));
+               throw ParameterError(cat("average = '", average,
+                                        "' is not allowed; choose 'diameter' or 'disk'"));
              w.ramp = ramp;
              w.lattice_nf = nf;
              w.lattice_nd = nd;
@@ -143,7 +149,17 @@ void export_forcing(py::module_& m) {
              s.forcing().heave_rate(g, s.time(), z);
              return by_id(g, z);
            })
-      .def("forcing_fastest_rate", [](const Simulation& s) { return s.forcing().fastest_rate(s.grains()); })
+      .def("forcing_fastest_rate",
+           [](const Simulation& s) { return s.forcing().fastest_rate(s.grains()); })
+      .def("forcing_timer",
+           [](const Simulation& s, bool reset) {
+             py::dict d;
+             d["seconds"] = s.forcing().seconds();
+             d["calls"] = s.forcing().calls();
+             if (reset) s.forcing().reset_timer();
+             return d;
+           },
+           py::arg("reset") = false)
       .def("forcing_check_run",
            [](const Simulation& s, double t1) {
              s.forcing().validate_for_run(s.grains(), s.time(), t1);

@@ -35,20 +35,21 @@ Simulation::Simulation(const SimulationOptions& options, const Box& box)
 
 Id Simulation::add_grain(double x, double y, double r, double h, int material, double vx, double vy,
                          double wx, double wy, double wz) {
-  require(material >= 0 && material < materials_.size(),
-          cat("material = ", material, " is not a registered material index (0 .. ",
-              materials_.size() - 1, ")"));
+  if (!(material >= 0 && material < materials_.size()))
+    throw ParameterError(cat("material = ", material, " is not a registered material index (0 .. ",
+                             materials_.size() - 1, ")"));
   if (box_.bounded) {
     for (int k = 0; k < 2; ++k) {
       const double v = k == 0 ? x : y;
-      require(!box_.periodic[k] || (v >= box_.lo[k] && v < box_.hi[k]),
-              cat("position[", k, "] = ", v, " m lies outside the periodic box [", box_.lo[k], ", ",
-                  box_.hi[k], ")"));
+      if (box_.periodic[k] && !(v >= box_.lo[k] && v < box_.hi[k]))
+        throw ParameterError(cat("position[", k, "] = ", v, " m lies outside the periodic box [",
+                                 box_.lo[k], ", ", box_.hi[k], ")"));
     }
   }
   const Id id = grains_.add(x, y, r, h, material, materials_[material].density, vx, vy, wx, wy, wz);
   invalidate();
   lists_valid_ = false;
+  bonds_dirty_ = true;  // the bond gather lists are sized by the number of grains
   return id;
 }
 

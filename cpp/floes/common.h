@@ -47,13 +47,17 @@ inline void require(bool ok, const std::string& message) {
   if (!ok) throw ParameterError(message);
 }
 
-inline void require_finite(double v, const std::string& name) {
-  require(std::isfinite(v), cat(name, " = ", v, " is not allowed; it must be a finite number"));
+// The message is built only on failure: these run once per grain when samples are added.
+template <class Name>
+void require_finite(double v, const Name& name) {
+  if (!std::isfinite(v))
+    throw ParameterError(cat(name, " = ", v, " is not allowed; it must be a finite number"));
 }
 
-inline void require_positive(double v, const std::string& name, const std::string& unit) {
-  require(std::isfinite(v) && v > 0.0,
-          cat(name, " = ", v, " ", unit, " is not allowed; it must be finite and > 0"));
+template <class Name, class Unit>
+void require_positive(double v, const Name& name, const Unit& unit) {
+  if (!(std::isfinite(v) && v > 0.0))
+    throw ParameterError(cat(name, " = ", v, " ", unit, " is not allowed; it must be finite and > 0"));
 }
 
 constexpr double kPi = 3.14159265358979323846;

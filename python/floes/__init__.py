@@ -12,6 +12,10 @@ from .errors import NonFiniteError, ParameterError, StabilityError
 from .bonds import BondType, Ramp
 from .materials import Material
 from .simulation import Box, Grains, Linear, Simulation
+from . import fields
+from .waves import Waves
+from .config import Case, CaseError
+from .io import CheckpointError, Trajectory, load
 
 try:
     __version__ = _version("floes")
@@ -41,3 +45,5 @@ __all__ = [
     "BondType", "Box", "Grains", "Ramp", "Linear", "Material", "NonFiniteError", "ParameterError", "Simulation",
     "StabilityError", "build_info", "get_num_threads", "set_num_threads", "__version__",
 ]
+__all__ += ["Case", "CaseError", "CheckpointError", "Trajectory", "load"]
+__all__ += ["Waves", "fields"]

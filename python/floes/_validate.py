@@ -54,7 +54,9 @@ def array(name: str, value: Any, shape: tuple, unit: str = "", *, positive_value
         want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
         raise ParameterError(f"{name}: shape {a.shape} is not allowed; it must be {want}")
     if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
-        k = int(np.flatnonzero(~np.isfinite(a.reshape(a.shape[0], -1)).any(axis=1))[0]) if a.ndim else 0
+        # the first row holding a non-finite value (~ applies to the mask, then any over the row)
+        bad = (~np.isfinite(a.reshape(a.shape[0], -1))).any(axis=1) if a.ndim else None
+        k = int(np.flatnonzero(bad)[0]) if a.ndim else 0
         raise ParameterError(f"{name}[{k}] is not finite; every value must be a finite number")
     if positive_values and a.size and not np.all(a > 0):
         k = int(np.flatnonzero(a.reshape(-1) <= 0)[0])

@@ -1,11 +1,216 @@
 """External forcing of the grains (SPEC.md §5): drag, Coriolis, wind and current fields, waves.
 
-The methods live on ``floes.Simulation`` through ``ForcingMixin``.
+The methods live on ``floes.Simulation`` through ``ForcingMixin``; the physics runs in the C++
+force loop (``Forcing::apply``, after the pair forces are gathered: each grain's external force
+depends on its own state only, so results are bitwise identical for any number of threads).
+Units and decisions: docs/forcing.md.
 """
 
 from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import _validate as v
+from .errors import ParameterError
+from .fields import Function, Grid
+from .waves import Waves
+
+__all__ = ["ForcingMixin"]
 
 
 class ForcingMixin:
     """Forcing methods of ``floes.Simulation`` (set_drag, set_wind, set_current, set_coriolis,
     set_waves, surface_elevation)."""
+
+    # the configuration as given (for repr, provenance and ``forcing``)
+    def _forcing_state(self) -> dict:
+        st = self.__dict__.get("_forcing_cfg")
+        if st is None:
+            st = {"drag": None, "wind": None, "current": None, "latitude": None, "waves": None}
+            self.__dict__["_forcing_cfg"] = st
+        return st
+
+    def _forcing_changed(self) -> None:
+        if hasattr(self, "_cache"):
+            self._cache = None  # forces (and so the grain snapshot) change
+
+    # ------------------------------------------------------------------ drag
+    def set_drag(
+        self,
+        air_density: float = 1.3,
+        water_density: float = 1025.0,
+        *,
+        skin_air: float,
+        skin_water: float,
+        form_air: float,
+        form_water: float,
+    ) -> None:
+        """Air and water skin and form (body) drag, Eqs. 28–29, and the water drag on the spin,
+        Eq. 30. The coefficients have no default (SPEC.md §5); without drag, wind and current
+        cannot act (``run`` raises ParameterError) and waves act through their torque alone.
+
+        Args:
+            air_density (float): ρ_a [kg m⁻³], > 0.
+            water_density (float): ρ_w [kg m⁻³], > 0 (also used by the wave torque).
+            skin_air (float): C_ha [-], >= 0 (e.g. 1.7e-3).
+            skin_water (float): C_hw [-], >= 0 (e.g. 5.5e-3).
+            form_air (float): C_va [-], >= 0 (e.g. 0.1).
+            form_water (float): C_vw [-], >= 0 (e.g. 0.1).
+
+        Examples:
+            >>> import floes
+            >>> sim = floes.Simulation(dt=0.01)
+            >>> sim.set_drag(skin_air=1.7e-3, skin_water=5.5e-3, form_air=0.1, form_water=0.1)
+        """
+        p = dict(
+            air_density=v.positive("air_density", air_density, "kg/m^3"),
+            water_density=v.positive("water_density", water_density, "kg/m^3"),
+        )
+        for name, val in (
+            ("skin_air", skin_air),
+            ("skin_water", skin_water),
+            ("form_air", form_air),
+            ("form_water", form_water),
+        ):
+            p[name] = v.number(name, val, lo=0.0)
+        self._cpp.forcing_set_drag(
+            p["air_density"],
+            p["water_density"],
+            p["skin_air"],
+            p["skin_water"],
+            p["form_air"],
+            p["form_water"],
+        )
+        self._forcing_state()["drag"] = p
+        self._forcing_changed()
+
+    def clear_drag(self) -> None:
+        """Removes the drag (wind and current then cannot be run)."""
+        self._cpp.forcing_clear_drag()
+        self._forcing_state()["drag"] = None
+        self._forcing_changed()
+
+    # ------------------------------------------------------------------ fields
+    def _set_field(self, which: str, value: Any, components: int, unit: str) -> None:
+        if value is None:
+            self._cpp.forcing_clear_field(which)
+            kind = None
+        elif isinstance(value, Grid):
+            if value.components != components:
+                need = "u and v" if components == 2 else "value="
+                raise ParameterError(
+                    f"{which}: the Grid has {value.components} component(s); "
+                    f"{which} needs {need} [{unit}]"
+                )
+            if which == "latitude":
+                _check_latitude(value.data, "latitude grid")
+            x0, dx, nx, y0, dy, ny, t0, dt, nt = value._axes()
+            self._cpp.forcing_set_grid(which, x0, dx, nx, y0, dy, ny, t0, dt, nt, value.data)
+            kind = value
+        elif isinstance(value, Function):
+            self._cpp.forcing_set_function(which, value._wrapped(components, which))
+            kind = value
+        elif callable(value):
+            raise ParameterError(
+                f"{which}: wrap a function in floes.fields.Function(fn) (the slow "
+                f"path, evaluated on arrays of positions)"
+            )
+        else:
+            if components == 1:
+                vals = [v.number(which, value, unit)]
+                if which == "latitude":
+                    _check_latitude(np.array(vals), "latitude")
+            else:
+                a = v.array(which, value, (2,), unit)
+                vals = [float(a[0]), float(a[1])]
+            self._cpp.forcing_set_constant(which, vals)
+            kind = tuple(vals) if components == 2 else vals[0]
+        self._forcing_state()["latitude" if which == "latitude" else which] = kind
+        self._forcing_changed()
+
+    def set_wind(self, wind) -> None:
+        """The wind u_a [m/s] that drives the air drag (Eq. 28; 10-m wind as the paper).
+
+        Args:
+            wind: ``(u, v)`` constant [m/s], a :class:`floes.fields.Grid` with u, v, a
+                :class:`floes.fields.Function` ``fn(x, y, t) -> (u, v)``, or None to remove it.
+        """
+        self._set_field("wind", wind, 2, "m/s")
+
+    def set_current(self, current) -> None:
+        """The (slowly varying) ocean current ū_w [m/s] of the water drag (Eq. 29); the waves'
+        orbital current is added to it.
+
+        Args:
+            current: ``(u, v)`` [m/s], a Grid, a Function, or None (as :meth:`set_wind`).
+        """
+        self._set_field("current", current, 2, "m/s")
+
+    def set_coriolis(self, latitude) -> None:
+        """Coriolis force (Eq. 23), F = −m f n̂ × u, f = 2Ω sin(latitude), Ω = 7.2921e-5 s⁻¹.
+
+        Args:
+            latitude: degrees in [−90, 90] (a number, a Grid with ``value=`` or a Function
+                ``fn(x, y, t) -> latitude``), or None to switch Coriolis off.
+        """
+        self._set_field("latitude", latitude, 1, "degrees")
+
+    # ------------------------------------------------------------------ waves
+    def set_waves(self, waves: Waves | None) -> None:
+        """Surface waves (Sect. 6.3): the orbital current in the water drag and the wave torque on
+        the grains' tilt (Eq. 34 in rotation angles). None removes them.
+
+        Args:
+            waves (Waves | None): see :class:`floes.Waves` and :meth:`floes.Waves.jonswap`.
+        """
+        if waves is None:
+            self._cpp.forcing_clear_waves()
+        elif not isinstance(waves, Waves):
+            raise ParameterError(f"waves = {waves!r} is not allowed; give a floes.Waves or None")
+        else:
+            self._cpp.forcing_set_waves(*waves._args())
+        self._forcing_state()["waves"] = waves
+        self._forcing_changed()
+
+    def surface_elevation(self, x, y, t=None):
+        """The sea-surface elevation ξ(x, y, t) of the waves at points (no grain averaging),
+        ramp included [m]; 0 without waves.
+
+        Args:
+            x, y (float | array): positions [m] (broadcast together with t).
+            t (float | array | None): times [s]; None: the simulation's current time.
+
+        Returns:
+            float | numpy.ndarray: ξ [m], the broadcast shape of x, y, t.
+        """
+        if t is None:
+            t = self.time
+        xb, yb, tb = np.broadcast_arrays(*(np.asarray(q, dtype=np.float64) for q in (x, y, t)))
+        for name, a in (("x", xb), ("y", yb), ("t", tb)):
+            if not np.all(np.isfinite(a)):
+                raise ParameterError(f"surface_elevation: {name} has non-finite values")
+        out = np.asarray(self._cpp.forcing_surface_elevation(xb.ravel(), yb.ravel(), tb.ravel()))
+        out = out.reshape(xb.shape)
+        return float(out) if out.ndim == 0 else out
+
+    def heave_rate(self) -> np.ndarray:
+        """ż_i = ∂ξ̄/∂t at each grain's position and the current time [m/s], by id, with the
+        waves' averaging rule and the ramp's rate (the ``heave`` variant, SPEC.md §4); zeros
+        without waves."""
+        return np.asarray(self._cpp.forcing_heave_rate())
+
+    @property
+    def forcing(self) -> dict:
+        """What forcing is set: {"drag": dict | None, "wind", "current", "latitude", "waves"}."""
+        return dict(self._forcing_state())
+
+
+def _check_latitude(values: np.ndarray, what: str) -> None:
+    bad = (values < -90.0) | (values > 90.0)
+    if np.any(bad):
+        val = float(values[bad].ravel()[0])
+        raise ParameterError(
+            f"{what} = {val:g} degrees is not allowed; it must lie in [-90, 90] degrees"
+        )

@@ -13,6 +13,7 @@ from .errors import ParameterError
 from .bonds import BondsMixin
 from .forcing import ForcingMixin
 from .materials import Material
+from .output import OutputMixin
 
 CONTACT_LAWS = ("hertz-disk", "hertz", "linear")
 
@@ -114,7 +115,7 @@ class Grains:
         return f"<floes.Grains: {len(self)} grains>"
 
 
-class Simulation(BondsMixin, ForcingMixin):
+class Simulation(OutputMixin, BondsMixin, ForcingMixin):
     """A floes simulation: grains, walls and contacts stepped by velocity Verlet.
 
     Args:
@@ -256,6 +257,7 @@ class Simulation(BondsMixin, ForcingMixin):
             raise ParameterError(f"end = {tuple(b)} m equals start: a wall needs two distinct points")
         vel = v.array("velocity", velocity, (2,), "m/s")
         k = self._material_index(material, "material")
+        self._invalidate()
         return self._cpp.add_wall(tuple(a), tuple(b), tuple(vel), k, bool(infinite))
 
     def _invalidate(self) -> None:

@@ -13,3 +13,10 @@ if(TARGET floes-sim)
            COMMAND floes-sim --benchmark --grains 2000 --steps 20 --threads 2)
   set_tests_properties(floes_sim_benchmark_mode PROPERTIES PASS_REGULAR_EXPRESSION "grain-steps/s [0-9]")
 endif()
+if(TARGET floes-sim)
+  # prepared cases: a missing case file is reported (the bitwise comparison of floes-sim with
+  # `floes run` needs Python to prepare the case: tests/python/test_cli.py)
+  add_test(NAME floes_sim_missing_case COMMAND floes-sim no-such-case.h5 -o out.h5)
+  set_tests_properties(floes_sim_missing_case PROPERTIES
+                       PASS_REGULAR_EXPRESSION "no such file: no-such-case.h5|built without the HDF5 C library")
+endif()

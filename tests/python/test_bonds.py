@@ -399,3 +399,13 @@ def test_broken_fraction_and_breaking_rate():
     assert np.allclose(centres, [0.5, 1.5]) and np.allclose(rate, [3.0, 1.0])
     with pytest.raises(floes.ParameterError, match="bin_width"):
         breaking_rate([0.1], 0.0, 1.0, 0.0)
+
+
+def test_grains_added_after_a_run_with_bonds():
+    """Adding grains between runs (the bond gather lists grow with them)."""
+    sim = pair(bond_type(tensile_strength=1e9))
+    sim.run(steps=5)
+    sim.add_grains(position=[[500.0, 500.0]], radius=[R], thickness=H, material=ICE)
+    sim.add_bonds(i=[1], j=[2], bond_type=bond_type(tensile_strength=1e9))
+    sim.run(steps=5)
+    assert sim.bond_count() == 2 and np.all(np.isfinite(sim.grains.position))

@@ -63,6 +63,8 @@ Field Field::grid(const std::string& name, int components, const Axis& x, const 
   f.ax_[1] = y;
   f.ax_[2] = t;
   if (t.n == 1) f.ax_[2].step = 1.0;
+  f.inv_[0] = 1.0 / x.step;
+  f.inv_[1] = 1.0 / y.step;
   f.data_ = std::move(data);
   return f;
 }
@@ -85,8 +87,10 @@ void Field::restrict_range(double lo, double hi, const std::string& unit) {
   unit_ = unit;
   const std::vector<double>& v = kind_ == Kind::Grid ? data_ : const_;
   for (size_t k = 0; k < v.size(); ++k)
-    if (!(v[k] >= lo && v[k] <= hi)) throw ParameterError(cat(name_, (kind_ == Kind::Grid ? " grid value [" : " value ["), k, "] = ", v[k], " ",
-                unit, " is not allowed; it must lie in [", lo, ", ", hi, "] ", unit));
+    if (!(v[k] >= lo && v[k] <= hi))
+      throw ParameterError(cat(name_, (kind_ == Kind::Grid ? " grid value [" : " value ["), k,
+                               "] = ", v[k], " ", unit, " is not allowed; it must lie in [", lo,
+                               ", ", hi, "] ", unit));
 }
 
 std::string Field::extent() const {
@@ -110,20 +114,35 @@ void Field::check_time_cover(double t0, double t1) const {
 void Field::prepare(const double* x, const double* y, size_t n, double t) const {
   if (kind_ == Kind::Grid) {
     const Axis& a = ax_[2];
-    if (a.n == 1) {
+    const size_t plane = static_cast<size_t>(ax_[0].n) * ax_[1].n;
+    if (a.n == 1) {  // constant in time: the one record is the plane
       tw_ = AxisWeight{0, 0.0};
       tk1_ = 0;
+      cur_ = data_.data();
       return;
     }
     const double u = (t - a.start) / a.step;
     const double top = static_cast<double>(a.n - 1);
     if (!(u >= -kTimeSlack && u <= top + kTimeSlack))
-      throw ParameterError(cat(name_, " grid does not cover time t = ", t, " s: its records span t in [",
-                               a.start, ", ", a.end(), "] s (no extrapolation, SPEC.md §9.10)"));
+      throw ParameterError(cat(name_, " grid does not cover time t = ", t,
+                               " s: its records span t in [", a.start, ", ", a.end(),
+                               "] s (no extrapolation, SPEC.md §9.10)"));
     const double uc = std::min(std::max(u, 0.0), top);
     int k = std::min(static_cast<int>(uc), a.n - 2);
     tw_ = AxisWeight{k, uc - k};
     tk1_ = k + 1;
+    cur_ = nullptr;
+    if (plane <= n) {  // fewer nodes than samples: interpolate the plane in time once
+      plane_.resize(static_cast<size_t>(ncomp_) * plane);
+      const double w = tw_.w, u = 1.0 - tw_.w;
+      for (int c = 0; c < ncomp_; ++c) {
+        const double* p0 = data_.data() + (static_cast<size_t>(c) * a.n + tw_.k) * plane;
+        const double* p1 = data_.data() + (static_cast<size_t>(c) * a.n + tk1_) * plane;
+        double* q = plane_.data() + static_cast<size_t>(c) * plane;
+        for (size_t j = 0; j < plane; ++j) q[j] = u * p0[j] + w * p1[j];
+      }
+      cur_ = plane_.data();
+    }
   } else if (kind_ == Kind::Function) {
     bx_.assign(x, x + n);
     by_.assign(y, y + n);
@@ -133,13 +152,15 @@ void Field::prepare(const double* x, const double* y, size_t n, double t) const 
     require(buf_.size() == static_cast<size_t>(ncomp_) * n,
             cat(name_, " function returned ", buf_.size(), " values; ", ncomp_ * n, " expected"));
     for (size_t k = 0; k < buf_.size(); ++k)
-      if (!(std::isfinite(buf_[k]))) throw ParameterError(cat(name_, " function returned a non-finite value (",
-                                          buf_[k], ") at position (", bx_[k % n], ", ",
-                                          by_[k % n], ") m, t = ", t, " s"));
+      if (!std::isfinite(buf_[k]))
+        throw ParameterError(cat(name_, " function returned a non-finite value (", buf_[k],
+                                 ") at position (", bx_[k % n], ", ", by_[k % n], ") m, t = ", t,
+                                 " s"));
     for (size_t k = 0; k < buf_.size(); ++k)
-      if (!(buf_[k] >= lo_ && buf_[k] <= hi_)) throw ParameterError(cat(name_, " function returned ", buf_[k], " ", unit_, " at position (", bx_[k % n],
-                  ", ", by_[k % n], ") m, t = ", t, " s; values must lie in [", lo_, ", ", hi_,
-                  "] ", unit_));
+      if (!(buf_[k] >= lo_ && buf_[k] <= hi_))
+        throw ParameterError(cat(name_, " function returned ", buf_[k], " ", unit_,
+                                 " at position (", bx_[k % n], ", ", by_[k % n], ") m, t = ", t,
+                                 " s; values must lie in [", lo_, ", ", hi_, "] ", unit_));
   }
 }
 

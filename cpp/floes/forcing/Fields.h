@@ -86,23 +86,33 @@ class Field {
     return true;
   }
 
-  /// Grid value at (x, y) and the prepared time; false if outside the cover.
+  /// Grid value at (x, y) and the prepared time; false if outside the cover. Linear in time at
+  /// the four nodes around (x, y), then bilinear in space (the same bits whether prepare()
+  /// interpolated the whole plane in time or not).
   bool sample_grid(double x, double y, double* out) const {
     AxisWeight wx, wy;
-    if (!locate(ax_[0], x, wx) || !locate(ax_[1], y, wy)) return false;
+    if (!locate(ax_[0], inv_[0], x, wx) || !locate(ax_[1], inv_[1], y, wy)) return false;
     const size_t nx = static_cast<size_t>(ax_[0].n), ny = static_cast<size_t>(ax_[1].n);
     const size_t plane = nx * ny;
     const size_t base = static_cast<size_t>(wy.k) * nx + static_cast<size_t>(wx.k);
     for (int c = 0; c < ncomp_; ++c) {
-      const double* d = data_.data() + static_cast<size_t>(c) * plane * ax_[2].n;
-      double v[2];
-      for (int r = 0; r < 2; ++r) {
-        const double* p = d + static_cast<size_t>(r == 0 ? tw_.k : tk1_) * plane + base;
-        const double lo = (1.0 - wx.w) * p[0] + wx.w * p[1];
-        const double hi = (1.0 - wx.w) * p[nx] + wx.w * p[nx + 1];
-        v[r] = (1.0 - wy.w) * lo + wy.w * hi;
+      double q0, q1, q2, q3;  // the nodes (ix, iy), (ix+1, iy), (ix, iy+1), (ix+1, iy+1)
+      if (cur_ != nullptr) {
+        const double* p = cur_ + static_cast<size_t>(c) * plane + base;
+        q0 = p[0], q1 = p[1], q2 = p[nx], q3 = p[nx + 1];
+      } else {
+        const size_t rec = static_cast<size_t>(c) * ax_[2].n;
+        const double* p0 = data_.data() + (rec + tw_.k) * plane + base;
+        const double* p1 = data_.data() + (rec + tk1_) * plane + base;
+        const double w = tw_.w, u = 1.0 - tw_.w;
+        q0 = u * p0[0] + w * p1[0];
+        q1 = u * p0[1] + w * p1[1];
+        q2 = u * p0[nx] + w * p1[nx];
+        q3 = u * p0[nx + 1] + w * p1[nx + 1];
       }
-      out[c] = (1.0 - tw_.w) * v[0] + tw_.w * v[1];
+      const double lo = (1.0 - wx.w) * q0 + wx.w * q1;
+      const double hi = (1.0 - wx.w) * q2 + wx.w * q3;
+      out[c] = (1.0 - wy.w) * lo + wy.w * hi;
     }
     return true;
   }
@@ -110,8 +120,8 @@ class Field {
  private:
   /// Node and weight of v on a spatial axis (n >= 2); false outside [start, end] (a relative
   /// tolerance of 1e-12 of the spacing absorbs round-off at the edges).
-  static bool locate(const Axis& a, double v, AxisWeight& out) {
-    const double u = (v - a.start) / a.step;
+  static bool locate(const Axis& a, double inv_step, double v, AxisWeight& out) {
+    const double u = (v - a.start) * inv_step;
     const double top = static_cast<double>(a.n - 1);
     if (!(u >= -1e-12 && u <= top + 1e-12)) return false;
     const double uc = u < 0.0 ? 0.0 : (u > top ? top : u);
@@ -127,6 +137,7 @@ class Field {
   int ncomp_ = 0;
   std::vector<double> const_;
   Axis ax_[3];
+  double inv_[2] = {1.0, 1.0};  // 1 / spacing of x and y: sampling multiplies
   std::vector<double> data_;
   std::shared_ptr<const Callback> cb_;
   double lo_ = -std::numeric_limits<double>::infinity();
@@ -135,6 +146,10 @@ class Field {
   // per-evaluation scratch (prepare)
   mutable AxisWeight tw_;  // time record and weight of the next one
   mutable int tk1_ = 0;     // the next record (tw_.k when there is one record)
+  // the field interpolated in time on the whole grid (when that is cheaper than per sample), or
+  // nullptr: sample_grid interpolates its four nodes
+  mutable std::vector<double> plane_;
+  mutable const double* cur_ = nullptr;
   mutable std::vector<double> buf_;
   mutable size_t nbuf_ = 0;
   mutable std::vector<double> bx_, by_;

@@ -1,10 +1,21 @@
 #include "floes/forcing/Forcing.h"
 
+#include "floes/forcing/FastMath.h"
+
 #include <algorithm>
+#include <chrono>
 
 namespace floes {
 
 namespace {
+/// tan by the vectorisable sine and cosine (|v| small here: tilts); the library beyond its range.
+inline double fast_tan(double v) {
+  if (!(std::abs(v) < fastmath::kSinCosMax)) return std::tan(v);
+  double s, c;
+  fastmath::sincos(v, s, c);
+  return s / c;
+}
+
 // Below this many grains the forcing loop runs on one thread (a thread team costs more than the
 // work); each grain's result does not depend on it.
 constexpr std::int64_t kParallelMin = 512;
@@ -64,9 +75,10 @@ void Forcing::validate_for_run(const Grains& g, double t0, double t1) const {
     for (size_t k = 0; k < g.size(); ++k) {
       const Index i = g.index_of[k];
       const double rho = g.m[i] / (kPi * g.h[i] * g.r[i] * g.r[i]);
-      if (!(rho <= rw * (1.0 + 1e-12))) throw ParameterError(cat("grain id ", k, " has density ", rho, " kg/m^3 > water_density ", rw,
-                  " kg/m^3: it would not float (negative freeboard in Eq. 28); use a lighter "
-                  "material or a denser water"));
+      if (!(rho <= rw * (1.0 + 1e-12)))
+        throw ParameterError(cat("grain id ", k, " has density ", rho, " kg/m^3 > water_density ",
+                                 rw, " kg/m^3: it would not float (negative freeboard in Eq. 28); "
+                                 "use a lighter material or a denser water"));
     }
   }
 }
@@ -87,9 +99,23 @@ void Forcing::report_uncovered(const Grains& g, double t) const {
   }
 }
 
+namespace {
+/// Adds the lifetime of a scope to a counter.
+struct ScopeTimer {
+  double& total;
+  std::int64_t& calls;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  ~ScopeTimer() {
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ++calls;
+  }
+};
+}  // namespace
+
 void Forcing::apply(Grains& g, double t) const {
   const size_t n = g.size();
   if (!any() || n == 0) return;
+  ScopeTimer timer{seconds_, calls_};
   const bool drag = has_drag_;
   const bool wind = drag && wind_.active();
   const bool current = drag && current_.active();
@@ -101,12 +127,15 @@ void Forcing::apply(Grains& g, double t) const {
   if (wind) wind_.prepare(g.x.data(), g.y.data(), n, t);
   if (current) current_.prepare(g.x.data(), g.y.data(), n, t);
   if (coriolis) latitude_.prepare(g.x.data(), g.y.data(), n, t);
-  if (waves) waves_.prepare(t);
+  if (waves) waves_.prepare(t, n);
 
   const DragParams D = drag_;
   const double rw = water_density();
   const double grav = waves ? waves_.gravity() : 0.0;
   const double deg = kPi / 180.0;
+  const bool lat_const = latitude_.kind() == Field::Kind::Constant;
+  const double f_const =
+      lat_const ? 2.0 * kEarthRotation * std::sin(latitude_.values()[0] * deg) : 0.0;
   const std::int64_t N = static_cast<std::int64_t>(n);
   const size_t nscratch = waves ? waves_.scratch_size() : 0;
   int uncovered = 0;
@@ -121,7 +150,7 @@ void Forcing::apply(Grains& g, double t) const {
       const double rho = m / (area * h);  // the grain's material density
       double fx = 0.0, fy = 0.0, mx = 0.0, my = 0.0, mz = 0.0;
       WaveSample ws;
-      if (waves) waves_.sample(x, y, r, orbital, scratch.data(), ws);
+      if (waves) waves_.sample(static_cast<Id>(i), x, y, r, orbital, scratch.data(), ws);
       if (drag) {
         double ua[2] = {0.0, 0.0}, uw[2] = {0.0, 0.0};
         if (wind && !wind_.sample(i, x, y, ua)) {
@@ -133,7 +162,8 @@ void Forcing::apply(Grains& g, double t) const {
           continue;
         }
         // Eq. 28: skin drag on the top, form drag on the freeboard edge
-        const double ca = D.skin_air + (h / r) * ((D.water_density - rho) / D.water_density) * D.form_air;
+        const double ca =
+            D.skin_air + (h / r) * ((D.water_density - rho) / D.water_density) * D.form_air;
         const double sa = area * D.air_density * ca * std::sqrt(ua[0] * ua[0] + ua[1] * ua[1]);
         // Eq. 29: relative to the water, the orbital current included (Sect. 6.3.2)
         const double cw = D.skin_water + (h / r) * (rho / D.water_density) * D.form_water;
@@ -145,27 +175,38 @@ void Forcing::apply(Grains& g, double t) const {
         mz -= 0.5 * kPi * r * r * r * r * D.water_density * cw * g.wz[i];
       }
       if (coriolis) {
-        double lat;
-        if (!latitude_.sample(i, x, y, &lat)) {
-          uncovered = 1;
-          continue;
+        double f = f_const;
+        if (!lat_const) {
+          double lat;
+          if (!latitude_.sample(i, x, y, &lat)) {
+            uncovered = 1;
+            continue;
+          }
+          double sl, cl;
+          fastmath::sincos(lat * deg, sl, cl);  // |lat| <= 90 degrees: well inside its range
+          f = 2.0 * kEarthRotation * sl;
         }
         // Eq. 23: F = -m f n x u, n x u = (-u_y, u_x)
-        const double f = 2.0 * kEarthRotation * std::sin(lat * deg);
         fx += m * f * g.vy[i];
         fy -= m * f * g.vx[i];
       }
       if (waves) {
-        // Eq. 34 in rotation angles (SPEC.md §5): theta_s = (atan s2, -atan s1)
+        // Eq. 34 in rotation angles (SPEC.md §5): M = -c tan(theta - theta_s) with
+        // theta_s = (atan s2, -atan s1), by tan(a - b) = (tan a - tan b)/(1 + tan a tan b)
         const double c = 0.25 * kPi * 0.5 * (rho + rw) * grav * r * r * r * r;
-        mx -= c * std::tan(g.tx[i] - std::atan(ws.s2));
-        my -= c * std::tan(g.ty[i] + std::atan(ws.s1));
+        const double t1 = fast_tan(g.tx[i]), t2 = fast_tan(g.ty[i]);
+        mx -= c * (t1 - ws.s2) / (1.0 + t1 * ws.s2);
+        my -= c * (t2 + ws.s1) / (1.0 - t2 * ws.s1);
       }
-      g.fx[i] += fx;
-      g.fy[i] += fy;
-      g.mx[i] += mx;
-      g.my[i] += my;
-      g.mz[i] += mz;
+      if (drag || coriolis) {  // touch only the arrays a term writes (this loop is memory-bound)
+        g.fx[i] += fx;
+        g.fy[i] += fy;
+      }
+      if (waves) {
+        g.mx[i] += mx;
+        g.my[i] += my;
+      }
+      if (drag) g.mz[i] += mz;
     }
   }
   if (uncovered) report_uncovered(g, t);
@@ -186,12 +227,14 @@ double Forcing::fastest_rate(const Grains& g) const {
 
 void Forcing::heave_rate(const Grains& g, double t, std::vector<double>& zdot) const {
   const size_t n = g.size();
-  require(zdot.size() == n, cat("heave_rate: zdot has ", zdot.size(), " entries for ", n, " grains"));
+  require(zdot.size() == n,
+          cat("heave_rate: zdot has ", zdot.size(), " entries for ", n, " grains"));
   if (!waves_.active()) {
     std::fill(zdot.begin(), zdot.end(), 0.0);
     return;
   }
-  waves_.prepare(t);
+  ScopeTimer timer{seconds_, calls_};
+  waves_.prepare(t, n);
   const std::int64_t N = static_cast<std::int64_t>(n);
   const size_t nscratch = waves_.scratch_size();
 #pragma omp parallel if (N >= kParallelMin)
@@ -199,7 +242,7 @@ void Forcing::heave_rate(const Grains& g, double t, std::vector<double>& zdot) c
     std::vector<double> scratch(nscratch);
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < N; ++i)
-      zdot[i] = waves_.heave(g.x[i], g.y[i], g.r[i], scratch.data());
+      zdot[i] = waves_.heave(i, g.x[i], g.y[i], g.r[i], scratch.data());
   }
 }
 

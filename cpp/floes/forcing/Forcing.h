@@ -75,6 +75,12 @@ class Forcing {
   /// without waves. zdot is sized by the caller (g.size()).
   void heave_rate(const Grains& g, double t, std::vector<double>& zdot) const;
 
+  /// Wall-clock seconds spent in apply() and heave_rate() since the last reset, and the number
+  /// of calls (for benchmarks: the forcing's share of a step).
+  double seconds() const { return seconds_; }
+  std::int64_t calls() const { return calls_; }
+  void reset_timer() const { seconds_ = 0.0; calls_ = 0; }
+
  private:
   void report_uncovered(const Grains& g, double t) const;
 
@@ -82,6 +88,8 @@ class Forcing {
   DragParams drag_;
   Field wind_, current_, latitude_;
   Waves waves_;
+  mutable double seconds_ = 0.0;
+  mutable std::int64_t calls_ = 0;
 };
 
 }  // namespace floes

@@ -4,80 +4,67 @@
 
 #include <algorithm>
 
+#include <cstdlib>
+#include <cstring>
+
 namespace floes {
 
 namespace {
 
 constexpr double kTwoPi = 2.0 * kPi;
 
-/// s = sin(x), c = cos(x) elementwise: the vectorised kernel or the library.
-template <bool Fast>
-void trig_array(const double* __restrict x, double* __restrict s, double* __restrict c, size_t n) {
-  if constexpr (Fast) {
-    for (size_t j = 0; j < n; ++j) fastmath::sincos(x[j], s[j], c[j]);
-  } else {
-    for (size_t j = 0; j < n; ++j) {
-      s[j] = std::sin(x[j]);
-      c[j] = std::cos(x[j]);
-    }
-  }
-}
-
-/// One frequency row of the lattice sums, over the directions d (vectorised over d):
-/// w = z P = a exp(i psi); accumulate; z <- z q (the next wavenumber).
-template <bool DiameterSlope, bool DiskSlope, bool Current, bool Heave>
-inline void lattice_row(size_t nd, double* __restrict zr, double* __restrict zi,
-                        const double* __restrict qr, const double* __restrict qi,
-                        const double* __restrict Pr, const double* __restrict Pi,
-                        const double* __restrict Xi, const double* __restrict Yi,
-                        double* __restrict A1, double* __restrict A2, double* __restrict U,
-                        double* __restrict Z1, double* __restrict Z2, double Kf, double Hf,
-                        double Wf, double Gf) {
-  for (size_t d = 0; d < nd; ++d) {
-    const double wr = zr[d] * Pr[d] - zi[d] * Pi[d];  // a cos(psi)
-    const double wi = zr[d] * Pi[d] + zi[d] * Pr[d];  // a sin(psi)
-    if constexpr (DiameterSlope) {
-      A1[d] += wi * Xi[d];  // a sin(psi) sin(k_f c_d r)
-      A2[d] += wi * Yi[d];
-    }
-    if constexpr (DiskSlope) A1[d] += wi * Kf;
-    if constexpr (Current) U[d] += wr * Hf;
-    if constexpr (Heave) {
-      Z1[d] += wi * Wf;
-      Z2[d] += wr * Gf;
-    }
-    const double nzr = zr[d] * qr[d] - zi[d] * qi[d];
-    zi[d] = zr[d] * qi[d] + zi[d] * qr[d];
-    zr[d] = nzr;
-  }
-}
-
-/// z <- z q elementwise (complex).
-inline void rotate(size_t n, double* __restrict zr, double* __restrict zi,
-                   const double* __restrict qr, const double* __restrict qi) {
-  for (size_t d = 0; d < n; ++d) {
-    const double nzr = zr[d] * qr[d] - zi[d] * qi[d];
-    zi[d] = zr[d] * qi[d] + zi[d] * qr[d];
-    zr[d] = nzr;
-  }
-}
-
-/// The lattice's per-direction arguments: k0 s_d, dk s_d, k0 c_d r, dk c_d r, k0 s_d r, dk s_d r.
-inline void lattice_args(size_t nd, const double* __restrict cd, const double* __restrict sd,
-                         double x, double y, double r, double k0, double dk,
-                         double* __restrict arg) {
-  for (size_t d = 0; d < nd; ++d) {
-    const double s = x * cd[d] + y * sd[d];
-    arg[d] = k0 * s;
-    arg[nd + d] = dk * s;
-    arg[2 * nd + d] = k0 * (cd[d] * r);
-    arg[3 * nd + d] = dk * (cd[d] * r);
-    arg[4 * nd + d] = k0 * (sd[d] * r);
-    arg[5 * nd + d] = dk * (sd[d] * r);
-  }
-}
-
 }  // namespace
+
+// The kernels, once per instruction set. The SIMD variants are compiled under #pragma GCC
+// target and only ever called after a CPU check, so the library still runs on a baseline CPU.
+namespace wave_isa {
+#define FLOES_WAVE_ISA generic
+#include "floes/forcing/WaveKernels.inc"
+#undef FLOES_WAVE_ISA
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define FLOES_WAVE_MULTI_ISA 1
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#define FLOES_WAVE_ISA avx2
+#include "floes/forcing/WaveKernels.inc"
+#undef FLOES_WAVE_ISA
+#pragma GCC pop_options
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+#define FLOES_WAVE_ISA avx512
+#include "floes/forcing/WaveKernels.inc"
+#undef FLOES_WAVE_ISA
+#pragma GCC pop_options
+#endif
+}  // namespace wave_isa
+
+int Waves::best_isa() {
+  static const int best = [] {
+    int level = 0;
+#ifdef FLOES_WAVE_MULTI_ISA
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2")) level = 1;
+    if (__builtin_cpu_supports("avx512f")) level = 2;
+#endif
+    if (const char* e = std::getenv("FLOES_WAVE_ISA")) {
+      const int want = !std::strcmp(e, "generic") ? 0 : !std::strcmp(e, "avx2") ? 1 : 2;
+      level = std::min(level, want);
+    }
+    return level;
+  }();
+  return best;
+}
+
+int Waves::set_isa(int level) {
+  int supported = 0;
+#ifdef FLOES_WAVE_MULTI_ISA
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2")) supported = 1;
+  if (__builtin_cpu_supports("avx512f")) supported = 2;
+#endif
+  isa_ = std::max(0, std::min(level, supported));
+  return isa_;
+}
 
 void WaveSpec::validate() const {
   const size_t n = amplitude.size();
@@ -86,15 +73,18 @@ void WaveSpec::validate() const {
           cat("waves: amplitude, omega, direction and phase must have the same length (", n, ", ",
               omega.size(), ", ", direction.size(), ", ", phase.size(), ")"));
   for (size_t j = 0; j < n; ++j) {
-    if (!(std::isfinite(amplitude[j]) && amplitude[j] >= 0.0)) throw ParameterError(cat("waves: amplitude[", j, "] = ", amplitude[j],
-                " m is not allowed; it must be finite and >= 0 m"));
-    if (!(std::isfinite(omega[j]) && omega[j] > 0.0)) throw ParameterError(cat("waves: omega[", j, "] = ", omega[j],
-                " rad/s is not allowed; it must be finite and > 0 (period > 0 s)"));
+    if (!(std::isfinite(amplitude[j]) && amplitude[j] >= 0.0))
+      throw ParameterError(cat("waves: amplitude[", j, "] = ", amplitude[j],
+                               " m is not allowed; it must be finite and >= 0 m"));
+    if (!(std::isfinite(omega[j]) && omega[j] > 0.0))
+      throw ParameterError(cat("waves: omega[", j, "] = ", omega[j],
+                               " rad/s is not allowed; it must be finite and > 0 (period > 0 s)"));
     require_finite(direction[j], cat("waves: direction[", j, "] [rad]"));
     require_finite(phase[j], cat("waves: phase[", j, "] [rad]"));
   }
   require(depth > 0.0 && !std::isnan(depth),
-          cat("waves: depth = ", depth, " m is not allowed; it must be > 0 m (infinite: deep water)"));
+          cat("waves: depth = ", depth,
+              " m is not allowed; it must be > 0 m (infinite: deep water)"));
   require_positive(gravity, "waves: gravity", "m/s^2");
   require(std::isfinite(ramp) && ramp >= 0.0,
           cat("waves: ramp = ", ramp, " s is not allowed; it must be finite and >= 0 s"));
@@ -135,7 +125,7 @@ double wavenumber(double omega, double depth, double gravity) {
   return k;
 }
 
-Waves::Waves(const WaveSpec& spec) : spec_(spec) {
+Waves::Waves(const WaveSpec& spec) : spec_(spec), isa_(best_isa()) {
   spec_.validate();
   const size_t n = spec_.amplitude.size();
   const double H = spec_.depth, g = spec_.gravity;
@@ -156,8 +146,10 @@ Waves::Waves(const WaveSpec& spec) : spec_(spec) {
     if (nf_ > 0) {
       const int f = static_cast<int>(j) / nd_;
       const double kl = k0_ + f * dk_;
-      if (!(std::abs(k - kl) <= 1e-8 * kl)) throw ParameterError(cat("waves: component ", j, " has wavenumber ", k,
-                  " rad/m by the dispersion relation, not the lattice's ", kl, " rad/m"));
+      if (!(std::abs(k - kl) <= 1e-8 * kl))
+        throw ParameterError(cat("waves: component ", j, " has wavenumber ", k,
+                                 " rad/m by the dispersion relation, not the lattice's ", kl,
+                                 " rad/m"));
       k = kl;
     }
     const double th = spec_.direction[j];
@@ -174,8 +166,13 @@ Waves::Waves(const WaveSpec& spec) : spec_(spec) {
     kf_.resize(nf_);
     wf_.resize(nf_);
     cothf_.resize(nf_);
-    cd_.resize(nd_);
-    sd_.resize(nd_);
+    // directions padded to a multiple of 4 with zero amplitude: full vectors in the row loops
+    // (a zero term adds exactly nothing)
+    ndp_ = (nd_ + 3) / 4 * 4;
+    cd_.assign(ndp_, 1.0);
+    sd_.assign(ndp_, 0.0);
+    lpr_.assign(static_cast<size_t>(nf_) * ndp_, 0.0);
+    lpi_.assign(static_cast<size_t>(nf_) * ndp_, 0.0);
     for (int d = 0; d < nd_; ++d) {
       cd_[d] = ux_[d];
       sd_[d] = uy_[d];
@@ -186,10 +183,16 @@ Waves::Waves(const WaveSpec& spec) : spec_(spec) {
       cothf_[f] = std::isfinite(H) ? 1.0 / std::tanh(kf_[f] * H) : 1.0;
       for (int d = 0; d < nd_; ++d) {
         const size_t j = static_cast<size_t>(f) * nd_ + d;
-        if (!(w_[j] == wf_[f] && spec_.direction[j] == spec_.direction[d])) throw ParameterError(cat("waves: component ", j, " does not follow the lattice layout (same omega for "
-                    "a frequency, same direction for a direction index)"));
+        if (!(w_[j] == wf_[f] && spec_.direction[j] == spec_.direction[d]))
+          throw ParameterError(cat("waves: component ", j,
+                                   " does not follow the lattice layout (same omega for a "
+                                   "frequency, same direction for a direction index)"));
       }
     }
+  }
+  if (nf_ > 0 && dk_ > 0.0) {
+    const double m = std::round(k0_ / dk_);
+    if (m >= 1.0 && m < 1e6 && std::abs(k0_ - m * dk_) <= 1e-12 * k0_) m_ = static_cast<long>(m);
   }
   if (spec_.average == WaveAverage::Disk) (void)fastmath::DiskFactor::instance();
   c_.assign(n, 0.0);
@@ -217,7 +220,7 @@ double Waves::elevation(double x, double y, double t) const {
   return ramp_factor(t) * xi;
 }
 
-void Waves::prepare(double t) const {
+void Waves::prepare(double t, size_t n_ids) const {
   S_ = ramp_factor(t);
   dS_ = ramp_rate(t);
   for (size_t j = 0; j < a_.size(); ++j) {
@@ -225,197 +228,84 @@ void Waves::prepare(double t) const {
     pr_[j] = a_[j] * std::cos(c_[j]);
     pi_[j] = a_[j] * std::sin(c_[j]);
   }
+  K_.n = a_.size();
+  K_.a = a_.data();
+  K_.w = w_.data();
+  K_.k = k_.data();
+  K_.kx = kx_.data();
+  K_.ky = ky_.data();
+  K_.ux = ux_.data();
+  K_.uy = uy_.data();
+  K_.orb = orb_.data();
+  K_.c = c_.data();
+  if (nf_ > 0) {
+    for (int f = 0; f < nf_; ++f)
+      for (int d = 0; d < nd_; ++d) {
+        lpr_[static_cast<size_t>(f) * ndp_ + d] = pr_[static_cast<size_t>(f) * nd_ + d];
+        lpi_[static_cast<size_t>(f) * ndp_ + d] = pi_[static_cast<size_t>(f) * nd_ + d];
+      }
+    K_.pr = lpr_.data();
+    K_.pi = lpi_.data();
+  } else {
+    K_.pr = pr_.data();
+    K_.pi = pi_.data();
+  }
+  K_.S = S_;
+  K_.dS = dS_;
+  K_.kmax = kmax_;
+  K_.nf = static_cast<size_t>(nf_);
+  K_.nd = static_cast<size_t>(ndp_);
+  K_.m = m_;
+  K_.k0 = k0_;
+  K_.dk = dk_;
+  K_.kf = kf_.data();
+  K_.wf = wf_.data();
+  K_.cothf = cothf_.data();
+  K_.cd = cd_.data();
+  K_.sd = sd_.data();
+  K_.disk = spec_.average == WaveAverage::Disk;
+  if (nf_ == 0) {
+    const size_t stride = 3 * a_.size() + 1;
+    use_rcache_ = n_ids * stride * sizeof(double) <= kRadiusCacheBytes;
+    if (use_rcache_ && rcache_.size() < n_ids * stride) {
+      const size_t old = rcache_.size() / stride;
+      rcache_.resize(n_ids * stride);
+      for (size_t i = old; i < n_ids; ++i) rcache_[i * stride + stride - 1] = -1.0;  // not yet
+    }
+  }
+  K_.rcache = rcache_.data();
+  K_.use_rcache = use_rcache_;
 }
+
+namespace {
+inline void evaluate(int isa, const WaveKernelData& K, int mode, size_t slot, double x, double y,
+                     double r, double* scr, double* out) {
+#ifdef FLOES_WAVE_MULTI_ISA
+  if (isa == 2) return wave_isa::avx512::evaluate(K, mode, slot, x, y, r, scr, out);
+  if (isa == 1) return wave_isa::avx2::evaluate(K, mode, slot, x, y, r, scr, out);
+#endif
+  (void)isa;
+  wave_isa::generic::evaluate(K, mode, slot, x, y, r, scr, out);
+}
+}  // namespace
 
 size_t Waves::scratch_size() const {
-  return std::max<size_t>(13 * a_.size(), 23 * static_cast<size_t>(nd_) + 4 * nf_) + 8;
+  return std::max<size_t>(15 * a_.size(), 23 * static_cast<size_t>(ndp_) + 4 * nf_) + 8;
 }
 
-// ------------------------------------------------------------------ direct path
-
-template <bool Disk, bool Slope, bool Current, bool Heave, bool Fast>
-void Waves::direct(double x, double y, double r, double* scr, double* out) const {
-  const size_t n = a_.size();
-  constexpr bool kRadius = !Disk && (Slope || Current || Heave);  // sines of k r needed
-  double* __restrict arg = scr;          // 4n: psi, kx r, ky r, k r
-  double* __restrict S = scr + 4 * n;    // 4n sines
-  double* __restrict C = scr + 8 * n;    // 4n cosines
-  double* __restrict fk = scr + 12 * n;  // averaging factor of current and heave
-  const double* __restrict kx = kx_.data();
-  const double* __restrict ky = ky_.data();
-  const double* __restrict k = k_.data();
-  const double* __restrict c = c_.data();
-  for (size_t j = 0; j < n; ++j) arg[j] = kx[j] * x + ky[j] * y + c[j];
-  size_t m = n;
-  if constexpr (kRadius) {
-    for (size_t j = 0; j < n; ++j) {
-      arg[n + j] = kx[j] * r;
-      arg[2 * n + j] = ky[j] * r;
-      arg[3 * n + j] = k[j] * r;
-    }
-    m = 4 * n;
-  }
-  trig_array<Fast>(arg, S, C, m);
-  const double* __restrict sp = S;  // sin psi
-  const double* __restrict cp = C;  // cos psi
-  if constexpr (Disk) {
-    const auto& J = fastmath::DiskFactor::instance();
-    for (size_t j = 0; j < n; ++j) fk[j] = J(k[j] * r);
-  } else if constexpr (kRadius) {
-    for (size_t j = 0; j < n; ++j) fk[j] = S[3 * n + j] / arg[3 * n + j];  // sin(kr)/(kr)
-  }
-  double s1 = 0, s2 = 0, ux = 0, uy = 0, z1 = 0, z2 = 0;
-  for (size_t j = 0; j < n; ++j) {  // fixed order
-    if constexpr (Slope) {
-      if constexpr (!Disk) {
-        s1 += a_[j] * sp[j] * S[n + j];  // sin(kx r)
-        s2 += a_[j] * sp[j] * S[2 * n + j];
-      } else {
-        const double t = a_[j] * sp[j] * fk[j];
-        s1 += t * kx[j];
-        s2 += t * ky[j];
-      }
-    }
-    if constexpr (Current) {
-      const double u = orb_[j] * cp[j] * fk[j];
-      ux += u * ux_[j];
-      uy += u * uy_[j];
-    }
-    if constexpr (Heave) {
-      z1 += a_[j] * w_[j] * sp[j] * fk[j];
-      z2 += a_[j] * cp[j] * fk[j];
-    }
-  }
-  // slope: diameter -(1/r) sum a sin(psi) sin(k_x r); disk -sum a k sin(psi) J(kr)
-  const double sscale = Disk ? -S_ : -S_ / r;
-  out[0] = sscale * s1;
-  out[1] = sscale * s2;
-  out[2] = S_ * ux;
-  out[3] = S_ * uy;
-  out[4] = S_ * z1 + dS_ * z2;
-}
-
-// ------------------------------------------------------------------ lattice path
-
-template <bool Disk, bool Slope, bool Current, bool Heave, bool Fast>
-void Waves::on_lattice(double x, double y, double r, double* scr, double* out) const {
-  const size_t nd = static_cast<size_t>(nd_), nf = static_cast<size_t>(nf_);
-  constexpr bool kXY = Slope && !Disk;  // the diameter slope needs exp(i k_f c_d r), ...s_d r
-  const size_t na = 6 * nd + nf;
-  double* __restrict arg = scr;
-  double* __restrict S = scr + na;
-  double* __restrict C = scr + 2 * na;
-  double* __restrict A1 = scr + 3 * na;  // accumulators per direction
-  double* __restrict A2 = A1 + nd;
-  double* __restrict U = A1 + 2 * nd;
-  double* __restrict Z1 = A1 + 3 * nd;
-  double* __restrict Z2 = A1 + 4 * nd;
-  double* __restrict G = A1 + 5 * nd;  // averaging factor per frequency
-  const double* __restrict cd = cd_.data();
-  const double* __restrict sd = sd_.data();
-  const double k0 = k0_, dk = dk_;
-  // Blocks of arg: [0] k0 s_d, [1] dk s_d, [2] k0 c_d r, [3] dk c_d r, [4] k0 s_d r, [5] dk s_d r,
-  // then k_f r; exp(i arg) = C + i S.
-  lattice_args(nd, cd, sd, x, y, r, k0, dk, arg);
-  std::fill(A1, A1 + 5 * nd, 0.0);
-  for (size_t f = 0; f < nf; ++f) arg[6 * nd + f] = kf_[f] * r;
-  if constexpr (kXY) {
-    trig_array<Fast>(arg, S, C, na);
-  } else {
-    trig_array<Fast>(arg, S, C, 2 * nd);
-    if constexpr (!Disk) trig_array<Fast>(arg + 6 * nd, S + 6 * nd, C + 6 * nd, nf);
-  }
-  if constexpr (Disk) {
-    const auto& J = fastmath::DiskFactor::instance();
-    for (size_t f = 0; f < nf; ++f) G[f] = J(arg[6 * nd + f]);
-  } else {
-    for (size_t f = 0; f < nf; ++f) G[f] = S[6 * nd + f] / arg[6 * nd + f];
-  }
-  double* __restrict zr = C;
-  double* __restrict zi = S;
-  const double* __restrict qr = C + nd;
-  const double* __restrict qi = S + nd;
-  double* __restrict Xr = C + 2 * nd;
-  double* __restrict Xi = S + 2 * nd;
-  const double* __restrict QXr = C + 3 * nd;
-  const double* __restrict QXi = S + 3 * nd;
-  double* __restrict Yr = C + 4 * nd;
-  double* __restrict Yi = S + 4 * nd;
-  const double* __restrict QYr = C + 5 * nd;
-  const double* __restrict QYi = S + 5 * nd;
-  for (size_t f = 0; f < nf; ++f) {
-    const double* __restrict Pr = pr_.data() + f * nd;  // a exp(i (phi - omega t))
-    const double* __restrict Pi = pi_.data() + f * nd;
-    const double Kf = kf_[f] * G[f];              // disk slope factor
-    const double Hf = wf_[f] * cothf_[f] * G[f];  // current factor
-    const double Wf = wf_[f] * G[f], Gf = G[f];   // heave factors
-    lattice_row<kXY, Disk && Slope, Current, Heave>(nd, zr, zi, qr, qi, Pr, Pi, Xi, Yi, A1, A2, U,
-                                                     Z1, Z2, Kf, Hf, Wf, Gf);
-    if constexpr (kXY) {
-      rotate(nd, Xr, Xi, QXr, QXi);
-      rotate(nd, Yr, Yi, QYr, QYi);
-    }
-  }
-  double s1 = 0, s2 = 0, ux = 0, uy = 0, z1 = 0, z2 = 0;
-  for (size_t d = 0; d < nd; ++d) {  // fixed order
-    if constexpr (kXY) {
-      s1 += A1[d];
-      s2 += A2[d];
-    } else if constexpr (Slope) {
-      s1 += cd[d] * A1[d];
-      s2 += sd[d] * A1[d];
-    }
-    if constexpr (Current) {
-      ux += cd[d] * U[d];
-      uy += sd[d] * U[d];
-    }
-    if constexpr (Heave) {
-      z1 += Z1[d];
-      z2 += Z2[d];
-    }
-  }
-  const double sscale = Disk ? -S_ : -S_ / r;
-  out[0] = sscale * s1;
-  out[1] = sscale * s2;
-  out[2] = S_ * ux;
-  out[3] = S_ * uy;
-  out[4] = S_ * z1 + dS_ * z2;
-}
-
-template <bool Disk, bool Slope, bool Current, bool Heave>
-void Waves::dispatch_rule(double x, double y, double r, double* scr, double* out) const {
-  // The fast sine needs |argument| <= kSinCosMax: every argument is bounded by
-  // k_max (|x| + |y| + r) + pi.
-  const bool fast = kmax_ * (std::abs(x) + std::abs(y) + r) + 4.0 < fastmath::kSinCosMax;
-  if (nf_ > 0) {
-    if (fast) on_lattice<Disk, Slope, Current, Heave, true>(x, y, r, scr, out);
-    else on_lattice<Disk, Slope, Current, Heave, false>(x, y, r, scr, out);
-  } else {
-    if (fast) direct<Disk, Slope, Current, Heave, true>(x, y, r, scr, out);
-    else direct<Disk, Slope, Current, Heave, false>(x, y, r, scr, out);
-  }
-}
-
-template <bool Slope, bool Current, bool Heave>
-void Waves::dispatch(double x, double y, double r, double* scr, double* out) const {
-  if (spec_.average == WaveAverage::Disk) dispatch_rule<true, Slope, Current, Heave>(x, y, r, scr, out);
-  else dispatch_rule<false, Slope, Current, Heave>(x, y, r, scr, out);
-}
-
-void Waves::sample(double x, double y, double r, bool want_current, double* scr,
+void Waves::sample(Id slot, double x, double y, double r, bool want_current, double* scr,
                    WaveSample& s) const {
   double out[5];
-  if (want_current) dispatch<true, true, false>(x, y, r, scr, out);
-  else dispatch<true, false, false>(x, y, r, scr, out);
+  evaluate(isa_, K_, want_current ? 1 : 0, static_cast<size_t>(slot), x, y, r, scr, out);
   s.s1 = out[0];
   s.s2 = out[1];
   s.ux = want_current ? out[2] : 0.0;
   s.uy = want_current ? out[3] : 0.0;
 }
 
-double Waves::heave(double x, double y, double r, double* scr) const {
+double Waves::heave(Id slot, double x, double y, double r, double* scr) const {
   double out[5];
-  dispatch<false, false, true>(x, y, r, scr, out);
+  evaluate(isa_, K_, 2, static_cast<size_t>(slot), x, y, r, scr, out);
   return out[4];
 }
 

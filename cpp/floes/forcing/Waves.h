@@ -46,6 +46,22 @@ struct WaveSample {
   double ux = 0, uy = 0;  // grain-averaged orbital current [m/s]
 };
 
+/// What the kernels read (views into a Waves, refreshed by Waves::prepare).
+struct WaveKernelData {
+  size_t n = 0;  // components
+  const double *a = nullptr, *w = nullptr, *k = nullptr, *kx = nullptr, *ky = nullptr,
+               *ux = nullptr, *uy = nullptr, *orb = nullptr, *c = nullptr, *pr = nullptr,
+               *pi = nullptr;
+  double S = 1.0, dS = 0.0, kmax = 0.0;
+  size_t nf = 0, nd = 0;  // lattice (nf = 0: none)
+  long m = 0;
+  double k0 = 0.0, dk = 0.0;
+  const double *kf = nullptr, *wf = nullptr, *cothf = nullptr, *cd = nullptr, *sd = nullptr;
+  bool disk = false;
+  double* rcache = nullptr;
+  bool use_rcache = false;
+};
+
 /// Solves omega^2 = g k tanh(k H) for k (H infinite: k = omega^2 / g) [rad/m].
 double wavenumber(double omega, double depth, double gravity);
 
@@ -67,38 +83,50 @@ class Waves {
   /// Surface elevation at a point (no averaging), ramp included [m].
   double elevation(double x, double y, double t) const;
 
-  /// Serial per-evaluation set-up at time t (component phases, ramp). Call before sample/heave.
-  void prepare(double t) const;
+  /// Serial per-evaluation set-up at time t for n grains (component phases, ramp, the per-grain
+  /// radius cache). Call before sample() and heave().
+  void prepare(double t, size_t n) const;
   /// Doubles of per-thread scratch that sample() and heave() need.
   size_t scratch_size() const;
-  /// Slope and (if want_current) orbital current seen by a grain of radius r at (x, y).
-  void sample(double x, double y, double r, bool want_current, double* scratch,
+  /// Slope and (if want_current) orbital current seen by the grain in storage slot `slot`
+  /// (0 .. n-1: it keys the radius cache) of radius r at (x, y).
+  void sample(Id slot, double x, double y, double r, bool want_current, double* scratch,
               WaveSample& out) const;
-  /// d(xi_bar)/dt at (x, y) for a grain of radius r, with the averaging rule and the ramp rate.
-  double heave(double x, double y, double r, double* scratch) const;
+  /// d(xi_bar)/dt at (x, y) for the grain in storage slot `slot` of radius r, with the averaging
+  /// rule and the ramp's rate.
+  double heave(Id slot, double x, double y, double r, double* scratch) const;
+
+  /// The instruction-set variant of the kernels: 0 generic (the build's baseline), 1 AVX2,
+  /// 2 AVX-512F (x86-64 with GCC or Clang). All give identical results; the default is the best
+  /// the CPU supports, or FLOES_WAVE_ISA=generic|avx2|avx512 from the environment.
+  int isa() const { return isa_; }
+  /// Selects a variant (clamped to what the CPU supports); returns the one in use.
+  int set_isa(int level);
+  static int best_isa();
 
  private:
-  template <bool Disk, bool Slope, bool Current, bool Heave, bool Fast>
-  void direct(double x, double y, double r, double* scratch, double* out) const;
-  template <bool Disk, bool Slope, bool Current, bool Heave, bool Fast>
-  void on_lattice(double x, double y, double r, double* scratch, double* out) const;
-  template <bool Slope, bool Current, bool Heave>
-  void dispatch(double x, double y, double r, double* scratch, double* out) const;
-  template <bool Disk, bool Slope, bool Current, bool Heave>
-  void dispatch_rule(double x, double y, double r, double* scratch, double* out) const;
-
   WaveSpec spec_;
+  int isa_ = 0;
   // per component
   std::vector<double> a_, w_, k_, kx_, ky_, ux_, uy_, orb_;  // orb_ = omega a coth(kH) [m/s]
   double kmax_ = 0.0;
-  // lattice: nf frequencies x nd directions
-  int nf_ = 0, nd_ = 0;
+  // lattice: nf frequencies x nd directions; k0 = m dk for an integer m > 0 lets exp(i k0 s)
+  // follow from exp(i dk s) by powering (m_ = 0: not so)
+  int nf_ = 0, nd_ = 0, ndp_ = 0;  // ndp_: nd_ padded for the row loops
+  long m_ = 0;
   double k0_ = 0.0, dk_ = 0.0;
   std::vector<double> kf_, wf_, cothf_, cd_, sd_;
   // per evaluation (prepare): phase phi_n - omega_n t reduced to [-pi, pi], and for the lattice
   // a_n exp(i (phi_n - omega_n t))
-  mutable std::vector<double> c_, pr_, pi_;
+  mutable std::vector<double> c_, pr_, pi_, lpr_, lpi_;  // lpr_, lpi_: pr_, pi_ on padded rows
   mutable double S_ = 1.0, dS_ = 0.0;
+  // direct path: per storage slot, the time-independent radius factors of every component
+  // (3 n values and the radius they were computed for: a pure function of r), when they fit in
+  // kRadiusCacheBytes
+  static constexpr size_t kRadiusCacheBytes = 64u << 20;
+  mutable std::vector<double> rcache_;
+  mutable bool use_rcache_ = false;
+  mutable WaveKernelData K_;  // views of the above for the kernels, refreshed by prepare()
 };
 
 }  // namespace floes

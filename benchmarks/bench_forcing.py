@@ -1,0 +1,174 @@
+"""Cost of each forcing term as a fraction of a step (prints figures; no asserts).
+
+A periodic triangular lattice of N equal grains squeezed by 1 % of the radius (three contacts per
+grain: a realistic contact load), stepped with and without each forcing term. Besides the step
+time it prints the time spent inside Forcing::apply (measured in the core), as a share of the rest
+of the step: on a busy machine this ratio, taken within one run, is steadier than differences of
+step times.
+
+    none | drag + Coriolis (constants) | drag + gridded wind, current, latitude |
+    drag + waves: 1 regular component | 100 JONSWAP components (wavenumber lattice: recurrences)
+    | 100 JONSWAP components (uniform in frequency: direct path) | the same with average="disk"
+
+usage: python benchmarks/bench_forcing.py [--grains 100000] [--steps 20] [--threads 1 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import time
+
+os.environ.setdefault("OMP_WAIT_POLICY", "passive")  # shared machines: see tests/python/conftest.py
+
+import floes
+import numpy as np
+from floes.fields import Grid
+
+DRAG = dict(
+    air_density=1.3,
+    water_density=1025.0,
+    skin_air=1.7e-3,
+    skin_water=5.5e-3,
+    form_air=0.1,
+    form_water=0.1,
+)
+
+
+def lattice_sim(n_grains: int, r: float = 10.0, squeeze: float = 0.01):
+    nx = round(math.sqrt(n_grains))
+    ny = nx + (nx % 2)  # even, for periodicity
+    a = 2 * r * (1 - squeeze / 2)  # centre spacing: overlap = squeeze r
+    i, j = np.meshgrid(np.arange(nx), np.arange(ny))
+    pos = np.c_[((i + 0.5 * (j % 2)) * a).ravel(), (j * a * math.sqrt(3) / 2).ravel()]
+    box = floes.Box(lo=(0.0, 0.0), hi=(nx * a, ny * a * math.sqrt(3) / 2), periodic=(True, True))
+    sim = floes.Simulation(dt=2e-4, box=box, check_dt=False)
+    sim.add_grains(pos, np.full(len(pos), r), 1.0, floes.Material())
+    return sim, box
+
+
+def configure(sim, box, kind):
+    if kind == "none":
+        return
+    sim.set_drag(**DRAG)
+    if kind == "drag+coriolis":
+        sim.set_wind((10.0, 2.0))
+        sim.set_current((0.1, -0.05))
+        sim.set_coriolis(75.0)
+        return
+    if kind == "drag+grids":
+        x = np.linspace(box.lo[0], box.hi[0], 64)
+        y = np.linspace(box.lo[1], box.hi[1], 48)
+        t = np.linspace(0.0, 3600.0, 4)
+        T, Y, X = np.meshgrid(t, y, x, indexing="ij")
+        sim.set_wind(Grid(x=x, y=y, t=t, u=10 + 1e-4 * X, v=2 - 1e-4 * Y + 1e-4 * T))
+        sim.set_current(Grid(x=x, y=y, t=t, u=0.1 + 0 * X, v=-0.05 + 1e-6 * X))
+        sim.set_coriolis(Grid(x=x, y=y, value=75.0 + 1e-5 * Y[0]))
+        return
+    sim.set_wind((10.0, 2.0))
+    if kind == "waves-1":
+        sim.set_waves(floes.Waves(amplitude=[1.5], period=[25.0], direction=[0.3], phase=[0.0]))
+    elif kind == "jonswap-100":
+        sim.set_waves(
+            floes.Waves.jonswap(hs=2.0, tp=12.0, n_frequencies=20, n_directions=5, seed=1)
+        )
+    elif kind == "jonswap-100-10x10":
+        sim.set_waves(
+            floes.Waves.jonswap(hs=2.0, tp=12.0, n_frequencies=10, n_directions=10, seed=1)
+        )
+    elif kind == "jonswap-100-direct":
+        sim.set_waves(
+            floes.Waves.jonswap(
+                hs=2.0, tp=12.0, n_frequencies=20, n_directions=5, seed=1, spacing="frequency"
+            )
+        )
+    elif kind == "jonswap-100-disk":
+        sim.set_waves(
+            floes.Waves.jonswap(
+                hs=2.0, tp=12.0, n_frequencies=20, n_directions=5, seed=1, average="disk"
+            )
+        )
+    elif kind == "jonswap-100-direct-disk":
+        sim.set_waves(
+            floes.Waves.jonswap(
+                hs=2.0,
+                tp=12.0,
+                n_frequencies=20,
+                n_directions=5,
+                seed=1,
+                spacing="frequency",
+                average="disk",
+            )
+        )
+    else:
+        raise ValueError(kind)
+
+
+KINDS = (
+    "none",
+    "drag+coriolis",
+    "drag+grids",
+    "waves-1",
+    "jonswap-100",
+    "jonswap-100-10x10",
+    "jonswap-100-direct",
+    "jonswap-100-disk",
+    "jonswap-100-direct-disk",
+)
+
+
+def time_steps(sim, steps: int) -> tuple:
+    """(seconds per step, seconds per step inside Forcing::apply) of one batch."""
+    sim._cpp.forcing_timer(reset=True)
+    t0 = time.perf_counter()
+    sim.run(steps=steps)
+    total = (time.perf_counter() - t0) / steps
+    return total, sim._cpp.forcing_timer()["seconds"] / steps
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grains", type=int, default=100_000)
+    ap.add_argument("--steps", type=int, default=5)
+    ap.add_argument("--repeats", type=int, default=5, help="interleaved rounds; the best is kept")
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--kinds", nargs="+", default=list(KINDS), choices=KINDS)
+    args = ap.parse_args()
+    info = floes.build_info()
+    isa = os.environ.get("FLOES_WAVE_ISA", "best the CPU supports")
+    print(
+        f"floes {info['version']} ({info['compiler']}, openmp={info['openmp']}), "
+        f"{os.cpu_count()} CPUs, wave kernels: {isa}; N = {args.grains}; best of "
+        f"{args.repeats} interleaved rounds of {args.steps} steps"
+    )
+    kinds = ["none"] + [k for k in args.kinds if k != "none"]
+    sims = {}
+    for kind in kinds:
+        sim, box = lattice_sim(args.grains)
+        configure(sim, box, kind)
+        sim.run(steps=2)  # warm-up: lists built, first evaluation done
+        sims[kind] = sim
+    for threads in args.threads:
+        floes.set_num_threads(threads)
+        best = {k: (math.inf, math.inf) for k in kinds}
+        for _ in range(args.repeats):  # interleaved, so that a busy machine hurts all alike
+            for kind in kinds:
+                best[kind] = min(best[kind], time_steps(sims[kind], args.steps))
+        base = best["none"][0]
+        print(f"\nthreads = {threads}")
+        print(
+            f"{'forcing':26s} {'N':>8s} {'ms/step':>9s} {'vs none':>8s} {'forcing ms':>11s} "
+            f"{'forcing / rest of step':>23s}"
+        )
+        for kind in kinds:
+            t, f = best[kind]
+            print(
+                f"{kind:26s} {sims[kind].n_grains:8d} {t * 1e3:9.2f} {t / base:8.2f} "
+                f"{f * 1e3:11.2f} {f / (t - f) * 100:22.1f}%",
+                flush=True,
+            )
+
+
+if __name__ == "__main__":
+    main()

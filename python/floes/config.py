@@ -1,0 +1,1580 @@
+"""Case files: a whole simulation described in TOML, validated by pydantic models that mirror the
+Python API one to one (docs/case-files.md).
+
+    case = floes.Case.from_toml("case.toml")   # validated; errors name the key path
+    sim = case.build()                         # a ready floes.Simulation
+    text = case.to_toml()                      # round-trips: Case.from_toml_string(text) == case
+
+Each table maps onto one call (``[simulation]`` → ``floes.Simulation(...)``, ``[materials.NAME]`` →
+``floes.Material(...)``, ``[[grains]]`` → ``sim.add_grains(...)``, ``[[bond_neighbours]]`` →
+``sim.bond_neighbours(...)`` ...), with the same names, defaults and units. Unknown keys are errors.
+Every error (``floes.CaseError``, a ``floes.ParameterError``) names the key path, the value, the
+allowed range and the unit, e.g. ``bond_types.ice.tensile_strength = -5 Pa is not allowed; it must
+lie in (0, inf) Pa``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import typing
+from pathlib import Path
+from typing import Annotated, Any, Literal, Optional, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator
+
+from .errors import ParameterError
+
+try:  # Python >= 3.11
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib  # type: ignore[no-redef]
+
+__all__ = ["Case", "CaseError", "reference_markdown"]
+
+
+class CaseError(ParameterError):
+    """A bad case file: the message names the key path, the value, the allowed range and unit."""
+
+
+# ----------------------------------------------------------------------------- field helpers
+def _range_text(gt=None, ge=None, lt=None, le=None) -> str:
+    lo = "(" + f"{gt:g}" if gt is not None else ("[" + f"{ge:g}" if ge is not None else "(-inf")
+    hi = f"{lt:g}" + ")" if lt is not None else (f"{le:g}" + "]" if le is not None else "inf)")
+    return f"{lo}, {hi}"
+
+
+def num(default: Any = ..., *, unit: str = "", doc: str = "", gt=None, ge=None, lt=None, le=None):
+    """A number field with its unit and range recorded for messages and the reference."""
+    extra = {"unit": unit}
+    if any(b is not None for b in (gt, ge, lt, le)):
+        extra["range"] = _range_text(gt, ge, lt, le)
+    return Field(default, gt=gt, ge=ge, lt=lt, le=le, description=doc, json_schema_extra=extra)
+
+
+def opt(default: Any = ..., *, unit: str = "", doc: str = "", range: str | None = None):
+    """A non-numeric (or compound) field with its unit and allowed values for the reference."""
+    extra = {"unit": unit}
+    if range:
+        extra["allowed"] = range  # a description of the values (the reference shows it)
+    return Field(default, description=doc, json_schema_extra=extra)
+
+
+Vec2 = Annotated[list[float], Field(min_length=2, max_length=2)]
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+Bool2 = Annotated[list[bool], Field(min_length=2, max_length=2)]
+PosVec2 = Annotated[list[Annotated[float, Field(gt=0)]], Field(min_length=2, max_length=2)]
+Name = Annotated[str, Field(min_length=1)]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(
+        extra="forbid", strict=True, allow_inf_nan=False, validate_default=False, frozen=False
+    )
+
+
+# ----------------------------------------------------------------------------- the tables
+class LinearContact(_Model):
+    """``contact = {law = "linear", stiffness = k_n}`` → ``floes.Linear(stiffness=k_n)``."""
+
+    law: Literal["linear"] = opt(unit="", doc='the verification law "linear"', range='"linear"')
+    stiffness: float = num(unit="N/m", gt=0, doc="normal stiffness k_n")
+
+
+class SimulationTable(_Model):
+    """``[simulation]`` → ``floes.Simulation(dt, contact, box, ...)``."""
+
+    dt: float = num(unit="s", gt=0, doc="time step Δt")
+    contact: Union[str, LinearContact] = opt(
+        "hertz-disk",
+        doc="contact law (SPEC.md §3)",
+        range='"hertz-disk", "hertz" or {law = "linear", stiffness = k_n}',
+    )
+    check_dt: bool = opt(True, doc="refuse a dt above the stable estimate")
+    dt_safety: float = num(0.2, gt=0, le=1, doc="safety factor s of the stable time step")
+    limit_force: bool = opt(False, doc="clamp attractive normal damping forces at zero")
+    skin: Optional[float] = num(
+        None, unit="m", gt=0, doc="Verlet skin (default 0.1 × largest radius)"
+    )
+    sort_every: int = num(20, ge=1, doc="re-sort grains every this many list builds")
+    seed: int = num(0, ge=0, doc="seed of the simulation's generator (bond thicknesses)")
+    quasi3d: Literal["planar", "design", "heave"] = opt(
+        "planar",
+        doc="vertical bond shear variant (SPEC.md §4)",
+        range='"planar", "design", "heave"',
+    )
+
+    @field_validator("contact", mode="before")
+    @classmethod
+    def _contact(cls, value):
+        if isinstance(value, str):
+            if value not in ("hertz-disk", "hertz"):
+                hint = (
+                    (
+                        ' (the linear law needs a stiffness: contact = {law = "linear", '
+                        "stiffness = k_n})"
+                    )
+                    if value == "linear"
+                    else ""
+                )
+                raise ValueError(
+                    f'choose one of "hertz-disk", "hertz" or '
+                    f'{{law = "linear", stiffness = k_n [N/m]}}{hint}'
+                )
+            return value
+        if isinstance(value, dict):
+            return LinearContact.model_validate(value)
+        if isinstance(value, LinearContact):
+            return value
+        raise ValueError(
+            'choose one of "hertz-disk", "hertz" or {law = "linear", stiffness = k_n [N/m]}'
+        )
+
+
+class BoxTable(_Model):
+    """``[box]`` → ``floes.Box(lo, hi, periodic)``; without it the plane is unbounded."""
+
+    lo: Vec2 = opt([0.0, 0.0], unit="m", doc="lower corner", range="[x, y]")
+    hi: Vec2 = opt(unit="m", doc="upper corner", range="[x, y], > lo")
+    periodic: Bool2 = opt([False, False], doc="periodic along x1, x2", range="[bool, bool]")
+
+
+class MaterialTable(_Model):
+    """``[materials.NAME]`` → ``floes.Material(...)``."""
+
+    density: float = num(910.0, unit="kg/m^3", gt=0, doc="density ρ")
+    young: float = num(6e9, unit="Pa", gt=0, doc="Young modulus E")
+    poisson: float = num(0.33, gt=-1, lt=0.5, doc="Poisson ratio ν")
+    friction: float = num(0.7, ge=0, doc="Coulomb friction coefficient μ (Eq. 10)")
+    restitution: float = num(0.5, gt=0, le=1, doc="restitution coefficient e")
+
+
+class WallTable(_Model):
+    """``[[walls]]`` → ``sim.add_wall(start, end, material, velocity, infinite)``."""
+
+    start: Vec2 = opt(unit="m", doc="first end point at t = 0", range="[x, y]")
+    end: Vec2 = opt(unit="m", doc="second end point at t = 0", range="[x, y], ≠ start")
+    material: Name = opt(doc="name of a [materials] table", range="a [materials] name")
+    velocity: Vec2 = opt([0.0, 0.0], unit="m/s", doc="constant wall velocity", range="[vx, vy]")
+    infinite: bool = opt(False, doc="the infinite line through start and end")
+
+
+class DensePacking(_Model):
+    """``[grains.dense_packing]`` → ``floes.sample.dense_packing(...)``."""
+
+    size: PosVec2 = opt(unit="m", doc="box lengths Lx, Ly (each >= 2 r_max)", range="[Lx, Ly], > 0")
+    radius: PosVec2 = opt(unit="m", doc="r_min, r_max", range="[r_min, r_max], 0 < r_min <= r_max")
+    seed: int = num(1, ge=0, doc="seed of the packing's generator")
+    distribution: Literal["uniform", "powerlaw"] = opt(
+        "uniform", doc="radius distribution", range='"uniform", "powerlaw"'
+    )
+    exponent: Optional[float] = num(None, gt=0, doc="power-law exponent (powerlaw only)")
+    periodic: Bool2 = opt(
+        [False, False], doc="periodic x and y axes of the packing", range="[bool, bool]"
+    )
+    origin: Vec2 = opt([0.0, 0.0], unit="m", doc="lower-left corner", range="[x, y]")
+
+
+class TriangularLattice(_Model):
+    """``[grains.triangular_lattice]`` → ``floes.sample.triangular_lattice(...)``."""
+
+    size: PosVec2 = opt(
+        unit="m", doc="box lengths Lx, Ly (each >= 2 radius)", range="[Lx, Ly], > 0"
+    )
+    radius: float = num(unit="m", gt=0, doc="disk radius")
+    gap: float = num(0.0, unit="m", ge=0, doc="gap between neighbours")
+    origin: Vec2 = opt([0.0, 0.0], unit="m", doc="lower-left corner", range="[x, y]")
+
+
+class SampleFile(_Model):
+    """``[grains.file]``: positions and radii from a .npz, .csv or .h5 file."""
+
+    path: Name = opt(doc="file, relative to the case file's folder", range=".npz, .csv or .h5")
+    frame: int = opt(
+        -1,
+        doc="frame of a floes output file (.h5 with particles/ice)",
+        range="an index (negative: from the end)",
+    )
+
+
+class GrainsTable(_Model):
+    """``[[grains]]`` → ``sim.add_grains(position, radius, thickness, material, velocity, omega)``;
+    the positions and radii come from exactly one of position + radius, dense_packing,
+    triangular_lattice or file."""
+
+    material: Name = opt(doc="name of a [materials] table", range="a [materials] name")
+    thickness: Optional[float] = num(
+        None, unit="m", gt=0, doc="grain thickness h (required unless the file has it)"
+    )
+    velocity: Optional[Vec2] = opt(
+        None, unit="m/s", doc="initial velocity of every grain (default 0)", range="[vx, vy]"
+    )
+    omega: Optional[Vec3] = opt(
+        None,
+        unit="rad/s",
+        doc="initial angular velocity of every grain (default 0)",
+        range="[ω1, ω2, ωz]",
+    )
+    position: Optional[list[Vec2]] = opt(
+        None, unit="m", doc="explicit centres", range="[[x, y], ...]"
+    )
+    radius: Optional[list[Annotated[float, Field(gt=0)]]] = opt(
+        None, unit="m", doc="explicit radii (with position)", range="[r, ...], each > 0"
+    )
+    dense_packing: Optional[DensePacking] = opt(
+        None, doc="a generated dense packing", range="a table"
+    )
+    triangular_lattice: Optional[TriangularLattice] = opt(
+        None, doc="a generated lattice", range="a table"
+    )
+    file: Optional[SampleFile] = opt(None, doc="positions and radii from a file", range="a table")
+
+
+class BondTypeTable(_Model):
+    """``[bond_types.NAME]`` → ``floes.BondType(...)``."""
+
+    width_ratio: float = num(1.0, gt=0, le=1, doc="λ_R: R = λ_R min(r_i, r_j)")
+    length_ratio: float = num(0.8, gt=0, le=1, doc="λ_b: b = λ_b (r_i + r_j)")
+    young: float = num(6e9, unit="Pa", gt=0, doc="bond Young modulus E_b")
+    stiffness_ratio: float = num(2.5, gt=0, doc="λ_ns = k_n / k_t")
+    tensile_strength: float = num(1e5, unit="Pa", gt=0, doc="σ_t,max")
+    compressive_strength: float = num(1e6, unit="Pa", gt=0, doc="σ_c,max")
+    shear_strength: float = num(1e6, unit="Pa", gt=0, doc="τ_max")
+    thickness: float = num(1.0, unit="m", gt=0, doc="mean bond thickness h_m")
+    thickness_spread: float = num(0.0, unit="m", ge=0, doc="δ_h, < 2 h_m")
+    retention: Optional[float] = num(None, gt=0, le=1, doc="γ_d per step (default 1: elastic)")
+    relaxation_time: Optional[float] = num(None, unit="s", gt=0, doc="τ_b instead of retention")
+
+
+class AddBonds(_Model):
+    """``[[add_bonds]]`` → ``sim.add_bonds(i, j, bond_type)``."""
+
+    i: list[Annotated[int, Field(ge=0)]] = opt(doc="first grain ids", range="integers >= 0")
+    j: list[Annotated[int, Field(ge=0)]] = opt(doc="second grain ids", range="integers >= 0, ≠ i")
+    bond_type: Name = opt(doc="name of a [bond_types] table", range="a [bond_types] name")
+
+
+class BondNeighbours(_Model):
+    """``[[bond_neighbours]]`` → ``sim.bond_neighbours(max_gap, bond_type)``."""
+
+    max_gap: float = num(unit="m", ge=0, doc="bond pairs with gap d − r_i − r_j below this")
+    bond_type: Name = opt(doc="name of a [bond_types] table", range="a [bond_types] name")
+
+
+class ScheduleBonding(_Model):
+    """``[[schedule_bonding]]`` → ``sim.schedule_bonding(max_gap, bond_type, every= | at=)``."""
+
+    max_gap: float = num(unit="m", ge=0, doc="gap threshold")
+    bond_type: Name = opt(doc="name of a [bond_types] table", range="a [bond_types] name")
+    every: Optional[float] = num(None, unit="s", gt=0, doc="bonding interval")
+    at: Optional[Annotated[list[Annotated[float, Field(gt=0)]], Field(min_length=1)]] = opt(
+        None, unit="s", doc="bonding times", range="[t, ...], each > 0"
+    )
+
+
+class Band(_Model):
+    """A region rule: the grains whose centre coordinate along `axis` lies below / above a value
+    at build time (both: between)."""
+
+    axis: Literal["x", "y"] = opt(doc="axis of the band", range='"x", "y"')
+    below: Optional[float] = opt(None, unit="m", doc="centre coordinate < below", range="a number")
+    above: Optional[float] = opt(None, unit="m", doc="centre coordinate > above", range="a number")
+
+
+class RampVec2(_Model):
+    """``{start = [..], end = [..], t0 = .., t1 = ..}`` → ``floes.Ramp(start, end, t0, t1)``."""
+
+    start: Vec2 = opt(unit="m/s", doc="value until t0", range="[vx, vy]")
+    end: Vec2 = opt(unit="m/s", doc="value after t1", range="[vx, vy]")
+    t0: float = num(0.0, unit="s", doc="ramp start")
+    t1: float = num(1.0, unit="s", doc="ramp end, > t0")
+
+
+class RampOmega(_Model):
+    """An ω ramp: scalars (ω_z) or 3-vectors (ω1, ω2, ωz)."""
+
+    start: Union[float, Vec3] = opt(unit="rad/s", doc="value until t0", range="ω_z or [ω1, ω2, ωz]")
+    end: Union[float, Vec3] = opt(unit="rad/s", doc="value after t1", range="as start")
+    t0: float = num(0.0, unit="s", doc="ramp start")
+    t1: float = num(1.0, unit="s", doc="ramp end, > t0")
+
+
+class PrescribeMotion(_Model):
+    """``[[prescribe_motion]]`` → ``sim.prescribe_motion(ids, velocity, omega)``; the grains by
+    ``ids`` or by a ``band`` rule."""
+
+    name: Optional[Name] = opt(
+        None, doc="label of the group in the output (default groupK)", range="a string, distinct"
+    )
+    ids: Optional[list[Annotated[int, Field(ge=0)]]] = opt(
+        None, doc="grain ids", range="integers >= 0"
+    )
+    band: Optional[Band] = opt(
+        None, doc='region rule, e.g. {axis = "y", below = 150.0}', range="a table"
+    )
+    velocity: Union[Vec2, RampVec2] = opt(
+        [0.0, 0.0],
+        unit="m/s",
+        doc="[vx, vy] or a ramp table",
+        range="[vx, vy] or {start, end, t0, t1}",
+    )
+    omega: Union[float, Vec3, RampOmega, Literal["free"]] = opt(
+        0.0,
+        unit="rad/s",
+        doc='ω_z, [ω1, ω2, ωz], a ramp table, or "free" (integrated)',
+        range='ω_z, [ω1, ω2, ωz], {start, end, t0, t1} or "free"',
+    )
+
+
+class RunTable(_Model):
+    """``[run]``: the run length (exactly one of steps or time) and default threads."""
+
+    steps: Optional[int] = num(None, ge=0, doc="number of steps")
+    time: Optional[float] = num(None, unit="s", ge=0, doc="simulated time (round(time/dt) steps)")
+    threads: Optional[int] = num(None, ge=1, doc="OpenMP threads (the CLI's --threads wins)")
+
+
+OUTPUT_FIELDS = ("position", "velocity", "omega", "tilt", "angle", "force", "moment")
+
+
+class OutputTable(_Model):
+    """``[output]`` → ``sim.add_output(path, every= | interval=, fields=, stress=)``."""
+
+    path: Optional[Name] = opt(
+        None,
+        doc="output file (default: the case's name with .h5)",
+        range="a path, relative to the case's folder",
+    )
+    every: Optional[int] = num(None, ge=1, doc="a frame every this many steps")
+    interval: Optional[float] = num(None, unit="s", gt=0, doc="a frame every this many seconds")
+    fields: list[Literal[OUTPUT_FIELDS]] = opt(  # type: ignore[valid-type]
+        ["position", "velocity", "omega", "tilt"],
+        doc="per-grain time series",
+        range=", ".join(f'"{f}"' for f in OUTPUT_FIELDS),
+    )
+    stress: Optional[Literal["all", "bonds", "contacts"]] = opt(
+        None, doc="per-grain stress source (default: none)", range='"all", "bonds", "contacts"'
+    )
+
+
+class CheckpointTable(_Model):
+    """``[checkpoint]`` → ``sim.add_checkpoint(path, every= | interval=)``; without every or interval
+    a checkpoint is written only on Ctrl-C (and at the end with at_end)."""
+
+    path: Optional[Name] = opt(
+        None,
+        doc="checkpoint file (default: the output's name + .ckpt.h5)",
+        range="a path, relative to the case's folder",
+    )
+    every: Optional[int] = num(None, ge=1, doc="a checkpoint every this many steps")
+    interval: Optional[float] = num(
+        None, unit="s", gt=0, doc="a checkpoint every this many seconds"
+    )
+    at_end: bool = opt(False, doc="write one at the end of the run")
+
+
+class DragTable(_Model):
+    """``[forcing.drag]`` → ``sim.set_drag(...)``: air and water drag (Eqs. 28–30). The coefficients
+    have no default (SPEC.md §5); the examples use C_ha = 1.7e-3, C_hw = 5.5e-3, C_va = C_vw = 0.1."""
+
+    air_density: float = num(1.3, unit="kg/m^3", gt=0, doc="ρ_a")
+    water_density: float = num(
+        1025.0, unit="kg/m^3", gt=0, doc="ρ_w (also used by the wave torque)"
+    )
+    skin_air: float = num(unit="", ge=0, doc="C_ha")
+    skin_water: float = num(unit="", ge=0, doc="C_hw")
+    form_air: float = num(unit="", ge=0, doc="C_va")
+    form_water: float = num(unit="", ge=0, doc="C_vw")
+
+
+class GridFile(_Model):
+    """A gridded field from a file → ``floes.fields.Grid``: a .npz with arrays x [m], y [m],
+    optional t [s], and u, v [m/s] (or value); or a NetCDF file (.nc, read with xarray:
+    ``Grid.from_netcdf``) with the variables named by u, v (or value)."""
+
+    grid: Name = opt(doc="the file, relative to the case file's folder")
+    u: Optional[Name] = opt(None, doc="variable of the x component (NetCDF; npz: u)")
+    v: Optional[Name] = opt(None, doc="variable of the y component (NetCDF; npz: v)")
+    value: Optional[Name] = opt(None, doc="variable of a scalar field (latitude; npz: value)")
+    x: Optional[Name] = opt(None, doc="name of the x coordinate (NetCDF)")
+    y: Optional[Name] = opt(None, doc="name of the y coordinate (NetCDF)")
+    t: Optional[Name] = opt(None, doc="name of the time coordinate (NetCDF)")
+
+
+class WavesTable(_Model):
+    """``[forcing.waves]`` → ``floes.Waves(amplitude, period, direction, phase, ...)``, or with a
+    ``[forcing.waves.jonswap]`` table → ``floes.Waves.jonswap(...)``."""
+
+    amplitude: Optional[Union[float, list[float]]] = opt(
+        None, unit="m", doc="a_n", range="a number or [a_n, ...], >= 0"
+    )
+    period: Optional[Union[float, list[float]]] = opt(
+        None, unit="s", doc="T_n", range="a number or [T_n, ...], > 0"
+    )
+    direction: Union[float, list[float]] = opt(
+        0.0,
+        unit="rad",
+        doc="propagation direction (from +x, ccw)",
+        range="a number or one per component",
+    )
+    phase: Union[float, list[float]] = opt(
+        0.0, unit="rad", doc="phase φ_n", range="a number or one per component"
+    )
+    depth: Optional[float] = num(None, unit="m", gt=0, doc="water depth H (default: deep water)")
+    average: Literal["diameter", "disk"] = opt(
+        "diameter", doc="grain averaging rule", range='"diameter", "disk"'
+    )
+    ramp: float = num(0.0, unit="s", ge=0, doc="ramp-in time")
+    gravity: float = num(9.81, unit="m/s^2", gt=0, doc="g")
+    jonswap: Optional["JonswapTable"] = opt(
+        None, doc="a JONSWAP spectrum instead of amplitude, period"
+    )
+
+
+class JonswapTable(_Model):
+    """``[forcing.waves.jonswap]`` → ``floes.Waves.jonswap(hs, tp, ...)`` (depth, average, ramp,
+    gravity come from [forcing.waves])."""
+
+    hs: float = num(unit="m", gt=0, doc="significant wave height H_s")
+    tp: float = num(unit="s", gt=0, doc="peak period T_p")
+    direction: float = num(0.0, unit="rad", doc="mean direction θ0")
+    gamma: float = num(3.3, ge=1, doc="peak enhancement γ")
+    spreading: Union[float, Literal["none"]] = opt(
+        10.0, doc="spreading exponent s", range='(0, inf) or "none" (unidirectional)'
+    )
+    spreading_form: Literal["half-angle", "cosine"] = opt(
+        "half-angle", doc="spreading function", range='"half-angle", "cosine"'
+    )
+    n_frequencies: int = num(20, ge=1, doc="number of frequencies")
+    n_directions: int = num(5, ge=1, doc="number of directions")
+    seed: int = num(1, ge=0, doc="seed of the phases")
+    frequency_range: PosVec2 = opt(
+        [0.7, 2.5], doc="frequencies in units of ω_p", range="[lo, hi], 0 < lo < hi"
+    )
+    spacing: Literal["wavenumber", "frequency"] = opt(
+        "wavenumber", doc="component spacing", range='"wavenumber", "frequency"'
+    )
+
+
+WavesTable.model_rebuild()
+
+
+class ForcingTable(_Model):
+    """``[forcing]``: external forcing (SPEC.md §5) → sim.set_drag, set_wind, set_current,
+    set_coriolis, set_waves."""
+
+    drag: Optional[DragTable] = opt(None, doc="air and water drag")
+    wind: Optional[Union[Vec2, GridFile]] = opt(
+        None, unit="m/s", doc="wind u_a → sim.set_wind", range="[u, v] or {grid = FILE, ...}"
+    )
+    current: Optional[Union[Vec2, GridFile]] = opt(
+        None, unit="m/s", doc="current ū_w → sim.set_current", range="[u, v] or {grid = FILE, ...}"
+    )
+    latitude: Optional[Union[Annotated[float, Field(ge=-90, le=90)], GridFile]] = opt(
+        None,
+        unit="degrees",
+        doc="Coriolis latitude, in [-90, 90] → sim.set_coriolis",
+        range="[-90, 90] or {grid = FILE, value = ...}",
+    )
+    waves: Optional[WavesTable] = opt(None, doc="surface waves")
+
+
+class Case(_Model):
+    """A whole simulation (see docs/case-files.md).
+
+    Examples:
+        >>> case = Case.from_toml_string('''
+        ... [simulation]
+        ... dt = 1e-3
+        ... contact = {law = "linear", stiffness = 1e6}
+        ... [materials.ice]
+        ... [[grains]]
+        ... material = "ice"
+        ... thickness = 1.0
+        ... position = [[0.0, 0.0], [3.0, 0.0]]
+        ... radius = [1.0, 1.0]
+        ... [run]
+        ... steps = 10
+        ... ''')
+        >>> sim = case.build()
+        >>> sim.n_grains
+        2
+    """
+
+    simulation: SimulationTable = opt(doc="floes.Simulation(...)")
+    box: Optional[BoxTable] = opt(None, doc="the domain (default: unbounded)")
+    materials: dict[str, MaterialTable] = opt({}, doc="named materials")
+    walls: list[WallTable] = opt([], doc="rigid walls")
+    grains: list[GrainsTable] = opt([], doc="grain blocks")
+    bond_types: dict[str, BondTypeTable] = opt({}, doc="named bond types")
+    add_bonds: list[AddBonds] = opt([], doc="explicit bonds")
+    bond_neighbours: list[BondNeighbours] = opt([], doc="bonding of neighbours at t = 0")
+    schedule_bonding: list[ScheduleBonding] = opt([], doc="repeated bonding (refreezing)")
+    prescribe_motion: list[PrescribeMotion] = opt([], doc="prescribed groups")
+    forcing: Optional[ForcingTable] = opt(None, doc="external forcing")
+    run: RunTable = opt(doc="run length")
+    output: Optional[OutputTable] = opt(None, doc="the H5MD output")
+    checkpoint: Optional[CheckpointTable] = opt(None, doc="checkpoints")
+
+    _base_dir: Path = PrivateAttr(default_factory=Path.cwd)
+    _source: Optional[Path] = PrivateAttr(default=None)
+
+    def __eq__(self, other) -> bool:
+        """Two cases are equal when they describe the same simulation (every key's value, defaults
+        included); where they were read from does not matter."""
+        if not isinstance(other, Case):
+            return NotImplemented
+        return self.full_dict() == other.full_dict()
+
+    __hash__ = None  # mutable model
+
+    # ------------------------------------------------------------------ reading and writing
+    @classmethod
+    def from_dict(
+        cls, data: dict, base_dir: str | Path | None = None, source: str | Path | None = None
+    ) -> "Case":
+        """Validates a nested dict (the parsed TOML). Raises CaseError."""
+        if not isinstance(data, dict):
+            raise CaseError(f"a case must be a table of tables, not {type(data).__name__}")
+        try:
+            case = cls.model_validate(data)
+        except ValidationError as e:
+            raise CaseError(_format_errors(e, data, source)) from None
+        case._base_dir = Path(base_dir) if base_dir is not None else Path.cwd()
+        case._source = Path(source) if source is not None else None
+        case._check()
+        return case
+
+    @classmethod
+    def from_toml_string(cls, text: str, base_dir: str | Path | None = None) -> "Case":
+        """Parses and validates TOML text; relative paths are taken from `base_dir` (default: the
+        current folder)."""
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as e:
+            raise CaseError(f"the case is not valid TOML: {e}") from None
+        return cls.from_dict(data, base_dir=base_dir)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "Case":
+        """Reads a TOML case file; relative paths in it are taken from the file's folder."""
+        p = Path(path)
+        try:
+            text = p.read_text(encoding="utf-8")
+        except OSError as e:
+            raise CaseError(f"cannot read the case file {str(p)!r}: {e.strerror}") from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as e:
+            raise CaseError(f"{p}: not valid TOML: {e}") from None
+        return cls.from_dict(data, base_dir=p.resolve().parent, source=p)
+
+    def to_dict(self) -> dict:
+        """The case as a nested dict of TOML values (keys left unset keep their defaults)."""
+        return _strip_none(self.model_dump(mode="python", exclude_unset=True))
+
+    def to_toml(self) -> str:
+        """The case as TOML text; ``Case.from_toml_string(case.to_toml()) == case``."""
+        import tomli_w
+
+        return tomli_w.dumps(self.to_dict())
+
+    def full_dict(self) -> dict:
+        """Every key with its value, defaults included (for the output's parameters/ group)."""
+        return _strip_none(self.model_dump(mode="python"))
+
+    @property
+    def base_dir(self) -> Path:
+        """The folder relative paths in the case are taken from."""
+        return self._base_dir
+
+    @property
+    def source(self) -> Optional[Path]:
+        """The case file this case was read from (None for text or dicts)."""
+        return self._source
+
+    # ------------------------------------------------------------------ derived values
+    def steps(self) -> int:
+        """The run length in steps: run.steps, or round(run.time / dt) (SPEC.md §9.2)."""
+        if self.run.steps is not None:
+            return int(self.run.steps)
+        return int(round(self.run.time / self.simulation.dt))
+
+    def output_path(self, override: str | Path | None = None) -> Path:
+        """The output file: `override`, else output.path (relative to the case's folder), else the
+        case file's name with .h5 (in the current folder for cases without a file)."""
+        if override is not None:
+            return Path(override)
+        if self.output is not None and self.output.path is not None:
+            return self._resolve(self.output.path)
+        stem = self._source.stem if self._source is not None else "floes-out"
+        folder = self._source.resolve().parent if self._source is not None else Path.cwd()
+        return folder / f"{stem}.h5"
+
+    def checkpoint_path(self, output: Path) -> Path:
+        """The checkpoint file: checkpoint.path (relative to the case's folder), else the output's
+        name with .ckpt.h5."""
+        if self.checkpoint is not None and self.checkpoint.path is not None:
+            return self._resolve(self.checkpoint.path)
+        return output.with_name(output.stem + ".ckpt.h5")
+
+    def _resolve(self, path: str) -> Path:
+        p = Path(path).expanduser()
+        return p if p.is_absolute() else self._base_dir / p
+
+    # ------------------------------------------------------------------ cross checks
+    def _check(self) -> None:
+        errors: list[str] = []
+
+        def ref(path, name, table, what):
+            if name not in table:
+                known = ", ".join(repr(k) for k in table)
+                errors.append(
+                    f"{path} = {name!r} is not allowed; it must name a [{what}] table "
+                    + (f"(defined: {known})" if known else "(none is defined)")
+                )
+
+        if self.box is not None:
+            for k in range(2):
+                if not self.box.hi[k] > self.box.lo[k]:
+                    errors.append(
+                        f"box.hi[{k}] = {self.box.hi[k]:g} m is not allowed; it must be > "
+                        f"box.lo[{k}] = {self.box.lo[k]:g} m"
+                    )
+        for k, w in enumerate(self.walls):
+            ref(f"walls[{k}].material", w.material, self.materials, "materials")
+            if w.start == w.end:
+                errors.append(
+                    f"walls[{k}].end = {w.end} m is not allowed; it must differ from start"
+                )
+        for k, g in enumerate(self.grains):
+            p = f"grains[{k}]"
+            ref(f"{p}.material", g.material, self.materials, "materials")
+            given = [
+                n
+                for n in ("position", "dense_packing", "triangular_lattice", "file")
+                if getattr(g, n) is not None
+            ]
+            if g.radius is not None and g.position is None:
+                errors.append(
+                    f"{p}.radius is given without {p}.position: explicit grains need both"
+                )
+            elif len(given) != 1:
+                errors.append(
+                    f"{p}: give exactly one source of grains: position (with radius), "
+                    "dense_packing, triangular_lattice or file"
+                    + (f" (given: {', '.join(given)})" if given else "")
+                )
+            if g.position is not None:
+                if g.radius is None:
+                    errors.append(
+                        f"{p}.position is given without {p}.radius: explicit grains need both"
+                    )
+                elif len(g.radius) != len(g.position):
+                    errors.append(
+                        f"{p}.radius has {len(g.radius)} values for {len(g.position)} "
+                        "positions; give one radius per position"
+                    )
+            if g.thickness is None and g.file is None:
+                errors.append(f"{p}.thickness is missing; give the grain thickness h [m], > 0")
+            dp = g.dense_packing
+            if dp is not None:
+                if dp.radius[0] > dp.radius[1]:
+                    errors.append(
+                        f"{p}.dense_packing.radius = {dp.radius} m is not allowed; it must be "
+                        "[r_min, r_max] with r_min <= r_max"
+                    )
+                if dp.distribution == "powerlaw" and dp.exponent is None:
+                    errors.append(
+                        f'{p}.dense_packing.exponent is missing; distribution = "powerlaw" '
+                        "needs an exponent in (0, inf)"
+                    )
+                if dp.distribution == "uniform" and dp.exponent is not None:
+                    errors.append(
+                        f"{p}.dense_packing.exponent = {dp.exponent:g} is not allowed with "
+                        'distribution = "uniform"'
+                    )
+        for name, bt in self.bond_types.items():
+            if bt.retention is not None and bt.relaxation_time is not None:
+                errors.append(
+                    f"bond_types.{name}: give either retention (per step) or "
+                    "relaxation_time [s], not both"
+                )
+            if not bt.thickness_spread < 2 * bt.thickness:
+                errors.append(
+                    f"bond_types.{name}.thickness_spread = {bt.thickness_spread:g} m is not "
+                    f"allowed; it must lie in [0, {2 * bt.thickness:g}) m (below 2 × thickness)"
+                )
+        n_grains_known = all(g.position is not None for g in self.grains)
+        n_explicit = sum(len(g.position) for g in self.grains if g.position is not None)
+        for k, ab in enumerate(self.add_bonds):
+            ref(f"add_bonds[{k}].bond_type", ab.bond_type, self.bond_types, "bond_types")
+            if len(ab.i) != len(ab.j):
+                errors.append(f"add_bonds[{k}]: i has {len(ab.i)} ids but j has {len(ab.j)}")
+            for q, (a, b) in enumerate(zip(ab.i, ab.j)):
+                if a == b:
+                    errors.append(f"add_bonds[{k}]: bond {q} joins grain {a} to itself")
+                    break
+            if n_grains_known:
+                for side in ("i", "j"):
+                    bad = [x for x in getattr(ab, side) if x >= n_explicit]
+                    if bad:
+                        errors.append(
+                            f"add_bonds[{k}].{side}: grain id {bad[0]} is unknown; ids run "
+                            f"from 0 to {n_explicit - 1}"
+                        )
+        for k, bn in enumerate(self.bond_neighbours):
+            ref(f"bond_neighbours[{k}].bond_type", bn.bond_type, self.bond_types, "bond_types")
+        for k, sb in enumerate(self.schedule_bonding):
+            ref(f"schedule_bonding[{k}].bond_type", sb.bond_type, self.bond_types, "bond_types")
+            if (sb.every is None) == (sb.at is None):
+                errors.append(
+                    f"schedule_bonding[{k}]: give exactly one of every [s] or at (times [s])"
+                )
+        names = set()
+        for k, pm in enumerate(self.prescribe_motion):
+            p = f"prescribe_motion[{k}]"
+            if (pm.ids is None) == (pm.band is None):
+                errors.append(f"{p}: give exactly one of ids (grain ids) or band (a region rule)")
+            if pm.ids is not None and len(pm.ids) == 0:
+                errors.append(
+                    f"{p}.ids = [] is not allowed; the group must name at least one grain"
+                )
+            if pm.ids is not None and n_grains_known:
+                bad = [x for x in pm.ids if x >= n_explicit]
+                if bad:
+                    errors.append(
+                        f"{p}.ids: grain id {bad[0]} is unknown; ids run from 0 to {n_explicit - 1}"
+                    )
+            if pm.band is not None and pm.band.below is None and pm.band.above is None:
+                errors.append(f"{p}.band: give below and/or above (a centre coordinate [m])")
+            for key, value in (("velocity", pm.velocity), ("omega", pm.omega)):
+                if isinstance(value, (RampVec2, RampOmega)):
+                    if not value.t1 > value.t0:
+                        errors.append(
+                            f"{p}.{key}.t1 = {value.t1:g} s is not allowed; it must be > "
+                            f"t0 = {value.t0:g} s"
+                        )
+                    if isinstance(value, RampOmega) and np.size(value.start) != np.size(value.end):
+                        errors.append(
+                            f"{p}.omega: start and end must both be scalars (ω_z) or "
+                            "both 3-vectors [rad/s]"
+                        )
+            label = pm.name or f"group{k}"
+            if label in names:
+                errors.append(f"{p}.name = {label!r} is not allowed; group names must be distinct")
+            names.add(label)
+        if (self.run.steps is None) == (self.run.time is None):
+            errors.append("run: give exactly one of steps (an integer >= 0) or time [s] (>= 0)")
+        for key in ("output", "checkpoint"):
+            t = getattr(self, key)
+            if t is not None and t.every is not None and t.interval is not None:
+                errors.append(f"{key}: give at most one of every (steps) or interval [s]")
+        if self.output is not None and len(set(self.output.fields)) != len(self.output.fields):
+            errors.append(
+                f"output.fields = {self.output.fields} is not allowed; a field is repeated"
+            )
+        if self.forcing is not None:
+            errors.extend(_check_forcing(self.forcing))
+        if errors:
+            raise CaseError(_header(self._source) + "\n".join(errors))
+
+    # ------------------------------------------------------------------ building
+    def build(self):
+        """Makes the simulation the case describes: a ready ``floes.Simulation`` (outputs are not
+        attached: see ``attach_outputs`` and ``floes run``).
+
+        The calls, in this order: Simulation(...), add_wall for each [[walls]], add_grains for each
+        [[grains]], add_bonds, bond_neighbours, schedule_bonding, prescribe_motion, forcing.
+        """
+        self._check()  # a Case made directly (not through from_dict) is checked here
+        from .bonds import BondType, Ramp
+        from .materials import Material
+        from .simulation import Box, Linear, Simulation
+
+        s = self.simulation
+        contact = (
+            Linear(stiffness=s.contact.stiffness)
+            if isinstance(s.contact, LinearContact)
+            else s.contact
+        )
+        box = (
+            None
+            if self.box is None
+            else Box(
+                lo=tuple(self.box.lo), hi=tuple(self.box.hi), periodic=tuple(self.box.periodic)
+            )
+        )
+        with _context("simulation"):
+            sim = Simulation(
+                dt=s.dt,
+                contact=contact,
+                box=box,
+                check_dt=s.check_dt,
+                dt_safety=s.dt_safety,
+                limit_force=s.limit_force,
+                skin=s.skin,
+                sort_every=s.sort_every,
+                seed=s.seed,
+                quasi3d=s.quasi3d,
+            )
+        mats = {name: Material(**m.model_dump()) for name, m in self.materials.items()}
+        for k, w in enumerate(self.walls):
+            with _context(f"walls[{k}]"):
+                sim.add_wall(
+                    start=tuple(w.start),
+                    end=tuple(w.end),
+                    material=mats[w.material],
+                    velocity=tuple(w.velocity),
+                    infinite=w.infinite,
+                )
+        for k, g in enumerate(self.grains):
+            with _context(f"grains[{k}]"):
+                sim.add_grains(
+                    material=mats[g.material], **_grain_arrays(g, self._base_dir, f"grains[{k}]")
+                )
+        bts = {}
+        for name, b in self.bond_types.items():
+            with _context(f"bond_types.{name}"):
+                bts[name] = BondType(**{k: v for k, v in b.model_dump().items() if v is not None})
+        for k, ab in enumerate(self.add_bonds):
+            with _context(f"add_bonds[{k}]"):
+                sim.add_bonds(
+                    np.asarray(ab.i, dtype=np.int64),
+                    np.asarray(ab.j, dtype=np.int64),
+                    bond_type=bts[ab.bond_type],
+                )
+        for k, bn in enumerate(self.bond_neighbours):
+            with _context(f"bond_neighbours[{k}]"):
+                sim.bond_neighbours(max_gap=bn.max_gap, bond_type=bts[bn.bond_type])
+        for k, sb in enumerate(self.schedule_bonding):
+            with _context(f"schedule_bonding[{k}]"):
+                if sb.every is not None:
+                    sim.schedule_bonding(
+                        max_gap=sb.max_gap, bond_type=bts[sb.bond_type], every=sb.every
+                    )
+                else:
+                    sim.schedule_bonding(
+                        max_gap=sb.max_gap, bond_type=bts[sb.bond_type], at=list(sb.at)
+                    )
+        labels = {}
+        for k, pm in enumerate(self.prescribe_motion):
+            p = f"prescribe_motion[{k}]"
+            with _context(p):
+                ids = (
+                    np.asarray(pm.ids, dtype=np.int64)
+                    if pm.ids is not None
+                    else _band(sim, pm.band, p)
+                )
+                vel = (
+                    Ramp(
+                        tuple(pm.velocity.start),
+                        tuple(pm.velocity.end),
+                        pm.velocity.t0,
+                        pm.velocity.t1,
+                    )
+                    if isinstance(pm.velocity, RampVec2)
+                    else tuple(pm.velocity)
+                )
+                om = pm.omega
+                if isinstance(om, RampOmega):
+                    om = Ramp(_scalar_or_tuple(om.start), _scalar_or_tuple(om.end), om.t0, om.t1)
+                elif om == "free":
+                    om = None
+                elif isinstance(om, list):
+                    om = tuple(om)
+                sim.prescribe_motion(ids, velocity=vel, omega=om)
+                labels[len(labels)] = pm.name or f"group{k}"
+        sim.__dict__["_group_labels"] = labels
+        if self.forcing is not None:
+            _apply_forcing(sim, self.forcing, self._base_dir)
+        sim.__dict__["_case"] = self
+        return sim
+
+    def attach_outputs(self, sim, output: str | Path | None = None, append: bool = False):
+        """Adds the case's output (and periodic checkpoint) to `sim`; returns the output's path."""
+        path = self.output_path(output)
+        o = self.output or OutputTable()
+        every = o.every if (o.every is not None or o.interval is not None) else 100
+        sim.add_output(
+            path,
+            every=every if o.interval is None else None,
+            interval=o.interval,
+            fields=tuple(o.fields),
+            stress=o.stress,
+            append=append,
+        )
+        c = self.checkpoint
+        if c is not None and (c.every is not None or c.interval is not None):
+            sim.add_checkpoint(self.checkpoint_path(path), every=c.every, interval=c.interval)
+        return path
+
+
+# ----------------------------------------------------------------------------- build helpers
+class _context:
+    """Prefixes API errors raised while building with the case's key path."""
+
+    def __init__(self, path: str):
+        self.path = path
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, tp, value, tb):
+        if tp is not None and issubclass(tp, ParameterError) and not isinstance(value, CaseError):
+            raise CaseError(f"{self.path}: {value}") from None
+        return False
+
+
+def _scalar_or_tuple(x):
+    return x if isinstance(x, float) else tuple(x)
+
+
+def _grain_arrays(g: GrainsTable, base_dir: Path, path: str) -> dict:
+    from . import sample
+
+    extra: dict = {}
+    if g.position is not None:
+        pos, rad = np.asarray(g.position, dtype=float), np.asarray(g.radius, dtype=float)
+    elif g.dense_packing is not None:
+        d = g.dense_packing
+        with _context(f"{path}.dense_packing"):
+            pos, rad = sample.dense_packing(
+                size=tuple(d.size),
+                radius=tuple(d.radius),
+                seed=d.seed,
+                distribution=d.distribution,
+                exponent=d.exponent,
+                periodic=tuple(d.periodic),
+                origin=tuple(d.origin),
+            )
+    elif g.triangular_lattice is not None:
+        t = g.triangular_lattice
+        with _context(f"{path}.triangular_lattice"):
+            pos, rad = sample.triangular_lattice(
+                size=tuple(t.size), radius=t.radius, gap=t.gap, origin=tuple(t.origin)
+            )
+    else:
+        pos, rad, extra = read_sample_file(base_dir / g.file.path, g.file.frame, f"{path}.file")
+    n = len(rad)
+    out = dict(position=pos, radius=rad)
+    for key, value, shape in (
+        ("thickness", g.thickness, ()),
+        ("velocity", g.velocity, (2,)),
+        ("omega", g.omega, (3,)),
+    ):
+        if value is not None and key in extra:
+            raise CaseError(
+                f"{path}.{key} is given both in the case and in the file "
+                f"{g.file.path!r}; give it in one place"
+            )
+        if value is not None:
+            out[key] = (
+                value if key == "thickness" else np.tile(np.asarray(value, dtype=float), (n, 1))
+            )
+        elif key in extra:
+            out[key] = extra[key]
+    if "thickness" not in out:
+        raise CaseError(
+            f"{path}.thickness is missing and the file {g.file.path!r} has no "
+            "thickness; give the grain thickness h [m], > 0"
+        )
+    return out
+
+
+def read_sample_file(path: Path, frame: int = -1, key: str = "file") -> tuple:
+    """Reads grain positions and radii (and optional thickness, velocity, omega) from a .npz
+    (arrays position (N, 2), radius (N,) ...), a .csv (header with x, y, radius and optionally
+    thickness, vx, vy, omega_1, omega_2, omega_z) or an .h5 file (datasets position, radius ... at
+    its root, or a floes output: particles/ice at frame `frame`)."""
+    if not path.exists():
+        raise CaseError(f"{key}.path = {str(path)!r} is not allowed: no such file")
+    suffix = path.suffix.lower()
+    extra: dict = {}
+    try:
+        if suffix == ".npz":
+            with np.load(path) as z:
+                arrays = {k: np.asarray(z[k]) for k in z.files}
+        elif suffix == ".csv":
+            table = np.genfromtxt(path, delimiter=",", names=True, dtype=float, encoding="utf-8")
+            table = np.atleast_1d(table)
+            cols = table.dtype.names or ()
+            arrays = {}
+            if "x" in cols and "y" in cols:
+                arrays["position"] = np.column_stack([table["x"], table["y"]])
+            for c in ("radius", "thickness"):
+                if c in cols:
+                    arrays[c] = np.asarray(table[c])
+            if "vx" in cols and "vy" in cols:
+                arrays["velocity"] = np.column_stack([table["vx"], table["vy"]])
+            if all(c in cols for c in ("omega_1", "omega_2", "omega_z")):
+                arrays["omega"] = np.column_stack(
+                    [table["omega_1"], table["omega_2"], table["omega_z"]]
+                )
+        elif suffix in (".h5", ".hdf5"):
+            import h5py
+
+            from .io.h5md import open_for_reading
+
+            with open_for_reading(path) as f:
+                if "particles/ice" in f:
+                    ice = f["particles/ice"]
+                    arrays = {"radius": ice["radius"][()], "thickness": ice["thickness"][()]}
+                    for name in ("position", "velocity", "omega"):
+                        if name in ice:
+                            arrays[name] = ice[name]["value"][frame]
+                else:
+                    arrays = {
+                        k: f[k][()]
+                        for k in ("position", "radius", "thickness", "velocity", "omega")
+                        if k in f and isinstance(f[k], h5py.Dataset)
+                    }
+        else:
+            raise CaseError(
+                f"{key}.path = {str(path)!r}: unknown file kind {suffix!r}; use .npz, .csv or .h5"
+            )
+    except CaseError:
+        raise
+    except Exception as e:  # a broken file: say which
+        raise CaseError(f"{key}.path = {str(path)!r}: cannot read it: {e}") from None
+    for need in ("position", "radius"):
+        if need not in arrays:
+            raise CaseError(
+                f"{key}.path = {str(path)!r} holds no {need!r} "
+                + ("(columns x, y)" if need == "position" and suffix == ".csv" else "")
+            )
+    pos = np.asarray(arrays["position"], dtype=float)
+    rad = np.asarray(arrays["radius"], dtype=float).reshape(-1)
+    if pos.ndim != 2 or pos.shape != (len(rad), 2):
+        raise CaseError(
+            f"{key}.path = {str(path)!r}: position has shape {pos.shape}; it must be "
+            f"(N, 2) with N = {len(rad)} radii"
+        )
+    for k in ("thickness", "velocity", "omega"):
+        if k in arrays:
+            extra[k] = np.asarray(arrays[k], dtype=float)
+    return pos, rad, extra
+
+
+def _band(sim, band: Band, path: str) -> np.ndarray:
+    ax = 0 if band.axis == "x" else 1
+    g = sim.grains
+    c = g.position[:, ax]
+    keep = np.ones(len(c), dtype=bool)
+    if band.below is not None:
+        keep &= c < band.below
+    if band.above is not None:
+        keep &= c > band.above
+    if not keep.any():
+        rule = " and ".join(
+            s
+            for s in (
+                f"{band.axis} < {band.below:g} m" if band.below is not None else "",
+                f"{band.axis} > {band.above:g} m" if band.above is not None else "",
+            )
+            if s
+        )
+        raise CaseError(
+            f"{path}.band = {{axis = {band.axis!r}, ...}} selects no grain ({rule}; "
+            f"centres span {c.min():g} .. {c.max():g} m)"
+            if len(c)
+            else f"{path}.band selects no grain: the case has no grains"
+        )
+    return np.asarray(g.id[keep], dtype=np.int64)
+
+
+def _strip_none(d):
+    if isinstance(d, dict):
+        return {k: _strip_none(v) for k, v in d.items() if v is not None}
+    if isinstance(d, list):
+        return [_strip_none(v) for v in d]
+    return d
+
+
+# ----------------------------------------------------------------------------- error messages
+_EXPECTED = {
+    "float_type": "a number",
+    "int_type": "an integer",
+    "bool_type": "true or false",
+    "string_type": "a string",
+    "list_type": "an array",
+    "dict_type": "a table",
+    "model_type": "a table",
+    "model_attributes_type": "a table",
+    "finite_number": "a finite number",
+}
+
+
+def _header(source) -> str:
+    return f"{source}: " if source is not None else ""
+
+
+def _field_info(loc: tuple):
+    """The pydantic FieldInfo of the last named key along `loc` and the model that key leads to."""
+    model: Any = Case
+    info = None
+    i = 0
+    while i < len(loc):
+        key = loc[i]
+        if not (isinstance(model, type) and issubclass(model, BaseModel) and isinstance(key, str)):
+            return info, model
+        if key not in model.model_fields:
+            return info, model
+        info = model.model_fields[key]
+        tp = info.annotation
+        i += 1
+        # containers: a dict consumes its key, a list its index
+        for _ in range(4):
+            nxt = loc[i] if i < len(loc) else None
+            origin = typing.get_origin(tp)
+            args = [a for a in typing.get_args(tp) if a is not type(None)]
+            if origin is Annotated:
+                tp = args[0]
+            elif origin is Union or str(origin) == "types.UnionType":
+                tp = _unwrap(tp, loc[i + 1] if isinstance(nxt, int) and i + 1 < len(loc) else nxt)
+            elif origin is dict and isinstance(nxt, str) and len(args) == 2:
+                tp, i = args[1], i + 1
+            elif origin is list and isinstance(nxt, int):
+                tp, i = args[0], i + 1
+            else:
+                break
+        model = tp
+    return info, model
+
+
+def _unwrap(tp, next_key):
+    for _ in range(6):
+        origin = typing.get_origin(tp)
+        if origin is None:
+            return tp
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if origin is Annotated:
+            tp = args[0]
+        elif origin is Union or str(origin) == "types.UnionType":
+            models = [a for a in args if isinstance(a, type) and issubclass(a, BaseModel)]
+            if isinstance(next_key, str) and models:
+                for m in models:
+                    if next_key in m.model_fields:
+                        return m
+                return models[0]
+            tp = args[0] if len(args) == 1 else (models[0] if models else args[0])
+        elif origin is dict:
+            if isinstance(next_key, str) and len(args) == 2:
+                tp = args[1]
+            else:
+                return tp
+        elif origin is list:
+            tp = args[0]
+        else:
+            return tp
+    return tp
+
+
+def _path(loc: tuple) -> str:
+    out = ""
+    for key in loc:
+        if isinstance(key, int):
+            out += f"[{key}]"
+        else:
+            out += ("." if out else "") + str(key)
+    return out
+
+
+def _show(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, str):
+        return repr(value)
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k} = {_show(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_show(v) for v in value) + "]"
+    return repr(value)
+
+
+def _lookup(data, loc):
+    cur = data
+    for key in loc:
+        try:
+            cur = cur[key]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return cur
+
+
+def _format_errors(e: ValidationError, data: dict, source) -> str:
+    lines = []
+    seen = set()
+    for err in e.errors(include_url=False):
+        loc = _clean_loc(err["loc"])
+        path = _path(loc)
+        kind = err["type"]
+        value = err.get("input")
+        info, model = _field_info(loc)
+        extra = (info.json_schema_extra or {}) if info is not None else {}
+        unit = extra.get("unit", "")
+        rng = extra.get("range")
+        u = f" {unit}" if unit else ""
+        if kind == "extra_forbidden":
+            parent, key = loc[:-1], loc[-1]
+            _, pm = _field_info(parent) if parent else (None, Case)
+            allowed = (
+                list(pm.model_fields) if isinstance(pm, type) and issubclass(pm, BaseModel) else []
+            )
+            close = difflib.get_close_matches(str(key), allowed, n=1)
+            where = _path(parent) or "the case"
+            msg = f"{path}: unknown key {str(key)!r} in {where}"
+            if close:
+                msg += f"; did you mean {close[0]!r}?"
+            if allowed:
+                msg += f" (allowed keys: {', '.join(allowed)})"
+        elif kind == "missing":
+            what = info.description if info is not None and info.description else "a value"
+            if isinstance(model, type) and issubclass(model, BaseModel):
+                msg = f"{path} is missing; give a [{path}] table ({what})"
+            else:
+                msg = f"{path} is missing; give {what}"
+                if rng:
+                    msg += f": {_kind_word(info)} in {rng}{u}"
+                elif unit:
+                    msg += f" [{unit}]"
+        elif kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+            bound = rng or _range_text(
+                **{k: v for k, v in (err.get("ctx") or {}).items() if k in ("gt", "ge", "lt", "le")}
+            )
+            msg = f"{path} = {_show(value)}{u} is not allowed; it must lie in {bound}{u}"
+        elif kind in ("too_short", "too_long"):
+            want = info.description if info is not None and info.description else ""
+            msg = f"{path} = {_show(value)}{u} is not allowed; {err['msg'].lower()}" + (
+                f" ({want})" if want else ""
+            )
+        elif kind == "literal_error":
+            allowed = (err.get("ctx") or {}).get("expected", rng or "")
+            msg = f"{path} = {_show(value)} is not allowed; choose one of {allowed}"
+        elif kind in _EXPECTED or kind.endswith("_type") or kind.endswith("_parsing"):
+            want = _EXPECTED.get(kind, kind.replace("_type", "").replace("_", " "))
+            msg = f"{path} = {_show(value)} is not allowed; it must be {want}"
+            if rng and want in ("a number", "an integer", "a finite number"):
+                msg += f" in {rng}{u}"
+            elif unit:
+                msg += f" [{unit}]"
+        elif kind == "value_error":
+            text = str((err.get("ctx") or {}).get("error", err["msg"]))
+            msg = f"{path} = {_show(value)} is not allowed; {text}"
+        elif kind == "union_tag_invalid" or kind == "union_tag_not_found":
+            msg = f"{path} = {_show(value)} is not allowed; {err['msg']}"
+        else:
+            msg = f"{path} = {_show(value)}{u} is not allowed; {err['msg']}"
+        if msg not in seen:
+            seen.add(msg)
+            lines.append(msg)
+    return _header(source) + "\n".join(_drop_parents(_merge_union_lines(lines)))
+
+
+def _clean_loc(loc: tuple) -> tuple:
+    """Drops the union-member tags pydantic inserts into error locations."""
+    out = []
+    for key in loc:
+        if isinstance(key, str) and (
+            key.startswith(("literal[", "list[", "function-", "json-or-"))
+            or key in ("float", "int", "str", "bool", "constrained-float")
+            or (key[:1].isupper() and key in _MODEL_NAMES)
+        ):
+            continue
+        out.append(key)
+    return tuple(out)
+
+
+def _drop_parents(lines: list[str]) -> list[str]:
+    """A union member that matched more closely reports a deeper path: drop the other members'
+    messages about the parent key."""
+    paths = [line.split(" ", 1)[0].rstrip(":") for line in lines]
+    out = []
+    for line, p in zip(lines, paths):
+        if any(q != p and (q.startswith(p + ".") or q.startswith(p + "[")) for q in paths):
+            continue
+        out.append(line)
+    return out
+
+
+def _kind_word(info) -> str:
+    text = str(info.annotation) if info is not None else ""
+    return "an integer" if "int" in text and "float" not in text else "a number"
+
+
+def _merge_union_lines(lines: list[str]) -> list[str]:
+    """A value that matches no member of a union yields one line per member; keep one per path."""
+    by_path: dict[str, list[str]] = {}
+    order = []
+    for line in lines:
+        p = line.split(" ", 1)[0]
+        if p not in by_path:
+            order.append(p)
+        by_path.setdefault(p, []).append(line)
+    out = []
+    for p in order:
+        group = by_path[p]
+        if len(group) == 1:
+            out.append(group[0])
+            continue
+        # one path with several messages: a union; say what the key accepts
+        info, _ = _field_info(tuple(_split_path(p)))
+        extra = (info.json_schema_extra or {}) if info is not None else {}
+        desc = info.description if info is not None else ""
+        unit = extra.get("unit", "")
+        value = (
+            group[0].split(" = ", 1)[1].split(" is not allowed", 1)[0] if " = " in group[0] else ""
+        )
+        if any("unknown key" in g for g in group) or any("missing" in g for g in group):
+            out.extend(group)
+            continue
+        out.append(
+            f"{p} = {value} is not allowed; it must be {desc}" + (f" [{unit}]" if unit else "")
+        )
+    return out
+
+
+def _split_path(p: str) -> list:
+    parts: list = []
+    for chunk in p.split("."):
+        while "[" in chunk:
+            head, rest = chunk.split("[", 1)
+            if head:
+                parts.append(head)
+            idx, chunk = rest.split("]", 1)
+            parts.append(int(idx))
+        if chunk:
+            parts.append(chunk)
+    return parts
+
+
+_MODEL_NAMES = {
+    "LinearContact",
+    "RampVec2",
+    "RampOmega",
+    "Band",
+    "DensePacking",
+    "TriangularLattice",
+    "SampleFile",
+    "GridFile",
+    "DragTable",
+    "WavesTable",
+    "JonswapTable",
+}
+
+
+# ----------------------------------------------------------------------------- reference
+def reference_markdown() -> str:
+    """The parameter reference (every key, its unit, range and default) as Markdown tables, made
+    from the models themselves (docs/case-files.md includes it)."""
+    sections = [
+        ("[simulation]", SimulationTable),
+        ('contact = {law = "linear", ...}', LinearContact),
+        ("[box]", BoxTable),
+        ("[materials.NAME]", MaterialTable),
+        ("[[walls]]", WallTable),
+        ("[[grains]]", GrainsTable),
+        ("[grains.dense_packing]", DensePacking),
+        ("[grains.triangular_lattice]", TriangularLattice),
+        ("[grains.file]", SampleFile),
+        ("[bond_types.NAME]", BondTypeTable),
+        ("[[add_bonds]]", AddBonds),
+        ("[[bond_neighbours]]", BondNeighbours),
+        ("[[schedule_bonding]]", ScheduleBonding),
+        ("[[prescribe_motion]]", PrescribeMotion),
+        ("band = {...}", Band),
+        ("velocity = {start, end, t0, t1}", RampVec2),
+        ("omega = {start, end, t0, t1}", RampOmega),
+        ("[forcing]", ForcingTable),
+        ("[forcing.drag]", DragTable),
+        ("wind / current / latitude = {grid = ...}", GridFile),
+        ("[forcing.waves]", WavesTable),
+        ("[forcing.waves.jonswap]", JonswapTable),
+        ("[run]", RunTable),
+        ("[output]", OutputTable),
+        ("[checkpoint]", CheckpointTable),
+    ]
+    out = []
+    for title, model in sections:
+        doc = " ".join((model.__doc__ or "").split())
+        out.append(f"### `{title}`\n\n{doc}\n")
+        out.append("| key | unit | allowed | default | meaning |")
+        out.append("| --- | --- | --- | --- | --- |")
+        for name, info in model.model_fields.items():
+            extra = info.json_schema_extra or {}
+            default = (
+                "required"
+                if info.is_required()
+                else _toml_value(info.default)
+                if info.default is not None
+                else "—"
+            )
+            allowed = extra.get("range") or extra.get("allowed") or _kind(info)
+            out.append(
+                f"| `{name}` | {extra.get('unit', '') or '–'} | {allowed} "
+                f"| {default} | {info.description or ''} |"
+            )
+        out.append("")
+    return "\n".join(out)
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return f'"{v}"'
+    if isinstance(v, float):
+        text = f"{v:g}"
+        return text.replace("e+0", "e").replace("e+", "e").replace("e-0", "e-")
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{}" if not v else str(v)
+    return str(v)
+
+
+def _kind(info) -> str:
+    tp = info.annotation
+    text = str(tp).replace("typing.", "")
+    if tp is float or text in ("Optional[float]", "float | None"):
+        return "a number"
+    if tp is bool:
+        return "true / false"
+    if tp is str or "Annotated[str" in text:
+        return "string"
+    if tp is int:
+        return "integer"
+    if "list[float]" in text or "list[typing.Annotated[float" in str(tp):
+        return "array of numbers"
+    if "list[bool]" in text:
+        return "two booleans"
+    if "int" in text and "list" in text:
+        return "array of integers"
+    return "table" if "Table" in text or "Model" in text else "see text"
+
+
+# ----------------------------------------------------------------------------- forcing
+def _check_forcing(f: ForcingTable) -> list[str]:
+    errors = []
+    w = f.waves
+    if w is not None:
+        regular = w.amplitude is not None or w.period is not None
+        if w.jonswap is not None and regular:
+            errors.append(
+                "forcing.waves: give either amplitude and period or a [forcing.waves.jonswap] "
+                "table, not both"
+            )
+        elif w.jonswap is None and (w.amplitude is None or w.period is None):
+            errors.append(
+                "forcing.waves: give amplitude [m] and period [s] (or a [forcing.waves.jonswap] table)"
+            )
+        if w.jonswap is not None and (
+            np.size(w.direction) != 1
+            or np.size(w.phase) != 1
+            or w.direction != 0.0
+            or w.phase != 0.0
+        ):
+            errors.append(
+                "forcing.waves: with jonswap give the mean direction in [forcing.waves.jonswap]"
+            )
+        if (
+            w.jonswap is not None
+            and isinstance(w.jonswap.spreading, float)
+            and not w.jonswap.spreading > 0
+        ):
+            errors.append(
+                f"forcing.waves.jonswap.spreading = {w.jonswap.spreading:g} is not allowed; it must "
+                'lie in (0, inf) or be "none"'
+            )
+        if (
+            w.jonswap is not None
+            and not w.jonswap.frequency_range[0] < w.jonswap.frequency_range[1]
+        ):
+            errors.append("forcing.waves.jonswap.frequency_range: it must be [lo, hi] with lo < hi")
+    for key in ("wind", "current", "latitude"):
+        g = getattr(f, key)
+        if isinstance(g, GridFile):
+            want_value = key == "latitude"
+            if want_value and (g.u is not None or g.v is not None):
+                errors.append(f"forcing.{key}: a latitude grid has value =, not u, v")
+            if not want_value and g.value is not None:
+                errors.append(f"forcing.{key}: a velocity grid has u, v, not value =")
+    return errors
+
+
+def _grid(g: GridFile, key: str, base_dir: Path, scalar: bool):
+    from .fields import Grid
+
+    path = base_dir / g.grid
+    if not path.exists():
+        raise CaseError(f"forcing.{key}.grid = {g.grid!r} is not allowed: no such file ({path})")
+    with _context(f"forcing.{key}"):
+        if path.suffix.lower() == ".npz":
+            with np.load(path) as z:
+                a = {k: z[k] for k in z.files}
+            names = ("value",) if scalar else ("u", "v")
+            cols = {n: getattr(g, n) or n for n in names}
+            for n, col in cols.items():
+                if col not in a:
+                    raise CaseError(
+                        f"forcing.{key}.grid = {g.grid!r} holds no array {col!r} "
+                        f"(it has {', '.join(sorted(a))})"
+                    )
+            for ax in ("x", "y"):
+                if ax not in a:
+                    raise CaseError(
+                        f"forcing.{key}.grid = {g.grid!r} holds no coordinate array {ax!r}"
+                    )
+            t = a.get("t")
+            if scalar:
+                return Grid(x=a["x"], y=a["y"], t=t, value=a[cols["value"]])
+            return Grid(x=a["x"], y=a["y"], t=t, u=a[cols["u"]], v=a[cols["v"]])
+        if scalar:
+            return Grid.from_netcdf(path, value=g.value or "latitude", x=g.x, y=g.y, t=g.t)
+        return Grid.from_netcdf(path, u=g.u or "u", v=g.v or "v", x=g.x, y=g.y, t=g.t)
+
+
+def _apply_forcing(sim, f: ForcingTable, base_dir: Path) -> None:
+    """sim.set_drag, set_wind, set_current, set_coriolis, set_waves in this order."""
+    for name in ("set_drag", "set_wind", "set_current", "set_coriolis", "set_waves"):
+        if not hasattr(sim, name):  # pragma: no cover - a build without the forcing API
+            raise CaseError(f"forcing: this floes has no Simulation.{name}; remove [forcing]")
+    if f.drag is not None:
+        with _context("forcing.drag"):
+            sim.set_drag(**f.drag.model_dump())
+    for key, method, scalar in (
+        ("wind", sim.set_wind, False),
+        ("current", sim.set_current, False),
+        ("latitude", sim.set_coriolis, True),
+    ):
+        value = getattr(f, key)
+        if value is None:
+            continue
+        if isinstance(value, GridFile):
+            value = _grid(value, key, base_dir, scalar)
+        elif isinstance(value, list):
+            value = tuple(value)
+        with _context(f"forcing.{key}"):
+            method(value)
+    if f.waves is not None:
+        from .waves import Waves
+
+        w = f.waves
+        common = dict(depth=w.depth, average=w.average, ramp=w.ramp, gravity=w.gravity)
+        with _context("forcing.waves"):
+            if w.jonswap is not None:
+                j = w.jonswap.model_dump()
+                j["spreading"] = None if j["spreading"] == "none" else j["spreading"]
+                j["frequency_range"] = tuple(j["frequency_range"])
+                waves = Waves.jonswap(**j, **common)
+            else:
+                waves = Waves(
+                    amplitude=w.amplitude,
+                    period=w.period,
+                    direction=w.direction,
+                    phase=w.phase,
+                    **common,
+                )
+            sim.set_waves(waves)

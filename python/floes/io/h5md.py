@@ -1,0 +1,1184 @@
+"""H5MD 1.1 output (docs/output.md): the writer ``H5mdWriter`` (``sim.add_output``) and the reader
+``load`` → ``Trajectory``.
+
+Layout (N grains, T frames, B bonds):
+
+    h5md/                    version = [1, 1]; author/name; creator/{name, version, git_revision, build_info}
+    parameters/              case_toml (the case's TOML), recipe (how the simulation was built), seed, dt;
+                             case/... the case as groups and attributes
+    particles/ice/           id, radius, thickness, material, mass (N,): fixed, written once
+                             box/ (dimension, boundary, edges, lower)
+                             position/{step, time, value (T, N, 2)}, velocity, omega, tilt, ... stress
+    connectivity/            bonds (B, 2) grain ids; bond_type, bond_thickness, bond_created,
+                             bond_failure_time (NaN while intact), bond_failure_mode (B,);
+                             failures/{time, i, j, x, y, mode, bond}
+    observables/             kinetic_energy_translational, kinetic_energy_rotational, contact_count,
+                             bond_count, failure_count, broken_fraction, breaking_rate, stress,
+                             stress_bonds, stress_contacts, reaction_force/<group>: {step, time, value}
+
+Every frame is flushed in SWMR mode (libver v110): a run killed by SIGKILL leaves a file that
+``load`` opens with every frame written before the kill.
+"""
+
+from __future__ import annotations
+
+import getpass
+import json
+import math
+import struct
+import subprocess
+import weakref
+from pathlib import Path
+from typing import Iterable, Optional
+
+import h5py
+import numpy as np
+
+from .._validate import number
+from ..errors import ParameterError
+
+H5MD_VERSION = (1, 1)
+LIBVER = ("v110", "v110")  # SWMR needs >= v110; readable by HDF5 1.10 tools and floes-sim
+FORMAT_VERSION = 1
+
+FIELDS = {  # name: (components, unit)
+    "position": (2, "m"),
+    "velocity": (2, "m s-1"),
+    "omega": (3, "rad s-1"),
+    "tilt": (2, "rad"),
+    "angle": (1, "rad"),
+    "force": (2, "N"),
+    "moment": (3, "N m"),
+}
+DEFAULT_FIELDS = ("position", "velocity", "omega", "tilt")
+STRESS_SOURCES = ("all", "bonds", "contacts")
+SCALAR_OBSERVABLES = {  # name: (unit, dtype)
+    "kinetic_energy_translational": ("J", "f8"),
+    "kinetic_energy_rotational": ("J", "f8"),
+    "contact_count": ("1", "i8"),
+    "bond_count": ("1", "i8"),
+    "failure_count": ("1", "i8"),
+    "broken_fraction": ("1", "f8"),
+    "breaking_rate": ("s-1", "f8"),
+}
+TENSOR_OBSERVABLES = ("stress", "stress_bonds", "stress_contacts")
+FAILURE_COLUMNS = {
+    "time": ("f8", "s"),
+    "i": ("i8", ""),
+    "j": ("i8", ""),
+    "x": ("f8", "m"),
+    "y": ("f8", "m"),
+    "mode": ("i1", ""),
+    "bond": ("i8", ""),
+}
+_CHUNK_BYTES = 1 << 20
+_OPEN_WRITERS: "weakref.WeakSet" = weakref.WeakSet()  # the writers of this process
+
+
+# ----------------------------------------------------------------------------- provenance
+def git_revision() -> Optional[str]:
+    """The git revision of the floes source tree this package runs from (None if not a checkout);
+    a '-dirty' suffix when it has uncommitted changes."""
+    here = Path(__file__).resolve().parent
+    try:
+        rev = subprocess.run(
+            ["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5
+        )
+        if rev.returncode != 0:
+            return None
+        dirty = subprocess.run(
+            ["git", "-C", str(here), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
+        return rev.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+_GIT: list = []
+
+
+def provenance() -> dict:
+    """Creator metadata: name, version, git revision, build info, Python and library versions."""
+    import platform
+
+    import floes
+
+    if not _GIT:
+        _GIT.append(git_revision())
+    return {
+        "name": "floes",
+        "version": floes.__version__,
+        "git_revision": _GIT[0] or "unknown",
+        "build_info": json.dumps(floes.build_info(), sort_keys=True),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "h5py": h5py.__version__,
+        "hdf5": h5py.version.hdf5_version,
+    }
+
+
+def write_h5md_header(f: h5py.File) -> None:
+    """The h5md/ group: version, author and creator (with floes' provenance)."""
+    g = f.require_group("h5md")
+    g.attrs["version"] = np.array(H5MD_VERSION, dtype=np.int32)
+    a = g.require_group("author")
+    try:
+        user = getpass.getuser()
+    except Exception:  # no user name in some containers
+        user = "unknown"
+    a.attrs["name"] = user
+    c = g.require_group("creator")
+    for k, v in provenance().items():
+        c.attrs[k] = v
+
+
+# ----------------------------------------------------------------------------- opening files
+_FLAG_MESSAGE = "consistency flags"
+
+
+def _lookup3(data: bytes, initval: int = 0) -> int:
+    """Bob Jenkins' lookup3 hashlittle: HDF5's metadata checksum (H5_checksum_lookup3)."""
+    M = 0xFFFFFFFF
+
+    def rot(x, k):
+        return ((x << k) | (x >> (32 - k))) & M
+
+    length = len(data)
+    a = b = c = (0xDEADBEEF + length + initval) & M
+    i = 0
+    while length > 12:
+        a = (a + int.from_bytes(data[i : i + 4], "little")) & M
+        b = (b + int.from_bytes(data[i + 4 : i + 8], "little")) & M
+        c = (c + int.from_bytes(data[i + 8 : i + 12], "little")) & M
+        a = (a - c) & M
+        a ^= rot(c, 4)
+        c = (c + b) & M  # noqa: E702
+        b = (b - a) & M
+        b ^= rot(a, 6)
+        a = (a + c) & M  # noqa: E702
+        c = (c - b) & M
+        c ^= rot(b, 8)
+        b = (b + a) & M  # noqa: E702
+        a = (a - c) & M
+        a ^= rot(c, 16)
+        c = (c + b) & M  # noqa: E702
+        b = (b - a) & M
+        b ^= rot(a, 19)
+        a = (a + c) & M  # noqa: E702
+        c = (c - b) & M
+        c ^= rot(b, 4)
+        b = (b + a) & M  # noqa: E702
+        length -= 12
+        i += 12
+    if length == 0:
+        return c
+    tail = data[i : i + length] + bytes(12 - length)
+    a = (a + int.from_bytes(tail[0:4], "little")) & M
+    b = (b + int.from_bytes(tail[4:8], "little")) & M
+    c = (c + int.from_bytes(tail[8:12], "little")) & M
+    c ^= b
+    c = (c - rot(b, 14)) & M  # noqa: E702
+    a ^= c
+    a = (a - rot(c, 11)) & M  # noqa: E702
+    b ^= a
+    b = (b - rot(a, 25)) & M  # noqa: E702
+    c ^= b
+    c = (c - rot(b, 16)) & M  # noqa: E702
+    a ^= c
+    a = (a - rot(c, 4)) & M  # noqa: E702
+    b ^= a
+    b = (b - rot(a, 14)) & M  # noqa: E702
+    c ^= b
+    c = (c - rot(b, 24)) & M  # noqa: E702
+    return c
+
+
+def clear_status_flags(path: str | Path) -> bool:
+    """Clears the 'open for (SWMR) write' flags that a writer killed before closing leaves in an
+    HDF5 file's superblock (what the `h5clear -s` tool does). Returns True if flags were set."""
+    sig = b"\x89HDF\r\n\x1a\n"
+    with open(path, "r+b") as fh:
+        for base in (0, 512, 1024, 2048, 4096, 8192):
+            fh.seek(base)
+            head = fh.read(64)
+            if head[:8] == sig:
+                break
+        else:
+            raise OSError(f"{path}: not an HDF5 file")
+        version = head[8]
+        if version < 2:
+            return False  # superblocks v0/v1 have no status flags
+        n = 12 + 4 * head[9]
+        if struct.unpack("<I", head[n : n + 4])[0] != _lookup3(head[:n]):
+            raise OSError(f"{path}: the superblock checksum does not match; the file is damaged")
+        if head[11] == 0:
+            return False
+        block = bytearray(head[:n])
+        block[11] = 0
+        fh.seek(base)
+        fh.write(bytes(block) + struct.pack("<I", _lookup3(bytes(block))))
+    return True
+
+
+def open_for_reading(path: str | Path) -> h5py.File:
+    """Opens an output read-only, also one whose writer was killed (SWMR read)."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such file")
+    try:
+        return h5py.File(path, "r")
+    except OSError as e:
+        if _FLAG_MESSAGE in str(e):
+            return h5py.File(path, "r", swmr=True)
+        raise
+
+
+def open_for_append(path: str | Path) -> h5py.File:
+    """Opens an output read-write, clearing the flags a killed writer left (its frames stay)."""
+    try:
+        return h5py.File(path, "a", libver=LIBVER)
+    except OSError as e:
+        if _FLAG_MESSAGE not in str(e):
+            raise
+    clear_status_flags(path)
+    return h5py.File(path, "a", libver=LIBVER)
+
+
+# ----------------------------------------------------------------------------- schedules
+class Schedule:
+    """Which steps an event happens at: every `every` steps (the multiples of every), or every
+    `interval` seconds (the steps round(k · interval / dt), k = 0, 1, ...)."""
+
+    def __init__(
+        self, every: Optional[int] = None, interval: Optional[float] = None, what: str = "output"
+    ):
+        if (every is None) == (interval is None):
+            raise ParameterError(f"{what}: give exactly one of every (steps) or interval [s]")
+        if every is not None:
+            if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+                raise ParameterError(
+                    f"every = {every!r} is not allowed; it must be an integer >= 1 (steps)"
+                )
+            every = int(every)
+        else:
+            interval = number("interval", interval, "s", lo=0.0, lo_open=True)
+        self.every, self.interval = every, interval
+        self.dt: Optional[float] = None
+
+    def bind(self, dt: float) -> None:
+        self.dt = float(dt)
+
+    def _step_of(self, k: int) -> int:
+        return int(round(k * self.interval / self.dt))
+
+    def due(self, step: int) -> bool:
+        if self.every is not None:
+            return step % self.every == 0
+        k = int(round(step * self.dt / self.interval))
+        return any(self._step_of(q) == step for q in (k - 1, k, k + 1) if q >= 0)
+
+    def next_after(self, step: int) -> int:
+        """The first step > `step` at which the event is due."""
+        if self.every is not None:
+            return (step // self.every + 1) * self.every
+        k = max(0, int(math.floor(step * self.dt / self.interval)) - 1)
+        while self._step_of(k) <= step:
+            k += 1
+        return self._step_of(k)
+
+    def describe(self) -> dict:
+        return {"every": self.every, "interval": self.interval}
+
+
+# ----------------------------------------------------------------------------- the writer
+def _check_fields(fields: Iterable[str]) -> tuple:
+    if isinstance(fields, str):
+        fields = (fields,)
+    out = tuple(fields)
+    for f in out:
+        if f not in FIELDS:
+            raise ParameterError(
+                f"fields: {f!r} is not allowed; choose from {', '.join(map(repr, FIELDS))}"
+            )
+    if len(set(out)) != len(out):
+        raise ParameterError(f"fields = {out!r} is not allowed; a field is repeated")
+    return out
+
+
+def _grain_field(grains, name: str) -> np.ndarray:
+    a = np.asarray(grains[name], dtype=np.float64)
+    return a.reshape(len(a), -1) if name != "angle" else a.reshape(len(a), 1)
+
+
+def group_list(sim) -> list:
+    """The prescribed groups of `sim` as (label, ids), in the order of their prescribe_motion calls."""
+    labels = sim.__dict__.get("_group_labels", {})
+    out = []
+    for name, args, kwargs in sim.__dict__.get("_recipe", []):
+        if name != "prescribe_motion":
+            continue
+        ids = kwargs.get("ids", args[0] if args else None)
+        k = len(out)
+        out.append((labels.get(k, f"group{k}"), np.atleast_1d(np.asarray(ids, dtype=np.int64))))
+    return out
+
+
+def _sanitize(label: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in label) or "group"
+
+
+def _attr_value(v):
+    if isinstance(v, (bool, np.bool_)):
+        return np.bool_(v)
+    if isinstance(v, (list, tuple)):
+        if all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v) and v:
+            return np.asarray(v)
+        if all(isinstance(x, bool) for x in v) and v:
+            return np.asarray(v, dtype=bool)
+        if all(isinstance(x, str) for x in v) and v:
+            return np.asarray(v, dtype=h5py.string_dtype())
+        return json.dumps(v)
+    return v
+
+
+def write_structured(group: h5py.Group, data: dict) -> None:
+    """A nested dict as groups (tables; arrays of tables as groups 0, 1, ...) and attributes
+    (large arrays, such as explicit positions, as datasets)."""
+    for k, v in data.items():
+        if isinstance(v, dict):
+            write_structured(group.require_group(str(k)), v)
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            g = group.require_group(str(k))
+            for q, item in enumerate(v):
+                write_structured(g.require_group(str(q)), item)
+        else:
+            value = _attr_value(v)
+            size = (
+                value.nbytes
+                if isinstance(value, np.ndarray) and value.dtype.kind != "O"
+                else len(str(value))
+            )
+            if size > 16384:
+                group.create_dataset(str(k), data=value)
+            else:
+                group.attrs[str(k)] = value
+
+
+def write_parameters(f: h5py.File, sim, groups: list) -> h5py.Group:
+    """The parameters/ group: dt, seed, the construction record (abbreviated), materials, bond
+    types, the prescribed groups, and for a case its TOML text (dataset case_toml) and its keys
+    as groups and attributes (parameters/case/...)."""
+    from .checkpoint import recipe_summary
+
+    p = f.create_group("parameters")
+    p.attrs["dt"] = float(sim.dt)
+    p.attrs["seed"] = int(sim.seed)
+    p.create_dataset("recipe", data=json.dumps(recipe_summary(sim)), dtype=h5py.string_dtype())
+    case = sim.__dict__.get("_case")
+    if case is not None:
+        p.create_dataset("case_toml", data=case.to_toml(), dtype=h5py.string_dtype())
+        write_structured(p.create_group("case"), case.full_dict())
+    p.attrs["materials"] = json.dumps([m.__dict__ for m in sim.materials])
+    p.attrs["bond_types"] = json.dumps([bt.__dict__ for bt in getattr(sim, "bond_types", [])])
+    g = p.create_group("groups")
+    for label, ids in groups:
+        g.create_dataset(_sanitize(label), data=ids)
+    return p
+
+
+class H5mdWriter:
+    """Writes frames of a simulation to an H5MD 1.1 file during ``sim.run`` (``sim.add_output``).
+
+    Args:
+        path (str | Path): the output file.
+        every (int | None): a frame every this many steps (the steps that are multiples of it).
+        interval (float | None): a frame every this many seconds of simulated time [s].
+        fields (sequence of str): per-grain time series among position, velocity, omega, tilt,
+            angle, force, moment.
+        stress (str | None): also the per-grain Love-Weber stress of this source ("all", "bonds",
+            "contacts") [Pa].
+        observables (bool): write observables/ (energies, counts, broken fraction, stresses,
+            reaction forces).
+        compression (str | None): "gzip" (default, level 1 with shuffle) or None.
+        append (bool): continue an existing output: frames after the simulation's step are dropped
+            and the bond tables are made to match the simulation (a restart).
+    """
+
+    kind = "output"
+
+    def __init__(
+        self,
+        path,
+        every: Optional[int] = None,
+        interval: Optional[float] = None,
+        *,
+        fields=DEFAULT_FIELDS,
+        stress: Optional[str] = None,
+        observables: bool = True,
+        compression: Optional[str] = "gzip",
+        append: bool = False,
+    ):
+        self.path = Path(path)
+        self.schedule = Schedule(every, interval, "add_output")
+        self.fields = _check_fields(fields)
+        if stress is not None and stress not in STRESS_SOURCES:
+            raise ParameterError(
+                f"stress = {stress!r} is not allowed; choose one of "
+                f"{', '.join(map(repr, STRESS_SOURCES))} or None"
+            )
+        if compression not in ("gzip", None):
+            raise ParameterError(
+                f"compression = {compression!r} is not allowed; choose 'gzip' or None"
+            )
+        self.stress = stress
+        self.observables = bool(observables)
+        self.compression = compression
+        self.append = bool(append)
+        self.f: Optional[h5py.File] = None
+        self.frames_written = 0
+        self._last_step: Optional[int] = None
+        self._n_bonds = 0
+        self._n_failures = 0
+        self._prev: Optional[tuple] = None  # (time, failure count) of the previous frame
+        self._groups: list = []
+        self._config_version = -1
+        self._pool = None
+        self._pending = None
+        self._closed = False
+        _OPEN_WRITERS.add(self)
+
+    # ---- events
+    def bind(self, sim) -> None:
+        self.schedule.bind(sim.dt)
+
+    def due(self, step: int) -> bool:
+        return self.schedule.due(step)
+
+    def next_after(self, step: int) -> int:
+        return self.schedule.next_after(step)
+
+    def start(self, sim) -> None:
+        """Opens the file (at the first run) and writes the current frame if it is due."""
+        if self._closed:
+            return
+        if self.f is None:
+            self._open(sim)
+        self._check_grains(sim)
+        if self.due(sim.step) and self._last_step != sim.step:
+            self.write(sim)
+
+    def _check_grains(self, sim) -> None:
+        if sim.n_grains != self._n0:
+            raise ParameterError(
+                f"{self.path}: grains were added after the output started "
+                f"({self._n0} -> {sim.n_grains}); add outputs after the set-up"
+            )
+
+    def fire(self, sim) -> None:
+        if self._closed:
+            return
+        if self.f is None:
+            self._open(sim)
+        if self._last_step != sim.step:
+            self.write(sim)
+
+    def describe(self) -> dict:
+        return {
+            "path": str(self.path.resolve()),
+            **self.schedule.describe(),
+            "fields": list(self.fields),
+            "stress": self.stress,
+            "observables": self.observables,
+            "compression": self.compression,
+        }
+
+    # ---- file structure
+    def _value_dataset(self, g: h5py.Group, name: str, shape: tuple, dtype, unit: str):
+        per = int(np.prod(shape[1:])) if len(shape) > 1 else 1
+        rows = max(1, min(shape[0], _CHUNK_BYTES // (8 * per))) if shape else 1
+        chunks = (1, rows) + tuple(shape[1:]) if shape else (64,)
+        comp = (
+            dict(compression="gzip", compression_opts=1, shuffle=True) if self.compression else {}
+        )
+        d = g.create_dataset(
+            name,
+            shape=(0,) + tuple(shape),
+            maxshape=(None,) + tuple(shape),
+            dtype=dtype,
+            chunks=chunks,
+            **comp,
+        )
+        if unit:
+            d.attrs["unit"] = unit
+        return d
+
+    def _series(self, parent: h5py.Group, name: str, shape: tuple, dtype, unit: str) -> None:
+        g = parent.create_group(name)
+        self._value_dataset(g, "value", shape, dtype, unit)
+        g["step"] = self._step_ds
+        g["time"] = self._time_ds
+
+    def _table(self, g: h5py.Group, name: str, dtype, unit: str = "", cols: tuple = ()):
+        d = g.create_dataset(
+            name, shape=(0,) + cols, maxshape=(None,) + cols, dtype=dtype, chunks=(4096,) + cols
+        )
+        if unit:
+            d.attrs["unit"] = unit
+        return d
+
+    def _open(self, sim) -> None:
+        if self.schedule.dt is None:
+            self.bind(sim)
+        n = sim.n_grains
+        if n == 0:
+            raise ParameterError(
+                f"add_output({str(self.path)!r}): the simulation has no grains; add "
+                "them before running"
+            )
+        self._n0 = n
+        self._groups = group_list(sim)
+        for w in list(_OPEN_WRITERS):
+            if w is not self and w.f is not None and w.path.resolve() == self.path.resolve():
+                raise ParameterError(
+                    f"{self.path} is open in this process by another output (of another "
+                    "simulation); close that one first (sim.close_outputs()), or restore with "
+                    "Simulation.restore(path, outputs=False)"
+                )
+        if self.append and self.path.exists():
+            self._open_append(sim)
+        else:
+            self._create(sim)
+        self.f.swmr_mode = True
+        self.f.flush()
+
+    def _create(self, sim) -> None:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        f = self.f = h5py.File(self.path, "w", libver=LIBVER)
+        write_h5md_header(f)
+        f.attrs["floes_kind"] = "output"
+        f.attrs["floes_format"] = FORMAT_VERSION
+        write_parameters(f, sim, self._groups)
+        g = sim.grains
+        ice = f.create_group("particles/ice")
+        for name, dtype, unit in (
+            ("id", np.int64, ""),
+            ("radius", np.float64, "m"),
+            ("thickness", np.float64, "m"),
+            ("material", np.int32, ""),
+            ("mass", np.float64, "kg"),
+        ):
+            d = ice.create_dataset(name, data=np.asarray(g[name], dtype=dtype))
+            if unit:
+                d.attrs["unit"] = unit
+        box = ice.create_group("box")
+        box.attrs["dimension"] = np.int32(2)
+        b = sim.box
+        if b is None:
+            box.attrs["boundary"] = np.array(["none", "none"], dtype=h5py.string_dtype())
+        else:
+            box.attrs["boundary"] = np.array(
+                ["periodic" if p else "none" for p in b.periodic], dtype=h5py.string_dtype()
+            )
+            e = box.create_dataset("edges", data=np.asarray(b.length, dtype=np.float64))
+            e.attrs["unit"] = "m"
+            box.attrs["lower"] = np.asarray(b.lo, dtype=np.float64)
+        n = self._n0
+        pos = ice.create_group("position")
+        self._step_ds = pos.create_dataset(
+            "step", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(1024,)
+        )
+        self._time_ds = pos.create_dataset(
+            "time", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(1024,)
+        )
+        self._time_ds.attrs["unit"] = "s"
+        if "position" in self.fields:
+            self._value_dataset(pos, "value", (n, 2), np.float64, "m")
+        for name in self.fields:
+            if name != "position":
+                comps, unit = FIELDS[name]
+                self._series(ice, name, (n,) if comps == 1 else (n, comps), np.float64, unit)
+        if self.stress is not None:
+            self._series(ice, "stress", (n, 2, 2), np.float64, "Pa")
+            ice["stress"].attrs["source"] = self.stress
+        con = f.create_group("connectivity")
+        bonds = self._table(con, "bonds", np.int64, cols=(2,))
+        bonds.attrs["particles_group"] = ice.ref
+        self._table(con, "bond_type", np.int32)
+        self._table(con, "bond_thickness", np.float64, "m")
+        self._table(con, "bond_created", np.float64, "s")
+        self._table(con, "bond_failure_time", np.float64, "s")
+        self._table(con, "bond_failure_mode", np.int8)
+        fail = con.create_group("failures")
+        for name, (dtype, unit) in FAILURE_COLUMNS.items():
+            self._table(fail, name, dtype, unit)
+        if self.observables:
+            obs = f.create_group("observables")
+            for name, (unit, dtype) in SCALAR_OBSERVABLES.items():
+                self._series(obs, name, (), dtype, unit)
+            for name in TENSOR_OBSERVABLES:
+                self._series(obs, name, (2, 2), np.float64, "Pa")
+            if self._groups:
+                rf = obs.create_group("reaction_force")
+                for label, ids in self._groups:
+                    self._series(rf, _sanitize(label), (2,), np.float64, "N")
+                    rf[_sanitize(label)].attrs["ids"] = ids
+        self._n_bonds = 0
+        self._n_failures = 0
+        self._prev = None
+        self._sync_bonds(sim, force=True)
+
+    def _open_append(self, sim) -> None:
+        f = self.f = open_for_append(self.path)
+        if f.attrs.get("floes_kind") != "output":
+            f.close()
+            raise ParameterError(f"{self.path}: not a floes output; cannot append to it")
+        ice = f["particles/ice"]
+        if len(ice["id"]) != self._n0:
+            n_file = len(ice["id"])
+            f.close()
+            raise ParameterError(
+                f"{self.path}: the file holds {n_file} grains, the simulation "
+                f"{self._n0}; cannot append"
+            )
+        missing = [x for x in self.fields if x not in ice]
+        if missing:
+            f.close()
+            raise ParameterError(
+                f"{self.path}: the file has no {missing[0]!r} series; append with "
+                "the fields it was written with"
+            )
+        have = {x for x in FIELDS if x in ice and "value" in ice[x]}
+        if have != set(self.fields) or ("stress" in ice) != (self.stress is not None) or (
+            "observables" in f
+        ) != self.observables:
+            f.close()
+            raise ParameterError(
+                f"{self.path}: the file holds the series {sorted(have)}"
+                f"{' and stress' if 'stress' in ice else ''}; append with the same fields, stress "
+                "and observables settings it was written with"
+            )
+        self._step_ds = ice["position/step"]
+        self._time_ds = ice["position/time"]
+        steps = self._step_ds[()][: min(self._step_ds.shape[0], self._time_ds.shape[0])]
+        keep = int(np.searchsorted(steps, sim.step, side="right"))  # frames with step <= now
+        for ds in self._all_series_values():
+            ds.resize(keep, axis=0)
+        self._step_ds.resize(keep, axis=0)
+        self._time_ds.resize(keep, axis=0)
+        self.frames_written = keep
+        self._last_step = int(steps[keep - 1]) if keep else None
+        if "observables" in f and keep:
+            obs = f["observables"]
+            self._prev = (float(self._time_ds[keep - 1]), int(obs["failure_count/value"][keep - 1]))
+        # the bond tables as the simulation has them now
+        con = f["connectivity"]
+        for name in (
+            "bonds",
+            "bond_type",
+            "bond_thickness",
+            "bond_created",
+            "bond_failure_time",
+            "bond_failure_mode",
+        ):
+            con[name].resize(0, axis=0)
+        for name in FAILURE_COLUMNS:
+            con["failures"][name].resize(0, axis=0)
+        self._n_bonds = 0
+        self._n_failures = 0
+        self._sync_bonds(sim, force=True)
+        if self._groups and "observables" in f:
+            have = (
+                set(f["observables/reaction_force"])
+                if "reaction_force" in f["observables"]
+                else set()
+            )
+            if have != {_sanitize(label) for label, _ in self._groups}:
+                f.close()
+                raise ParameterError(
+                    f"{self.path}: the file's prescribed groups differ from the "
+                    "simulation's; cannot append"
+                )
+
+    def _all_series_values(self):
+        out = []
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset) and name.endswith("value"):
+                out.append(obj)
+
+        self.f["particles"].visititems(visit)
+        if "observables" in self.f:
+            self.f["observables"].visititems(visit)
+        return out
+
+    # ---- frames
+    # A frame is gathered on the calling thread (copies of the state at its step) and written by
+    # one background thread while the simulation goes on (the core releases the GIL while it
+    # runs), so compression and I/O overlap the next steps. One frame is in flight at a time;
+    # every file access waits for it first.
+    def _append(self, ds: h5py.Dataset, k: int, value) -> None:
+        if ds.shape[0] < k + 1:
+            ds.resize(k + 1, axis=0)
+        ds[k] = value
+
+    def _gather_bonds(self, sim, force: bool = False) -> dict:
+        """The bond rows and failure rows that are new since the last frame."""
+        job: dict = {}
+        cfg = sim.__dict__.get("_config_version", 0)
+        scheduled = any(
+            name == "schedule_bonding" for name, _, _ in sim.__dict__.get("_recipe", [])
+        )
+        if force or scheduled or cfg != self._config_version:
+            self._config_version = cfg
+            b = sim.bonds
+            nb = len(b)
+            if nb > self._n_bonds:
+                s = slice(self._n_bonds, nb)
+                job["bonds"] = (
+                    self._n_bonds,
+                    nb,
+                    {
+                        "bonds": np.column_stack([b["i"][s], b["j"][s]]).astype(np.int64),
+                        "bond_type": b["type"][s],
+                        "bond_thickness": b["thickness"][s],
+                        "bond_created": b["created"][s],
+                        "bond_failure_time": b["failure_time"][s],
+                        "bond_failure_mode": b["failure_mode"][s],
+                    },
+                )
+                self._n_bonds = nb
+        fl = sim.failures
+        nf = len(fl)
+        if nf > self._n_failures:
+            s = slice(self._n_failures, nf)
+            rows = {name: np.asarray(fl[name][s]) for name in FAILURE_COLUMNS}
+            bonds = rows["bond"].astype(np.int64)
+            order = np.argsort(bonds, kind="stable")
+            idx = bonds[order]
+            ok = idx < self._n_bonds
+            uniq, first = np.unique(idx[ok], return_index=True)  # h5py needs increasing indices
+            job["failures"] = (
+                self._n_failures,
+                nf,
+                rows,
+                uniq,
+                rows["time"][order][ok][first],
+                rows["mode"][order][ok][first],
+            )
+            self._n_failures = nf
+        return job
+
+    def _apply_bonds(self, job: dict) -> None:
+        con = self.f["connectivity"]
+        if "bonds" in job:
+            lo, hi, cols = job["bonds"]
+            for name, values in cols.items():
+                con[name].resize(hi, axis=0)
+                con[name][lo:hi] = values
+        if "failures" in job:
+            lo, hi, rows, uniq, times, modes = job["failures"]
+            g = con["failures"]
+            for name, values in rows.items():
+                g[name].resize(hi, axis=0)
+                g[name][lo:hi] = values
+            if len(uniq):
+                con["bond_failure_time"][uniq] = times
+                con["bond_failure_mode"][uniq] = modes
+
+    def _sync_bonds(self, sim, force: bool = False) -> None:
+        self._apply_bonds(self._gather_bonds(sim, force))
+
+    def _gather(self, sim) -> dict:
+        from ..analysis import volume_averaged_stress
+
+        k = self.frames_written
+        step, time = int(sim.step), float(sim.time)
+        g = sim.grains
+        job: dict = {"k": k, "step": step, "time": time, "fields": {}}
+        for name in self.fields:
+            a = _grain_field(g, name)
+            job["fields"][name] = a[:, 0].copy() if name == "angle" else a.copy()
+        sig_b = sig_c = None
+        if self.stress is not None or self.observables:
+            sig_b = sim.grain_stress("bonds")
+            sig_c = sim.grain_stress("contacts")
+        if self.stress is not None:
+            job["stress"] = (
+                sim.grain_stress("all")
+                if self.stress == "all"
+                else (sig_b if self.stress == "bonds" else sig_c)
+            )
+        job["connectivity"] = self._gather_bonds(sim)
+        if self.observables:
+            ke = sim.kinetic_energy()
+            nf, nb = self._n_failures, self._n_bonds
+            n_intact = sim.bond_count()
+            rate = (
+                0.0
+                if self._prev is None or time <= self._prev[0]
+                else (nf - self._prev[1]) / (time - self._prev[0])
+            )
+            sb = volume_averaged_stress(sig_b, g.radius, g.thickness)
+            sc = volume_averaged_stress(sig_c, g.radius, g.thickness)
+            job["observables"] = {
+                "kinetic_energy_translational": ke["translational"],
+                "kinetic_energy_rotational": ke["rotational"],
+                "contact_count": sim.contact_count(),
+                "bond_count": n_intact,
+                "failure_count": nf,
+                "broken_fraction": (nb - n_intact) / nb if nb else 0.0,
+                "breaking_rate": rate,
+                "stress_bonds": sb,
+                "stress_contacts": sc,
+                "stress": sb + sc,
+                **{
+                    f"reaction_force/{_sanitize(label)}": sim.group_force(ids)
+                    for label, ids in self._groups
+                },
+            }
+            self._prev = (time, nf)
+        return job
+
+    def _apply(self, job: dict) -> None:
+        k = job["k"]
+        ice = self.f["particles/ice"]
+        for name, a in job["fields"].items():
+            self._append(ice[name]["value"], k, a)
+        if "stress" in job:
+            self._append(ice["stress/value"], k, job["stress"])
+        self._apply_bonds(job["connectivity"])
+        if "observables" in job:
+            obs = self.f["observables"]
+            for name, value in job["observables"].items():
+                self._append(obs[name]["value"], k, value)
+        # the frame's step and time go last: their length is the number of complete frames
+        self._append(self._step_ds, k, job["step"])
+        self._append(self._time_ds, k, job["time"])
+        self.f.flush()
+
+    def _wait(self) -> None:
+        """Waits for the frame in flight; re-raises what went wrong writing it."""
+        fut, self._pending = self._pending, None
+        if fut is not None:
+            try:
+                fut.result()
+            except Exception as e:
+                raise OSError(f"{self.path}: writing a frame failed: {e}") from e
+
+    def write(self, sim) -> None:
+        """Writes the current state as one frame (flushed to the file once written)."""
+        if self._closed:
+            raise ParameterError(
+                f"{self.path}: the output is closed; add a new one (append=True) to go on"
+            )
+        if self.f is None:
+            self._open(sim)
+        self._check_grains(sim)
+        job = self._gather(sim)
+        self._wait()
+        if self._pool is None:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="floes-h5md")
+        self._pending = self._pool.submit(self._apply, job)
+        self.frames_written = job["k"] + 1
+        self._last_step = job["step"]
+
+    def flush(self) -> None:
+        """Waits for the frame in flight and flushes the file."""
+        self._wait()
+        if self.f is not None:
+            self.f.flush()
+
+    def close(self) -> None:
+        """Writes the frame in flight and closes the file (a later run does not reopen it)."""
+        self._closed = True
+        try:
+            self._wait()
+        finally:
+            if self._pool is not None:
+                self._pool.shutdown(wait=True)
+                self._pool = None
+            if self.f is not None:
+                try:
+                    self.f.flush()
+                finally:
+                    self.f.close()
+                    self.f = None
+
+    @property
+    def closed(self) -> bool:
+        """True once ``close`` was called (before the first run the file is not open yet either)."""
+        return self._closed
+
+    def __repr__(self):
+        when = (
+            f"every {self.schedule.every} steps"
+            if self.schedule.every
+            else f"every {self.schedule.interval:g} s"
+        )
+        return f"<floes.H5mdWriter {str(self.path)!r} {when}, {self.frames_written} frames>"
+
+
+# ----------------------------------------------------------------------------- the reader
+class Table(dict):
+    """Columns of equal length (a dict of NumPy arrays)."""
+
+    def __len__(self):
+        for col in self.values():
+            return len(col)
+        return 0
+
+    def __getattr__(self, name):
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __repr__(self):
+        return f"<floes table: {len(self)} rows; columns {', '.join(self.keys())}>"
+
+
+class Series:
+    """A per-grain time series read lazily: ``series[k]`` is frame k (by grain id), ``series[:]``
+    all frames; ``len(series)`` the number of frames."""
+
+    def __init__(self, path: Path, name: str, n_frames: int, unit: str):
+        self.path, self.name, self.n_frames, self.unit = path, name, n_frames, unit
+
+    def __len__(self):
+        return self.n_frames
+
+    def __getitem__(self, k):
+        if isinstance(k, (int, np.integer)):
+            q = int(k) + (self.n_frames if k < 0 else 0)
+            if not 0 <= q < self.n_frames:
+                raise IndexError(
+                    f"frame {k} is out of range; the file holds {self.n_frames} frames"
+                )
+            k = q
+        elif isinstance(k, slice):
+            k = slice(*k.indices(self.n_frames))
+        else:
+            raise TypeError("index frames with an integer or a slice")
+        with open_for_reading(self.path) as f:
+            return f[self.name][k]
+
+    def __repr__(self):
+        return f"<floes series {self.name}: {self.n_frames} frames [{self.unit}]>"
+
+
+class Trajectory:
+    """An H5MD output read back (``floes.load``). Arrays are NumPy; frames index the time series.
+
+    Attributes:
+        step (T,), time (T,) [s]: of each frame.
+        id, radius [m], thickness [m], material, mass [kg] (N,): fixed grain properties by id.
+        position [m], velocity [m/s], omega [rad/s], tilt [rad], ... : ``Series`` (``[k]`` → (N, ·)).
+        observables (dict name → array (T, ...)): kinetic_energy_translational [J], ...,
+            broken_fraction [-], breaking_rate [1/s], stress [Pa], reaction_force/<group> [N].
+        bonds (Table): every bond of the run: i, j, type, thickness [m], created [s],
+            failure_time [s] (NaN while intact), failure_mode.
+        failures (Table): time [s], i, j, x, y [m], mode, bond.
+        box (dict | None): lo, hi [m], periodic.
+        case_toml (str | None), parameters (dict), creator (dict).
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        for w in list(_OPEN_WRITERS):  # a writer of this process: its frame in flight first
+            if w.f is not None and w.path.resolve() == self.path.resolve():
+                w.flush()
+        with open_for_reading(self.path) as f:
+            if "particles/ice" not in f or "h5md" not in f:
+                raise ParameterError(f"{self.path}: not an H5MD output of floes (no particles/ice)")
+            ice = f["particles/ice"]
+            # a frame is complete once both its step and time are there (written last)
+            n = min(ice["position/step"].shape[0], ice["position/time"].shape[0])
+            self.step = ice["position/step"][()][:n]
+            self.time = ice["position/time"][()][:n]
+            self.n_frames = n
+            for name in ("id", "radius", "thickness", "material", "mass"):
+                setattr(self, name, ice[name][()] if name in ice else None)
+            self.fields = []
+            for name in list(FIELDS) + ["stress"]:
+                if name in ice and "value" in ice[name]:
+                    unit = ice[name]["value"].attrs.get("unit", "")
+                    setattr(self, name, Series(self.path, f"particles/ice/{name}/value", n, unit))
+                    self.fields.append(name)
+            self.box = None
+            if "box" in ice and "edges" in ice["box"]:
+                lo = np.asarray(ice["box"].attrs.get("lower", [0.0, 0.0]))
+                edges = ice["box/edges"][()]
+                self.box = {
+                    "lo": lo,
+                    "hi": lo + edges,
+                    "periodic": [b == "periodic" for b in _strs(ice["box"].attrs["boundary"])],
+                }
+            self.observables: dict = {}
+            self.units: dict = {}
+            if "observables" in f:
+
+                def visit(name, obj):
+                    if isinstance(obj, h5py.Group) and "value" in obj:
+                        self.observables[name] = obj["value"][()][:n]
+                        self.units[name] = obj["value"].attrs.get("unit", "")
+
+                f["observables"].visititems(visit)
+            con = f["connectivity"] if "connectivity" in f else None
+            if con is not None:
+                ij = con["bonds"][()]
+                self.bonds = Table(
+                    i=ij[:, 0],
+                    j=ij[:, 1],
+                    type=con["bond_type"][()],
+                    thickness=con["bond_thickness"][()],
+                    created=con["bond_created"][()],
+                    failure_time=con["bond_failure_time"][()],
+                    failure_mode=con["bond_failure_mode"][()],
+                )
+                self.failures = Table({k: con["failures"][k][()] for k in FAILURE_COLUMNS})
+            else:
+                self.bonds = Table(i=np.zeros(0, np.int64), j=np.zeros(0, np.int64))
+                self.failures = Table()
+            p = f["parameters"] if "parameters" in f else None
+            self.parameters = {k: _plain(v) for k, v in p.attrs.items()} if p is not None else {}
+            for name in ("case_toml", "recipe"):
+                if p is not None and name in p:
+                    self.parameters[name] = _plain(p[name][()])
+            self.case_toml = self.parameters.get("case_toml")
+            self.dt = float(self.parameters.get("dt", np.nan))
+            self.creator = {k: _plain(v) for k, v in f["h5md/creator"].attrs.items()}
+
+    def __len__(self):
+        return self.n_frames
+
+    @property
+    def n_grains(self) -> int:
+        return len(self.id)
+
+    def index(self, time: float) -> int:
+        """The index of the frame nearest to `time` [s]."""
+        if self.n_frames == 0:
+            raise ParameterError(f"{self.path}: the file holds no frame")
+        t = number("time", time, "s")
+        return int(np.argmin(np.abs(self.time - t)))
+
+    def _frame(self, k: Optional[int], time: Optional[float]) -> int:
+        if k is not None and time is not None:
+            raise ParameterError("give a frame index or a time [s], not both")
+        if time is not None:
+            return self.index(time)
+        k = -1 if k is None else int(k)
+        q = k + self.n_frames if k < 0 else k
+        if not 0 <= q < self.n_frames:
+            raise IndexError(f"frame {k} is out of range; the file holds {self.n_frames} frames")
+        return q
+
+    def snapshot(self, k: Optional[int] = None, time: Optional[float] = None) -> dict:
+        """All per-grain arrays of one frame (by index, default the last, or nearest to `time`)."""
+        q = self._frame(k, time)
+        out = {
+            "step": int(self.step[q]),
+            "time": float(self.time[q]),
+            "id": self.id,
+            "radius": self.radius,
+            "thickness": self.thickness,
+        }
+        for name in self.fields:
+            out[name] = getattr(self, name)[q]
+        return out
+
+    def _intact_at(self, q: int) -> np.ndarray:
+        step = self.step[q]
+        b = self.bonds
+        if len(b) == 0:
+            return np.zeros(0, dtype=bool)
+        created = np.rint(b["created"] / self.dt).astype(np.int64)
+        failed = b["failure_time"]
+        broken = np.isfinite(failed) & (np.rint(np.nan_to_num(failed) / self.dt) <= step)
+        return (created <= step) & ~broken
+
+    def bonds_at(self, k: Optional[int] = None, time: Optional[float] = None) -> Table:
+        """The bonds intact at frame k (or nearest to `time`): rebuilt from the bond table's
+        creation and failure records. Columns as ``bonds`` plus ``index`` (row in ``bonds``)."""
+        q = self._frame(k, time)
+        keep = self._intact_at(q)
+        out = Table({name: col[keep] for name, col in self.bonds.items()})
+        out["index"] = np.flatnonzero(keep)
+        return out
+
+    def floes_at(self, k: Optional[int] = None, time: Optional[float] = None):
+        """The floes at frame k (``floes.analysis.Floes``), from the intact bonds at that frame."""
+        from ..analysis import find_floes_from_arrays
+
+        q = self._frame(k, time)
+        if "position" not in self.fields:
+            raise ParameterError(f"{self.path}: no position series; floes need positions")
+        b = self.bonds_at(q)
+        return find_floes_from_arrays(
+            self.id, self.position[q], self.radius, b["i"], b["j"], box=self.box
+        )
+
+    def __repr__(self):
+        span = f"t = {self.time[0]:g} .. {self.time[-1]:g} s" if self.n_frames else "no frames"
+        return (
+            f"<floes.Trajectory {str(self.path)!r}: {len(self.id)} grains, {self.n_frames} frames "
+            f"({span}), {len(self.bonds)} bonds>"
+        )
+
+
+def _strs(a) -> list:
+    return [x.decode() if isinstance(x, bytes) else str(x) for x in np.atleast_1d(a)]
+
+
+def _plain(v):
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.ndarray):
+        return v.tolist() if v.dtype.kind != "O" else _strs(v)
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def load(path) -> Trajectory:
+    """Reads an H5MD output of floes (also one whose run was killed) into a ``Trajectory``.
+
+    Examples:
+        >>> traj = floes.load("out.h5")                               # doctest: +SKIP
+        >>> traj.time, traj.position[-1], traj.bonds_at(-1)           # doctest: +SKIP
+    """
+    return Trajectory(path)
+
+
+def file_kind(path) -> str:
+    """'output', 'checkpoint', 'prepared-case' or 'hdf5' (another HDF5 file)."""
+    with open_for_reading(path) as f:
+        kind = f.attrs.get("floes_kind", None)
+        if isinstance(kind, bytes):
+            kind = kind.decode()
+        if kind is None and "particles" in f and "h5md" in f:
+            return "output"
+        return kind or "hdf5"
+
+
+__all__ = [
+    "H5mdWriter",
+    "Schedule",
+    "Series",
+    "Table",
+    "Trajectory",
+    "clear_status_flags",
+    "file_kind",
+    "git_revision",
+    "load",
+    "open_for_append",
+    "open_for_reading",
+    "provenance",
+    "write_h5md_header",
+    "write_structured",
+]

@@ -1,0 +1,310 @@
+"""Prepared cases for the standalone executable ``floes-sim`` (``floes prepare``; docs/output.md).
+
+A prepared case holds everything floes-sim needs to build a ``floes::Simulation`` through its C++
+API, and the initial state exactly as ``floes run`` would start from it:
+
+    /            floes_kind = "prepared-case", floes_format
+    h5md/        provenance;  parameters/  case_toml, dt, seed
+    config/      attributes dt, contact, linear_stiffness, limit_force, check_dt, dt_safety, skin,
+                 sort_every, quasi3d, seed
+                 box/ (attributes bounded, lo, hi, periodic)
+                 materials (M, 5): density, young, poisson, friction, restitution
+                 walls/ start, end, velocity (W, 2), material, infinite (W,)
+                 bond_types (T, 11): width_ratio, length_ratio, young, stiffness_ratio,
+                     tensile_strength, compressive_strength, shear_strength, thickness,
+                     thickness_spread, retention, relaxation_time
+                 grains/ radius, thickness, material (N,) by id
+                 motion/0, 1, ...: the prescribe_motion and release_motion calls in order
+                     (attributes action, velocity_kind, velocity_start (3), velocity_end (3),
+                     velocity_t0, velocity_t1, omega_kind, omega_start, omega_end, omega_t0,
+                     omega_t1, omega_full, omega_free; dataset ids)
+                 schedules/0, 1, ...: attributes max_gap, type, every; dataset at
+                 forcing/ (when set): drag/ (attributes air_density ... form_water);
+                     wind/, current/, latitude/ (attribute kind = "constant" with values, or
+                     "grid" with x, y, t = [start, step, n], components and dataset data);
+                     waves/ (datasets amplitude, omega, direction, phase; attributes depth
+                     (inf: deep water), gravity, average, ramp, lattice, lattice_k)
+    run/         attributes steps (the run length), every, interval (0 = unused), fields, stress
+                 groups/<label>: ids of the prescribed groups (for the reaction forces)
+    state/       the state arrays as in a checkpoint (floes.io.checkpoint)
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..errors import ParameterError
+from .checkpoint import CheckpointError
+from .h5md import _sanitize, group_list, write_h5md_header, write_parameters
+
+PREPARED_FORMAT = 1
+
+
+def _bound(sim, name: str, args: list, kwargs: dict) -> dict:
+    fn = getattr(type(sim), name)
+    fn = getattr(fn, "__wrapped__", fn)
+    b = inspect.signature(fn).bind(sim, *args, **kwargs)
+    b.apply_defaults()
+    return dict(b.arguments)
+
+
+def _time_function(name: str, value, n: int, unit: str) -> tuple:
+    from ..bonds import _time_function as encode
+
+    spec = encode(name, value, n, unit)
+    if spec[0] == "callback":
+        raise CheckpointError(
+            f"floes prepare: prescribe_motion({name}=...) is a Python callable; "
+            "floes-sim runs without Python: give a constant or a floes.Ramp"
+        )
+    if spec[0] == "constant":
+        return 0, spec[1], spec[1], 0.0, 1.0
+    return 1, spec[1], spec[2], spec[3], spec[4]
+
+
+def _motion(sim, args, kwargs) -> dict:
+    from ..bonds import Ramp
+
+    a = _bound(sim, "prescribe_motion", args, kwargs)
+    omega = a["omega"]
+    free = omega is None
+    n_omega = 1 if free else (np.size(omega.start) if isinstance(omega, Ramp) else np.size(omega))
+    vk, vs, ve, v0, v1 = _time_function("velocity", a["velocity"], 2, "m/s")
+    ok, os_, oe, o0, o1 = _time_function("omega", 0.0 if free else omega, n_omega, "rad/s")
+    return {
+        "action": "prescribe",
+        "ids": np.atleast_1d(np.asarray(a["ids"], dtype=np.int64)),
+        "velocity_kind": vk,
+        "velocity_start": vs,
+        "velocity_end": ve,
+        "velocity_t0": v0,
+        "velocity_t1": v1,
+        "omega_kind": ok,
+        "omega_start": os_,
+        "omega_end": oe,
+        "omega_t0": o0,
+        "omega_t1": o1,
+        "omega_full": int(n_omega == 3),
+        "omega_free": int(free),
+    }
+
+
+def write_prepared(sim, case, path) -> Path:
+    """Writes the prepared case of a simulation built from `case` (before it has run)."""
+    path = Path(path)
+    recipe = sim.__dict__.get("_recipe", [])
+    if not recipe or recipe[0][0] != "__init__":
+        raise ParameterError("floes prepare: the simulation has no construction record")
+    init = _bound(sim, "__init__", recipe[0][1], recipe[0][2])
+    contact = init["contact"]
+    law = contact if isinstance(contact, str) else "linear"
+    k_lin = 0.0 if isinstance(contact, str) else float(contact.stiffness)
+    state = sim._cpp.get_state()
+    g = sim.grains
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        with h5py.File(tmp, "w") as f:
+            write_h5md_header(f)
+            f.attrs["floes_kind"] = "prepared-case"
+            f.attrs["floes_format"] = PREPARED_FORMAT
+            write_parameters(f, sim, group_list(sim))  # copied as is into floes-sim's output
+            c = f.create_group("config")
+            c.attrs["dt"] = float(init["dt"])
+            c.attrs["contact"] = law
+            c.attrs["linear_stiffness"] = k_lin
+            c.attrs["limit_force"] = int(bool(init["limit_force"]))
+            c.attrs["check_dt"] = int(bool(init["check_dt"]))
+            c.attrs["dt_safety"] = float(init["dt_safety"])
+            c.attrs["skin"] = -1.0 if init["skin"] is None else float(init["skin"])
+            c.attrs["sort_every"] = int(init["sort_every"])
+            c.attrs["quasi3d"] = str(init["quasi3d"])
+            c.attrs["seed"] = np.uint64(int(init["seed"]))
+            box = c.create_group("box")
+            b = init["box"]
+            box.attrs["bounded"] = int(b is not None)
+            box.attrs["lo"] = np.asarray(b.lo if b is not None else (0.0, 0.0), dtype=float)
+            box.attrs["hi"] = np.asarray(b.hi if b is not None else (0.0, 0.0), dtype=float)
+            box.attrs["periodic"] = np.asarray(
+                b.periodic if b is not None else (False, False), dtype=np.int32
+            )
+            mats = sim.materials
+            c.create_dataset(
+                "materials",
+                data=np.array(
+                    [[m.density, m.young, m.poisson, m.friction, m.restitution] for m in mats],
+                    dtype=float,
+                ).reshape(len(mats), 5),
+            )
+            walls = [_bound(sim, "add_wall", a, k) for n, a, k in recipe if n == "add_wall"]
+            w = c.create_group("walls")
+            w.create_dataset(
+                "start",
+                data=np.array([np.asarray(x["start"], float) for x in walls]).reshape(-1, 2),
+            )
+            w.create_dataset(
+                "end", data=np.array([np.asarray(x["end"], float) for x in walls]).reshape(-1, 2)
+            )
+            w.create_dataset(
+                "velocity",
+                data=np.array([np.asarray(x["velocity"], float) for x in walls]).reshape(-1, 2),
+            )
+            w.create_dataset(
+                "material",
+                data=np.array(
+                    [sim._materials[x["material"]] for x in walls], dtype=np.int32
+                ).reshape(-1),
+            )
+            w.create_dataset(
+                "infinite",
+                data=np.array([int(bool(x["infinite"])) for x in walls], dtype=np.int8).reshape(-1),
+            )
+            bts = sim.bond_types
+            c.create_dataset(
+                "bond_types",
+                data=np.array(
+                    [
+                        [
+                            t.width_ratio,
+                            t.length_ratio,
+                            t.young,
+                            t.stiffness_ratio,
+                            t.tensile_strength,
+                            t.compressive_strength,
+                            t.shear_strength,
+                            t.thickness,
+                            t.thickness_spread,
+                            1.0 if t.retention is None else t.retention,
+                            0.0 if t.relaxation_time is None else t.relaxation_time,
+                        ]
+                        for t in bts
+                    ],
+                    dtype=float,
+                ).reshape(len(bts), 11),
+            )
+            gr = c.create_group("grains")
+            gr.create_dataset("radius", data=np.asarray(g.radius, float))
+            gr.create_dataset("thickness", data=np.asarray(g.thickness, float))
+            gr.create_dataset("material", data=np.asarray(g.material, np.int32))
+            mo = c.create_group("motion")
+            sc = c.create_group("schedules")
+            k_mo = k_sc = 0
+            for name, args, kwargs in recipe[1:]:
+                if name == "prescribe_motion":
+                    m = _motion(sim, args, kwargs)
+                    grp = mo.create_group(str(k_mo))
+                    grp.create_dataset("ids", data=m.pop("ids"))
+                    for key, value in m.items():
+                        grp.attrs[key] = value
+                    k_mo += 1
+                elif name == "release_motion":
+                    a = _bound(sim, name, args, kwargs)
+                    grp = mo.create_group(str(k_mo))
+                    grp.attrs["action"] = "release"
+                    grp.create_dataset(
+                        "ids", data=np.atleast_1d(np.asarray(a["ids"], dtype=np.int64))
+                    )
+                    k_mo += 1
+                elif name == "schedule_bonding":
+                    a = _bound(sim, name, args, kwargs)
+                    grp = sc.create_group(str(k_sc))
+                    grp.attrs["max_gap"] = float(a["max_gap"])
+                    grp.attrs["type"] = int(sim._bond_type_index(a["bond_type"]))
+                    grp.attrs["every"] = 0.0 if a["every"] is None else float(a["every"])
+                    grp.create_dataset(
+                        "at", data=np.asarray([] if a["at"] is None else a["at"], dtype=float)
+                    )
+                    k_sc += 1
+            _write_forcing(c, sim)
+            r = f.create_group("run")
+            o = case.output
+            every = o.every if o is not None else None
+            interval = o.interval if o is not None else None
+            if every is None and interval is None:
+                every = 100
+            r.attrs["steps"] = np.int64(case.steps())
+            r.attrs["every"] = np.int64(every or 0)
+            r.attrs["interval"] = float(interval or 0.0)
+            fields = list(o.fields) if o is not None else ["position", "velocity", "omega", "tilt"]
+            r.attrs["fields"] = ",".join(fields)
+            r.attrs["stress"] = (o.stress or "") if o is not None else ""
+            groups = r.create_group("groups")
+            for q, (label, ids) in enumerate(group_list(sim)):
+                d = groups.create_dataset(f"{q:04d}", data=ids)
+                d.attrs["label"] = _sanitize(label)
+            st = f.create_group("state")
+            for key, value in state.items():
+                if isinstance(value, np.ndarray):
+                    st.create_dataset(key, data=value)
+                else:
+                    st.attrs[key] = np.uint64(value) if key == "rng_state" else np.int64(value)
+        os.replace(tmp, path)
+    except BaseException:
+        if tmp.exists():
+            tmp.unlink()
+        raise
+    return path
+
+
+def _write_forcing(c: h5py.Group, sim) -> None:
+    """config/forcing/: the forcing as the C++ Forcing API takes it (drag parameters, constant or
+    gridded wind, current and latitude fields, the wave components)."""
+    from ..fields import Function, Grid
+    from ..waves import Waves
+
+    cfg = getattr(sim, "forcing", None)
+    if not cfg or not any(v is not None for v in cfg.values()):
+        return
+    fo = c.create_group("forcing")
+    if cfg.get("drag") is not None:
+        d = fo.create_group("drag")
+        for k, v in cfg["drag"].items():
+            d.attrs[k] = float(v)
+    for which in ("wind", "current", "latitude"):
+        value = cfg.get(which)
+        if value is None:
+            continue
+        g = fo.create_group(which)
+        if isinstance(value, Function):
+            raise CheckpointError(
+                f"floes prepare: the {which} is a Python function (floes.fields.Function); "
+                "floes-sim runs without Python: give a constant or a grid"
+            )
+        if isinstance(value, Grid):
+            x0, dx, nx, y0, dy, ny, t0, dt, nt = value._axes()
+            g.attrs["kind"] = "grid"
+            g.attrs["x"] = np.array([x0, dx, nx], dtype=float)
+            g.attrs["y"] = np.array([y0, dy, ny], dtype=float)
+            g.attrs["t"] = np.array([t0, dt, nt], dtype=float)
+            g.attrs["components"] = int(value.components)
+            g.create_dataset("data", data=np.ascontiguousarray(value.data, dtype=float).reshape(-1))
+        else:
+            g.attrs["kind"] = "constant"
+            g.attrs["values"] = np.atleast_1d(np.asarray(value, dtype=float))
+    waves = cfg.get("waves")
+    if waves is not None:
+        if not isinstance(waves, Waves):
+            raise CheckpointError(f"floes prepare: waves = {waves!r} cannot be prepared")
+        amp, omega, direction, phase, depth, gravity, average, ramp, nf, nd, k0, dk = waves._args()
+        w = fo.create_group("waves")
+        for name, arr in (
+            ("amplitude", amp),
+            ("omega", omega),
+            ("direction", direction),
+            ("phase", phase),
+        ):
+            w.create_dataset(name, data=np.asarray(arr, dtype=float))
+        w.attrs["depth"] = float(depth)
+        w.attrs["gravity"] = float(gravity)
+        w.attrs["average"] = str(average)
+        w.attrs["ramp"] = float(ramp)
+        w.attrs["lattice"] = np.array([nf, nd], dtype=np.int64)
+        w.attrs["lattice_k"] = np.array([k0, dk], dtype=float)
+
+
+__all__ = ["write_prepared"]

@@ -1,0 +1,259 @@
+"""Writes the golden files of the contact laws (STYLE.md pattern 6): one JSON per law with a
+configuration, the reference forces and torques on every grain, and a tolerance.
+
+The reference values are derived here by hand from SPEC.md §3 and §9.3–9.4, independently of the
+C++ core (plain Python floats, no floes import). The forces are those of a first force evaluation
+(SPEC.md §9.1: no history increments), so the tangential spring history is zero and the trial
+tangential force is the damping term c_t (v·t), capped by Coulomb.
+
+    python tests/golden/make_golden.py        # rewrites tests/golden/{linear,hertz-disk,hertz}.json
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REL_TOL = 1e-9  # relative to the case's force (or moment) scale
+
+
+# ---------------------------------------------------------------------------- materials
+def pair_material(a: dict, b: dict) -> dict:
+    """Effective values of SPEC.md §3 for materials a, b (min friction, min restitution)."""
+    estar = 1.0 / ((1 - a["poisson"] ** 2) / a["young"] + (1 - b["poisson"] ** 2) / b["young"])
+    gstar = 1.0 / (2 * (2 - a["poisson"]) * (1 + a["poisson"]) / a["young"]
+                   + 2 * (2 - b["poisson"]) * (1 + b["poisson"]) / b["young"])
+    e = min(a["restitution"], b["restitution"])
+    beta = math.log(e) / math.sqrt(math.log(e) ** 2 + math.pi ** 2)
+    return {"Estar": estar, "Gstar": gstar, "mu": min(a["friction"], b["friction"]), "beta": beta}
+
+
+def coefficients(law: str, stiffness: float, delta: float, rstar: float, mstar: float, hc: float,
+                 pm: dict) -> dict:
+    """k_n, k_t, c_n, c_t of SPEC.md §3."""
+    E, G, b = pm["Estar"], pm["Gstar"], abs(pm["beta"])
+    if law == "hertz-disk":
+        x = delta * rstar / (2 * hc * hc)
+        f = (0.9117 * x * x + 0.2722 * x + 0.003324) / (x * x + 1.524 * x + 0.03159)
+        kn = math.pi * E * hc * f
+        kt = 6 * (G / E) * kn
+        cn = math.sqrt(5) * b * math.sqrt(kn * mstar)
+        ct = 2 * math.sqrt(5) * b * math.sqrt(kn * mstar) * math.sqrt(G / E)
+    elif law == "hertz":
+        sn = 2 * E * math.sqrt(rstar * delta)
+        st = 8 * G * math.sqrt(rstar * delta)
+        kn = 4.0 / 3.0 * E * math.sqrt(rstar * delta)
+        kt = st
+        cn = 2 * math.sqrt(5.0 / 6.0) * b * math.sqrt(sn * mstar)
+        ct = 2 * math.sqrt(5.0 / 6.0) * b * math.sqrt(st * mstar)
+    elif law == "linear":
+        kn = stiffness
+        kt = 4 * (G / E) * kn  # SPEC.md §9.3
+        cn = 2 * b * math.sqrt(kn * mstar)
+        ct = 2 * b * math.sqrt(kt * mstar)
+    else:
+        raise ValueError(law)
+    return {"kn": kn, "kt": kt, "cn": cn, "ct": ct}
+
+
+def mass(g: dict, mats: list) -> float:
+    return math.pi * mats[g["material"]]["density"] * g["thickness"] * g["radius"] ** 2
+
+
+# ---------------------------------------------------------------------------- forces
+def pair_forces(law, k, gi, gj, mats, limit_force):
+    """(F_i, M_i, F_j, M_j) of the pair i, j (no history: xi = 0)."""
+    dx = gj["position"][0] - gi["position"][0]
+    dy = gj["position"][1] - gi["position"][1]
+    d = math.hypot(dx, dy)
+    ri, rj = gi["radius"], gj["radius"]
+    delta = ri + rj - d
+    if delta <= 0:
+        return (0.0, 0.0), 0.0, (0.0, 0.0), 0.0
+    n = (dx / d, dy / d)
+    t = (-n[1], n[0])  # z x n
+    li, lj = d * ri / (ri + rj), d * rj / (ri + rj)  # lever arms (SPEC.md §2)
+    v = [gj["velocity"][c] - gi["velocity"][c] - (li * gi["omega"][2] + lj * gj["omega"][2]) * t[c]
+         for c in range(2)]
+    vn = v[0] * n[0] + v[1] * n[1]
+    vt = v[0] * t[0] + v[1] * t[1]
+    mi, mj = mass(gi, mats), mass(gj, mats)
+    pm = pair_material(mats[gi["material"]], mats[gj["material"]])
+    c = coefficients(law, k, delta, ri * rj / (ri + rj), mi * mj / (mi + mj),
+                     gi["thickness"] + gj["thickness"], pm)
+    fn = c["kn"] * delta - c["cn"] * vn  # repulsive > 0, on i along -n
+    if limit_force:
+        fn = max(fn, 0.0)
+    ft = c["ct"] * vt  # k_t xi = 0 before the first step
+    cap = pm["mu"] * abs(fn)
+    if abs(ft) > cap:
+        ft = math.copysign(cap, ft)
+    Fi = (-fn * n[0] + ft * t[0], -fn * n[1] + ft * t[1])
+    return Fi, li * ft, (-Fi[0], -Fi[1]), lj * ft
+
+
+def closest_point(w, p):
+    ax, ay = w["start"]
+    bx, by = w["end"]
+    ex, ey = bx - ax, by - ay
+    s = ((p[0] - ax) * ex + (p[1] - ay) * ey) / (ex * ex + ey * ey)
+    if not w["infinite"]:
+        s = min(1.0, max(0.0, s))
+    return (ax + s * ex, ay + s * ey)
+
+
+def wall_forces(law, k, g, w, mats, limit_force):
+    """(F, M) on grain g from wall w at t = 0 (SPEC.md §9.4)."""
+    q = closest_point(w, g["position"])
+    dx, dy = q[0] - g["position"][0], q[1] - g["position"][1]
+    d = math.hypot(dx, dy)
+    r = g["radius"]
+    if d >= r:
+        return (0.0, 0.0), 0.0
+    n = (dx / d, dy / d)
+    t = (-n[1], n[0])
+    v = [w["velocity"][c] - g["velocity"][c] - d * g["omega"][2] * t[c] for c in range(2)]
+    vn = v[0] * n[0] + v[1] * n[1]
+    vt = v[0] * t[0] + v[1] * t[1]
+    pm = pair_material(mats[g["material"]], mats[w["material"]])
+    c = coefficients(law, k, r - d, r, mass(g, mats), 2 * g["thickness"], pm)
+    fn = c["kn"] * (r - d) - c["cn"] * vn
+    if limit_force:
+        fn = max(fn, 0.0)
+    ft = c["ct"] * vt
+    cap = pm["mu"] * abs(fn)
+    if abs(ft) > cap:
+        ft = math.copysign(cap, ft)
+    return (-fn * n[0] + ft * t[0], -fn * n[1] + ft * t[1]), d * ft
+
+
+def expected(law, k, case, mats):
+    gs = case["grains"]
+    F = [[0.0, 0.0] for _ in gs]
+    M = [0.0 for _ in gs]
+    lf = case.get("limit_force", False)
+    for i in range(len(gs)):
+        for j in range(i + 1, len(gs)):
+            Fi, Mi, Fj, Mj = pair_forces(law, k, gs[i], gs[j], mats, lf)
+            for c in range(2):
+                F[i][c] += Fi[c]
+                F[j][c] += Fj[c]
+            M[i] += Mi
+            M[j] += Mj
+    for w in case.get("walls", []):
+        for i, g in enumerate(gs):
+            Fw, Mw = wall_forces(law, k, g, w, mats, lf)
+            F[i][0] += Fw[0]
+            F[i][1] += Fw[1]
+            M[i] += Mw
+    fscale = max(max(abs(f) for f in F[i]) for i in range(len(gs)))
+    rmax = max(g["radius"] for g in gs)
+    return ([{"force": F[i], "moment_z": M[i]} for i in range(len(gs))],
+            {"force": fscale, "moment_z": fscale * rmax})
+
+
+# ---------------------------------------------------------------------------- cases
+def grain(x, y, r, h, mat, u=(0.0, 0.0), wz=0.0):
+    return {"position": [x, y], "radius": r, "thickness": h, "material": mat,
+            "velocity": list(u), "omega": [0.0, 0.0, wz]}
+
+
+def at_angle(x, y, dist, deg):
+    a = math.radians(deg)
+    return x + dist * math.cos(a), y + dist * math.sin(a)
+
+
+def cases_for(law: str) -> list:
+    # overlaps: a few per mille of the radius, as in a dense pack
+    d_pair = 50.0 + 30.0 - 0.4
+    x1, y1 = at_angle(10.0, -20.0, d_pair, 35.0)
+    cs = [
+        {"name": "oblique mixed pair, friction not reached",
+         "note": "radii 50/30 m, thicknesses 1.5/1.0 m, two materials (min friction, min "
+                 "restitution), approaching with shear and spins",
+         "grains": [grain(10.0, -20.0, 50.0, 1.5, 0, (0.30, -0.10), 0.010),
+                    grain(x1, y1, 30.0, 1.0, 1, (-0.20, 0.25), -0.020),
+                    grain(500.0, 500.0, 40.0, 1.2, 0, (1.0, 0.0), 0.3)]},
+        {"name": "oblique pair, Coulomb cap",
+         "note": "as above with a low-friction material: |F_t| = mu |F_n|",
+         "grains": [grain(10.0, -20.0, 50.0, 1.5, 2, (0.30, -0.10), 0.010),
+                    grain(x1, y1, 30.0, 1.0, 1, (-0.20, 2.50), -0.020)]},
+        {"name": "separating pair, attractive damping",
+         "note": "small overlap, fast separation: F_n < 0 (attractive) without limit_force",
+         "grains": [grain(0.0, 0.0, 20.0, 1.0, 0, (-1.5, 0.0), 0.0),
+                    grain(39.99, 0.0, 20.0, 1.0, 0, (1.5, 0.2), 0.05)]},
+        {"name": "separating pair, limit_force",
+         "note": "as above with limit_force: F_n clamped at 0, so no friction either",
+         "limit_force": True,
+         "grains": [grain(0.0, 0.0, 20.0, 1.0, 0, (-1.5, 0.0), 0.0),
+                    grain(39.99, 0.0, 20.0, 1.0, 0, (1.5, 0.2), 0.05)]},
+        {"name": "three grains in a row",
+         "note": "the middle grain sums two contacts",
+         "grains": [grain(0.0, 0.0, 10.0, 1.0, 0, (0.5, 0.0), 0.0),
+                    grain(19.95, 0.3, 10.0, 1.0, 0, (0.0, 0.1), 0.02),
+                    grain(39.9, 0.0, 10.0, 1.0, 1, (-0.5, 0.0), -0.01)]},
+        {"name": "moving infinite wall",
+         "note": "grain r = 40 m against an infinite wall moving along itself; wall of another "
+                 "material; R* = r, m* = m, h_c = 2 h",
+         "grains": [grain(0.0, 39.7, 40.0, 1.5, 0, (0.5, -0.3), 0.05)],
+         "walls": [{"start": [-100.0, 0.0], "end": [100.0, 0.0], "velocity": [0.1, 0.0],
+                    "material": 1, "infinite": True}]},
+        {"name": "segment wall end point",
+         "note": "the closest point is the segment's end: the contact normal is oblique",
+         "grains": [grain(103.0, 29.8, 30.0, 1.0, 1, (-0.4, -0.2), -0.03)],
+         "walls": [{"start": [-100.0, 0.0], "end": [100.0, 0.0], "velocity": [0.0, 0.0],
+                    "material": 0, "infinite": False}]},
+    ]
+    return cs
+
+
+MATERIALS = [
+    {"density": 910.0, "young": 6e9, "poisson": 0.33, "friction": 0.7, "restitution": 0.5},
+    {"density": 900.0, "young": 9e9, "poisson": 0.30, "friction": 0.9, "restitution": 0.8},
+    {"density": 920.0, "young": 6e9, "poisson": 0.25, "friction": 0.05, "restitution": 0.3},
+]
+
+COEFF_GEOMETRY = [
+    {"delta": 0.4, "Rstar": 18.75, "mstar": 2.0e6, "hc": 2.5, "materials": [0, 1]},
+    {"delta": 0.01, "Rstar": 25.0, "mstar": 5.4e6, "hc": 3.0, "materials": [0, 0]},
+    {"delta": 2.0, "Rstar": 5.0, "mstar": 1.0e5, "hc": 1.0, "materials": [1, 2]},
+]
+
+
+def main() -> None:
+    stiffness = {"linear": 2.0e8, "hertz-disk": 0.0, "hertz": 0.0}
+    for law in ("linear", "hertz-disk", "hertz"):
+        k = stiffness[law]
+        cases = []
+        for c in cases_for(law):
+            exp, scale = expected(law, k, c, MATERIALS)
+            c = dict(c)
+            c["expected"] = exp
+            c["scale"] = scale
+            cases.append(c)
+        coeffs = []
+        for g in COEFF_GEOMETRY:
+            pm = pair_material(MATERIALS[g["materials"][0]], MATERIALS[g["materials"][1]])
+            coeffs.append({**g, "pair": pm,
+                           "expected": coefficients(law, k, g["delta"], g["Rstar"], g["mstar"],
+                                                    g["hc"], pm)})
+        doc = {
+            "law": law,
+            "description": f"Golden forces of the '{law}' contact law (SPEC.md §3): first force "
+                           "evaluation (no history increments), forces [N] and z-moments [N m] "
+                           "on each grain by id; written by make_golden.py",
+            "options": {"contact": law, "linear_stiffness": k, "dt": 1e-5},
+            "tolerance": {"rel": REL_TOL,
+                          "note": "|got - expected| <= rel * scale, scale per case and quantity"},
+            "materials": MATERIALS,
+            "cases": cases,
+            "coefficients": coeffs,
+        }
+        (HERE / f"{law}.json").write_text(json.dumps(doc, indent=1) + "\n")
+        print("wrote", HERE / f"{law}.json")
+
+
+if __name__ == "__main__":
+    main()
