@@ -323,7 +323,7 @@ void Simulation::run(std::int64_t steps) {
     compute_forces(true);
     const bool finite = VelocityVerlet::kick(grains_, h);
     if (prescribed) apply_prescribed(time());
-    if (!finite || (flags & VelocityVerlet::kNonFinite) || prescribed) check_finite();
+    if (!finite || (flags & VelocityVerlet::kNonFinite)) check_finite();
     end_of_step();
   }
 }
@@ -570,13 +570,15 @@ void Simulation::compute_bonds(bool increment) {
   std::vector<double> gamma(bond_types_.size());
   for (size_t k = 0; k < bond_types_.size(); ++k) gamma[k] = bond_types_[k].gamma(dt);
   int any = 0;
+  const ParallelBondKernel kernel(B, grains_, box_, dt, q3d_, zdot, increment);
+  const std::uint8_t* intact = B.intact.data();
+  const int* type = B.type.data();
+  const BondType* types = bond_types_.data();
+  const double* gam = gamma.data();
 #pragma omp parallel for schedule(static) reduction(| : any) if(nb > parallel_min())
   for (std::int64_t p = 0; p < nb; ++p) {
-    if (!B.intact[p]) continue;
-    const int t = B.type[p];
-    ParallelBond::eval(B, static_cast<size_t>(p), grains_, box_, bond_types_[t], gamma[t], dt, q3d_,
-                       zdot, increment);
-    any |= B.failing[p] ? 1 : 0;
+    if (!intact[p]) continue;
+    any |= kernel(p, types[type[p]], gam[type[p]]);
   }
   any_failing_ = any != 0;
 }

@@ -47,9 +47,11 @@ inline BondStress bond_stress(const BondGeometry& q, double h, double fn, double
 
 /// Eq. 22: the failure mode by the largest stress/strength ratio (None if intact).
 inline FailureMode failure_mode(const BondType& t, const BondStress& s) {
+  if (!(s.sigma_t > t.tensile_strength || s.sigma_c > t.compressive_strength ||
+        s.tau > t.shear_strength))
+    return FailureMode::None;  // the common case: no division
   const double rt = s.sigma_t / t.tensile_strength, rc = s.sigma_c / t.compressive_strength,
                rs = s.tau / t.shear_strength;
-  if (!(rt > 1.0 || rc > 1.0 || rs > 1.0)) return FailureMode::None;
   if (rt >= rc && rt >= rs) return FailureMode::Tension;
   if (rc >= rs) return FailureMode::Compression;
   return FailureMode::Shear;
@@ -73,57 +75,98 @@ struct ParallelBond {
     B.lfrac[p] = g.r[i] / (g.r[i] + g.r[j]);
   }
 
-  /// Updates bond p's state (if `increment`), its forces/moments on both grains and its
-  /// failure flag. zdot: vertical velocities of the grain centres (heave variant) or null.
-  /// Needs prepare() after creation and after every re-sort.
-  static void eval(Bonds& B, size_t p, const Grains& g, const Box& box, const BondType& type,
-                   double gamma, double dt, Quasi3D q3d, const double* zdot, bool increment) {
-    const Index i = B.a[p], j = B.b[p];
-    double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
-    box.minimum_image(dx, dy);
+};
+
+/// The bond evaluator over all bonds of a step: raw pointers to the arrays are taken once, so
+/// the per-bond work is the arithmetic of Eqs. 14-22 and nothing else. Needs
+/// ParallelBond::prepare() after creation and after every re-sort.
+class ParallelBondKernel {
+ public:
+  ParallelBondKernel(Bonds& B, const Grains& g, const Box& box, double dt, Quasi3D q3d,
+                     const double* zdot, bool increment)
+      : box_(box), dt_(dt), q3d_(q3d), zdot_(zdot), increment_(increment),
+        a_(B.a.data()), b_(B.b.data()),
+        x_(g.x.data()), y_(g.y.data()), vx_(g.vx.data()), vy_(g.vy.data()),
+        wx_(g.wx.data()), wy_(g.wy.data()), wz_(g.wz.data()),
+        kSn_(B.kSn.data()), kSt_(B.kSt.data()), kJ_(B.kJ.data()), kIx_(B.kIx.data()),
+        kIz_(B.kIz.data()), invS_(B.invS.data()), RJ_(B.RJ.data()), hIx_(B.hIx.data()),
+        RIz_(B.RIz.data()), lfrac_(B.lfrac.data()),
+        fn_(B.fn.data()), ft_(B.ft.data()), fz_(B.fz.data()), mtw_(B.mtw.data()),
+        mbt_(B.mbt.data()), mbz_(B.mbz.data()),
+        fx_(B.fx.data()), fy_(B.fy.data()), mix_(B.mix.data()), miy_(B.miy.data()),
+        miz_(B.miz.data()), mjx_(B.mjx.data()), mjy_(B.mjy.data()), mjz_(B.mjz.data()),
+        failing_(B.failing.data()) {}
+
+  /// Updates bond p (if `increment`), its forces/moments on both grains and its failure flag
+  /// (FailureMode, 0 if intact); returns the flag.
+  int operator()(std::int64_t p, const BondType& type, double gamma) const {
+    const Index i = a_[p], j = b_[p];
+    double dx = x_[j] - x_[i], dy = y_[j] - y_[i];
+    box_.minimum_image(dx, dy);
     const double d = std::sqrt(dx * dx + dy * dy);
-    const double nx = dx / d, ny = dy / d, tx = -ny, ty = nx;
-    const double li = d * B.lfrac[p], lj = d - li;
-    if (increment) {
+    const double inv_d = 1.0 / d;
+    const double nx = dx * inv_d, ny = dy * inv_d, tx = -ny, ty = nx;
+    const double li = d * lfrac_[p], lj = d - li;  // lever arms (SPEC.md §2)
+    double fn = fn_[p], ft = ft_[p], fz = fz_[p], mtw = mtw_[p], mbt = mbt_[p], mbz = mbz_[p];
+    if (increment_) {
       // relative velocity of j's bond point w.r.t. i's (Eqs. 14-15)
-      const double rvx = g.vx[j] - g.vx[i], rvy = g.vy[j] - g.vy[i];
+      const double rvx = vx_[j] - vx_[i], rvy = vy_[j] - vy_[i];
       const double du_n = rvx * nx + rvy * ny;
-      const double du_t = rvx * tx + rvy * ty - (li * g.wz[i] + lj * g.wz[j]);
-      const double dwx = g.wx[j] - g.wx[i], dwy = g.wy[j] - g.wy[i], dwz = g.wz[j] - g.wz[i];
+      const double du_t = rvx * tx + rvy * ty - (li * wz_[i] + lj * wz_[j]);
+      const double dwx = wx_[j] - wx_[i], dwy = wy_[j] - wy_[i], dwz = wz_[j] - wz_[i];
       const double dw_n = dwx * nx + dwy * ny, dw_t = dwx * tx + dwy * ty;
-      B.fn[p] = gamma * B.fn[p] - B.kSn[p] * dt * du_n;  // Eqs. 14-17
-      B.ft[p] = gamma * B.ft[p] + B.kSt[p] * dt * du_t;
-      if (q3d != Quasi3D::Planar) {
-        double du_z = li * (g.wx[i] * tx + g.wy[i] * ty) + lj * (g.wx[j] * tx + g.wy[j] * ty);
-        if (zdot) du_z += zdot[j] - zdot[i];
-        B.fz[p] = gamma * B.fz[p] + B.kSt[p] * dt * du_z;
+      fn = gamma * fn - kSn_[p] * dt_ * du_n;  // Eqs. 14-17
+      ft = gamma * ft + kSt_[p] * dt_ * du_t;
+      if (q3d_ != Quasi3D::Planar) {
+        double du_z = li * (wx_[i] * tx + wy_[i] * ty) + lj * (wx_[j] * tx + wy_[j] * ty);
+        if (zdot_) du_z += zdot_[j] - zdot_[i];
+        fz = gamma * fz + kSt_[p] * dt_ * du_z;
       }
-      B.mtw[p] = gamma * B.mtw[p] + B.kJ[p] * dt * dw_n;
-      B.mbt[p] = gamma * B.mbt[p] + B.kIx[p] * dt * dw_t;
-      B.mbz[p] = gamma * B.mbz[p] + B.kIz[p] * dt * dwz;
+      mtw = gamma * mtw + kJ_[p] * dt_ * dw_n;
+      mbt = gamma * mbt + kIx_[p] * dt_ * dw_t;
+      mbz = gamma * mbz + kIz_[p] * dt_ * dwz;
+      fn_[p] = fn;
+      ft_[p] = ft;
+      fz_[p] = fz;
+      mtw_[p] = mtw;
+      mbt_[p] = mbt;
+      mbz_[p] = mbz;
     }
-    const double fn = B.fn[p], ft = B.ft[p], fz = B.fz[p];
-    const double mtw = B.mtw[p], mbt = B.mbt[p], mbz = B.mbz[p];
     // force on i: -f_n n + f_t t (in the plane); on j the negative
-    B.fx[p] = -fn * nx + ft * tx;
-    B.fy[p] = -fn * ny + ft * ty;
+    fx_[p] = -fn * nx + ft * tx;
+    fy_[p] = -fn * ny + ft * ty;
     // moment on i (Eq. 18): l_i f_t z - l_i f_z t + m_tw n + m_bt t + m_bz z
     const double own_x = mtw * nx + mbt * tx, own_y = mtw * ny + mbt * ty;
-    B.mix[p] = -li * fz * tx + own_x;
-    B.miy[p] = -li * fz * ty + own_y;
-    B.miz[p] = li * ft + mbz;
+    mix_[p] = -li * fz * tx + own_x;
+    miy_[p] = -li * fz * ty + own_y;
+    miz_[p] = li * ft + mbz;
     // on j: l_j f_t z - l_j f_z t - (m_tw n + m_bt t + m_bz z)
-    B.mjx[p] = -lj * fz * tx - own_x;
-    B.mjy[p] = -lj * fz * ty - own_y;
-    B.mjz[p] = lj * ft - mbz;
+    mjx_[p] = -lj * fz * tx - own_x;
+    mjy_[p] = -lj * fz * ty - own_y;
+    mjz_[p] = lj * ft - mbz;
     // Eqs. 19-21 with the precomputed section constants
     BondStress s;
-    s.tau = std::sqrt(ft * ft + fz * fz) * B.invS[p] + std::fabs(mtw) * B.RJ[p];
-    const double bend = std::fabs(mbt) * B.hIx[p] + std::fabs(mbz) * B.RIz[p];
-    s.sigma_t = -fn * B.invS[p] + bend;
-    s.sigma_c = fn * B.invS[p] + bend;
-    B.failing[p] = static_cast<std::int8_t>(failure_mode(type, s));
+    s.tau = std::sqrt(ft * ft + fz * fz) * invS_[p] + std::fabs(mtw) * RJ_[p];
+    const double bend = std::fabs(mbt) * hIx_[p] + std::fabs(mbz) * RIz_[p];
+    s.sigma_t = -fn * invS_[p] + bend;
+    s.sigma_c = fn * invS_[p] + bend;
+    const int mode = static_cast<int>(failure_mode(type, s));  // Eq. 22
+    failing_[p] = static_cast<std::int8_t>(mode);
+    return mode;
   }
+
+ private:
+  const Box& box_;
+  const double dt_;
+  const Quasi3D q3d_;
+  const double* zdot_;
+  const bool increment_;
+  const Index *a_, *b_;
+  const double *x_, *y_, *vx_, *vy_, *wx_, *wy_, *wz_;
+  const double *kSn_, *kSt_, *kJ_, *kIx_, *kIz_, *invS_, *RJ_, *hIx_, *RIz_, *lfrac_;
+  double *fn_, *ft_, *fz_, *mtw_, *mbt_, *mbz_;
+  double *fx_, *fy_, *mix_, *miy_, *miz_, *mjx_, *mjy_, *mjz_;
+  std::int8_t* failing_;
 };
 
 }  // namespace floes
