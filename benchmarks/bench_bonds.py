@@ -20,11 +20,13 @@ import numpy as np
 
 CASES = {
     # Table 1 (SPEC.md §7): radii [50, 150] m, side for ~7 829 grains
-    "table1": dict(radius=(50.0, 150.0), side=17800.0, bond=dict(
+    # bonding gap thresholds (fractions of r_min) giving the paper's bonds per grain with
+    # floes.sample.dense_packing: 0.011 -> 4.08 (Table 1: 4.08), 0.36 -> 4.9 (Table 2: 4.89)
+    "table1": dict(radius=(50.0, 150.0), side=17800.0, gap=0.011, bond=dict(
         width_ratio=1.0, length_ratio=0.8, young=6e9, stiffness_ratio=2.5, tensile_strength=1e5,
         compressive_strength=1e6, shear_strength=1e6, thickness=1.0, retention=0.995)),
     # Table 2: radii [12.5, 37.5] m, N = 30 000
-    "table2": dict(radius=(12.5, 37.5), side=8700.0, bond=dict(
+    "table2": dict(radius=(12.5, 37.5), side=8700.0, gap=0.36, bond=dict(
         width_ratio=1.0, length_ratio=0.4, young=9e9, stiffness_ratio=2.0, tensile_strength=5e4,
         compressive_strength=5e5, shear_strength=5e4, thickness=0.5, retention=0.995)),
 }
@@ -39,7 +41,8 @@ def one(which: str, threads: int, steps: int, max_gap: float) -> dict:
     pos, rad = floes.sample.dense_packing(size=(side, side), radius=c["radius"], seed=1)
     sim = floes.Simulation(dt=5e-4, seed=1)
     sim.add_grains(position=pos, radius=rad, thickness=1.5, material=floes.Material())
-    nb = sim.bond_neighbours(max_gap=max_gap * c["radius"][0], bond_type=floes.BondType(**c["bond"]))
+    gap = c["gap"] if max_gap is None else max_gap
+    nb = sim.bond_neighbours(max_gap=gap * c["radius"][0], bond_type=floes.BondType(**c["bond"]))
     y = sim.grains.position[:, 1]
     band = 2 * c["radius"][1]
     sim.prescribe_motion(np.flatnonzero(y < band), velocity=(0.0, 0.0), omega=0.0)
@@ -60,11 +63,13 @@ def main():
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     p.add_argument("--which", nargs="+", default=["table1", "table2"])
-    p.add_argument("--max-gap", type=float, default=0.1, help="bonding gap threshold / r_min")
+    p.add_argument("--max-gap", default=None,
+                   help="bonding gap threshold / r_min (default: the paper's bonds per grain)")
     p.add_argument("--child", nargs=2)
     a = p.parse_args()
     if a.child:
-        print(json.dumps(one(a.child[0], int(a.child[1]), a.steps, a.max_gap)))
+        gap = None if a.max_gap in (None, "None") else float(a.max_gap)
+        print(json.dumps(one(a.child[0], int(a.child[1]), a.steps, gap)))
         return
     print(f"{'case':8s} {'thr':>3s} {'grains':>7s} {'bonds':>7s} {'b/grain':>7s} "
           f"{'grain-steps/s':>14s} {'core B/grain':>12s} {'peak RSS MB':>11s}")

@@ -7,7 +7,10 @@ Two systems (cpp/floes/io/BenchmarkCase.cc), both periodic, Table 1 ice, `hertz-
 at N = 1e4, 1e5, 1e6 grains with 1 and 2 OpenMP threads. Each case runs in its own process
 (`floes-sim --benchmark`, or the Python API with --api python) so that its peak RSS is its own.
 Prints a table; never asserts on time. The machine's load average is printed with every line: the
-figures mean little when other work shares the cores.
+figures mean little when other work shares the cores. The table also gives the timed run's CPU time
+over its wall time: about the thread count when the threads really ran; less means other processes
+held the cores (floes-sim mode estimates it by subtracting a run with --steps 0). A case whose
+threads did not all run is retried (--retries).
 
 Targets (SPEC/issue, 2-core machine): >= 1e7 grain-steps/s with 2 threads at N = 1e5, parallel
 efficiency >= 85 % from 1 to 2 threads, <= 1 KB per grain at N = 1e6.
@@ -47,6 +50,15 @@ def find_exe(given: str | None) -> str:
 
 
 def run_floes_sim(exe: str, n: int, packing: str, threads: int, steps: int, env: dict) -> dict:
+    """One floes-sim run; its CPU time per wall time of the timed steps is estimated by
+    subtracting a run with --steps 0 (set-up and the 5 warm-up steps only)."""
+    r = _floes_sim_once(exe, n, packing, threads, steps, env)
+    base = _floes_sim_once(exe, n, packing, threads, 0, env)
+    r["cpu_per_wall"] = max(0.0, r["cpu"] - base["cpu"]) / r["seconds"]
+    return r
+
+
+def _floes_sim_once(exe: str, n: int, packing: str, threads: int, steps: int, env: dict) -> dict:
     cmd = [exe, "--benchmark", "--grains", str(n), "--packing", packing, "--steps", str(steps),
            "--threads", str(threads)]
     pid = os.fork()
@@ -63,14 +75,15 @@ def run_floes_sim(exe: str, n: int, packing: str, threads: int, steps: int, env:
     if os.waitstatus_to_exitcode(status) != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{out}")
     m1 = re.search(r"grains (\d+) packing (\S+) threads (\d+) steps (\d+) contacts (\d+)", out)
-    m2 = re.search(r"wall ([\d.]+) s\s+grain-steps/s ([\d.eE+]+)\s+bytes/grain (\d+)", out)
+    m2 = re.search(r"wall ([\d.]+) s\s+grain-steps/s ([\d.eE+infa-]+)\s+bytes/grain (\d+)", out)
     if not (m1 and m2):
         raise RuntimeError(f"unexpected floes-sim output:\n{out}")
     grains = int(m1.group(1))
     return {"grains": grains, "threads": int(m1.group(3)), "steps": int(m1.group(4)),
-            "contacts": int(m1.group(5)),  # touching pairs "seconds": float(m2.group(1)),
+            "contacts": int(m1.group(5)),  # touching pairs
+            "seconds": float(m2.group(1)),
             "rate": float(m2.group(2)), "core_bytes": float(m2.group(3)),
-            "peak_rss": usage.ru_maxrss * 1024}
+            "peak_rss": usage.ru_maxrss * 1024, "cpu": usage.ru_utime + usage.ru_stime}
 
 
 PY_CHILD = textwrap.dedent("""
@@ -99,9 +112,9 @@ PY_CHILD = textwrap.dedent("""
     sim.add_grains(position=pos, radius=radius, thickness=1.5, material=floes.Material(),
                    velocity=rng.uniform(-0.01, 0.01, pos.shape))
     sim.run(steps=5)
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     sim.run(steps=steps)
-    s = time.perf_counter() - t
+    s, cpu = time.perf_counter() - t, time.process_time() - c
     hwm = 0
     for line in open("/proc/self/status"):
         if line.startswith("VmHWM:"):
@@ -109,7 +122,8 @@ PY_CHILD = textwrap.dedent("""
     print(json.dumps({"grains": sim.n_grains, "threads": threads, "steps": steps,
                       "contacts": sim.contact_count(), "seconds": s,
                       "rate": sim.n_grains * steps / s,
-                      "core_bytes": sim._cpp.memory_bytes() / sim.n_grains, "peak_rss": hwm}))
+                      "core_bytes": sim._cpp.memory_bytes() / sim.n_grains, "peak_rss": hwm,
+                      "cpu_per_wall": cpu / s}))
 """)
 
 
@@ -129,6 +143,8 @@ def main(argv=None) -> None:
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--steps", type=int, default=None, help="steps per case (default by size)")
     ap.add_argument("--repeat", type=int, default=1, help="best of this many runs per case")
+    ap.add_argument("--retries", type=int, default=3,
+                    help="extra tries for a case whose threads were not all running")
     ap.add_argument("--api", choices=["floes-sim", "python"], default="floes-sim")
     ap.add_argument("--exe", default=None, help="path of floes-sim")
     ap.add_argument("--json", default=None, help="also write the results to this file")
@@ -139,7 +155,7 @@ def main(argv=None) -> None:
     print(f"# bench_contacts: api {args.api}{' ' + exe if exe else ''}; cpus {os.cpu_count()}; "
           f"OMP_WAIT_POLICY={env.get('OMP_WAIT_POLICY', '(default)')}")
     hdr = (f"{'N':>9} {'packing':>8} {'thr':>3} {'steps':>5} {'contacts/grain':>14} "
-           f"{'grain-steps/s':>13} {'core B/N':>8} {'RSS B/N':>8} {'load1':>5}")
+           f"{'grain-steps/s':>13} {'core B/N':>8} {'RSS B/N':>8} {'load1':>5} {'cpu/wall':>8}")
     print(hdr)
     results = []
     for size in args.sizes:
@@ -148,7 +164,11 @@ def main(argv=None) -> None:
         for packing in args.packings:
             for threads in args.threads:
                 best = None
-                for _ in range(args.repeat):
+                tries = 0
+                while tries < args.repeat or (tries < args.repeat + args.retries
+                                              and best["cpu_per_wall"] < 0.9 * threads):
+                    # a run whose threads did not all get a core is retried
+                    tries += 1
                     load = os.getloadavg()[0]
                     if args.api == "floes-sim":
                         r = run_floes_sim(exe, n, packing, threads, steps, env)
@@ -162,7 +182,7 @@ def main(argv=None) -> None:
                 print(f"{r['grains']:>9} {packing:>8} {r['threads']:>3} {r['steps']:>5} "
                       f"{2 * r['contacts'] / r['grains']:>14.2f} {r['rate']:>13.4g} "
                       f"{r['core_bytes']:>8.0f} {r['peak_rss'] / r['grains']:>8.0f} "
-                      f"{r['load']:>5.2f}", flush=True)
+                      f"{r['load']:>5.2f} {r.get('cpu_per_wall', float('nan')):>8.2f}", flush=True)
     # parallel efficiency
     print("\n# parallel efficiency (rate with 2 threads / (2 x rate with 1 thread))")
     for size in args.sizes:

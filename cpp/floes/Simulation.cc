@@ -601,7 +601,7 @@ void Simulation::end_of_step() {
       B.mode[p] = B.failing[p];
       failures_.push_back(Failure{t, B.i[p], B.j[p], px, py, B.failing[p], p});
     }
-    bonds_dirty_ = true;
+    // No refresh of the gather lists: they skip broken bonds by their intact flag.
   }
   for (auto& sch : schedules_) {
     // a bonding due at time T happens at the end of the first step with time >= T

@@ -51,7 +51,7 @@ def build(n_grains: int, seed: int, dt: float, max_gap: float):
 
 
 def run(mode: str, n_grains: int = 2000, seed: int = 1, dt: float = 2e-3, t_run: float = 1000.0,
-        eps_e: float = 1e-4, max_gap: float = 5.0, samples: int = 400, stop_after_failure: float = 0.1,
+        eps_e: float = 1e-4, max_gap: float = 0.55, samples: int = 400, stop_after_failure: float = 0.1,
         out: Path | None = None, quiet: bool = False):
     sim, side, n_bonds = build(n_grains, seed, dt, max_gap)
     g = sim.grains
@@ -174,7 +174,7 @@ def main():
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--dt", type=float, default=2e-3)
     p.add_argument("--t-run", type=float, default=1000.0, help="duration of the strain-rate ramp [s]")
-    p.add_argument("--max-gap", type=float, default=5.0, help="bonding gap threshold [m]")
+    p.add_argument("--max-gap", type=float, default=0.55, help="bonding gap threshold [m] (0.55 m = 0.011 r_min gives the paper's 4.1 bonds per grain)")
     p.add_argument("--threads", type=int, default=None)
     p.add_argument("--out", type=Path, default=Path("out/plane_stress"))
     a = p.parse_args()

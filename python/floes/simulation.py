@@ -280,6 +280,11 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
         else:
             t = v.number("time", time, "s", lo=0.0)
             n = int(round(t / self.dt))
+            if n > 2**63 - 1:
+                raise ParameterError(f"time = {t:g} s is too long: {n} steps of dt = {self.dt:g} s "
+                                     f"exceed the step counter (at most 2**63 - 1 steps)")
+        if n > 2**63 - 1:
+            raise ParameterError(f"steps = {n} is not allowed; it must be <= 2**63 - 1")
         self._cache = None
         self._cpp.run(n)
 

@@ -7,6 +7,8 @@ foreach(src ${FLOES_TEST_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE floes_test_main)
   add_test(NAME ${name} COMMAND ${name})
+  # passive waiting keeps 2-thread tests fast on a busy machine; results do not depend on it
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endforeach()
 if(TARGET floes-sim)
   add_test(NAME floes_sim_benchmark_mode

@@ -149,6 +149,7 @@ def test_bad_box(kw, name):
 @pytest.mark.parametrize("kw,name", [
     (dict(steps=-1), "steps"), (dict(steps=1.5), "steps"), (dict(steps=True), "steps"),
     (dict(time=-1.0), "time"), (dict(time=math.nan), "time"),
+    (dict(steps=2**70), "steps"), (dict(time=1e300), "time"),  # beyond int64 steps
     (dict(), "steps"), (dict(steps=1, time=1.0), "steps"),
 ])
 def test_bad_run_arguments(kw, name):

@@ -62,8 +62,10 @@ void Grains::permute(const std::vector<Index>& order) {
 }
 
 Index Grains::at(Id gid) const {
-  require(gid >= 0 && gid < static_cast<Id>(index_of.size()),
-          cat("grain id ", gid, " is unknown; ids run from 0 to ", index_of.size(), " - 1"));
+  // (the message is built only on failure: this runs once per bond end in bulk look-ups)
+  if (!(gid >= 0 && gid < static_cast<Id>(index_of.size())))
+    throw ParameterError(
+        cat("grain id ", gid, " is unknown; ids run from 0 to ", index_of.size(), " - 1"));
   return index_of[gid];
 }
 
