@@ -31,14 +31,15 @@ TABLE1 = dict(
 DT0, GAMMA0 = 5e-4, 0.995
 
 
-def bond_type() -> floes.BondType:
+def bond_type(retention: float = GAMMA0) -> floes.BondType:
+    """Table 1 bonds; `retention` is gamma_d per step of the reference dt0 (1: purely elastic)."""
+    relax = dict(retention=1.0) if retention == 1.0 else dict(relaxation_time=-DT0 / np.log(retention))
     return floes.BondType(width_ratio=1.0, length_ratio=0.8, young=6e9, stiffness_ratio=2.5,
                           tensile_strength=1e5, compressive_strength=1e6, shear_strength=1e6,
-                          thickness=1.0, thickness_spread=0.0,
-                          relaxation_time=-DT0 / np.log(GAMMA0))
+                          thickness=1.0, thickness_spread=0.0, **relax)
 
 
-def build(n_grains: int, seed: int, dt: float, max_gap: float):
+def build(n_grains: int, seed: int, dt: float, max_gap: float, retention: float = GAMMA0):
     """A bonded rectangular sample, square, sized for about n_grains grains."""
     r0, r1 = TABLE1["radius"]
     mean_area = np.pi * (r0**2 + r0 * r1 + r1**2) / 3.0
@@ -46,14 +47,14 @@ def build(n_grains: int, seed: int, dt: float, max_gap: float):
     pos, rad = floes.sample.dense_packing(size=(side, side), radius=(r0, r1), seed=seed)
     sim = floes.Simulation(dt=dt, contact="hertz-disk", seed=seed)
     sim.add_grains(position=pos, radius=rad, thickness=TABLE1["thickness"], material=TABLE1["ice"])
-    n_bonds = sim.bond_neighbours(max_gap=max_gap, bond_type=bond_type())
+    n_bonds = sim.bond_neighbours(max_gap=max_gap, bond_type=bond_type(retention))
     return sim, side, n_bonds
 
 
 def run(mode: str, n_grains: int = 2000, seed: int = 1, dt: float = 2e-3, t_run: float = 1000.0,
         eps_e: float = 1e-4, max_gap: float = 0.55, samples: int = 400, stop_after_failure: float = 0.1,
-        out: Path | None = None, quiet: bool = False):
-    sim, side, n_bonds = build(n_grains, seed, dt, max_gap)
+        out: Path | None = None, quiet: bool = False, retention: float = GAMMA0):
+    sim, side, n_bonds = build(n_grains, seed, dt, max_gap, retention)
     g = sim.grains
     y, r = g.position[:, 1], g.radius
     band = 2.0 * TABLE1["radius"][1]
@@ -117,7 +118,9 @@ def run(mode: str, n_grains: int = 2000, seed: int = 1, dt: float = 2e-3, t_run:
               f"broken {100 * result['broken_fraction'][-1]:.1f} %")
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(out / f"{mode}.npz", **result)
+        tag = mode if retention == GAMMA0 else f"{mode}_retention{retention:g}"
+        result["mode"] = tag
+        np.savez_compressed(out / f"{tag}.npz", **result)
         plot(result, out)
     return result
 
@@ -175,12 +178,14 @@ def main():
     p.add_argument("--dt", type=float, default=2e-3)
     p.add_argument("--t-run", type=float, default=1000.0, help="duration of the strain-rate ramp [s]")
     p.add_argument("--max-gap", type=float, default=0.55, help="bonding gap threshold [m] (0.55 m = 0.011 r_min gives the paper's 4.1 bonds per grain)")
+    p.add_argument("--retention", type=float, default=GAMMA0,
+                   help="bond retention per step of dt0 = 5e-4 s (default 0.995 as in DESIgn; 1: elastic)")
     p.add_argument("--threads", type=int, default=None)
     p.add_argument("--out", type=Path, default=Path("out/plane_stress"))
     a = p.parse_args()
     if a.threads:
         floes.set_num_threads(a.threads)
-    run(a.mode, a.grains, a.seed, a.dt, a.t_run, max_gap=a.max_gap, out=a.out)
+    run(a.mode, a.grains, a.seed, a.dt, a.t_run, max_gap=a.max_gap, out=a.out, retention=a.retention)
 
 
 if __name__ == "__main__":

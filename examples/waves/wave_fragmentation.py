@@ -150,7 +150,7 @@ def run(
         )
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        stem = f"waves_T{period:g}_{quasi3d}"
+        stem = f"waves_T{period:g}_{quasi3d}_ramp{ramp:g}"
         np.savez_compressed(out / f"{stem}.npz", **result)
         plot(result, out / f"{stem}.png")
     return result
@@ -196,6 +196,7 @@ def main():
     ap.add_argument("--drag", action="store_true", help="air and water drag (example coefficients)")
     ap.add_argument("--dt", type=float, default=DT0, help="time step [s]")
     ap.add_argument("--t-max", type=float, default=400.0, help="longest run [s]")
+    ap.add_argument("--ramp", type=float, default=30.0, help="wave ramp-in time [s] (0: abrupt start)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", type=Path, default=Path("out/waves"))
     a = ap.parse_args()
@@ -206,6 +207,7 @@ def main():
         drag=a.drag,
         dt=a.dt,
         t_max=a.t_max,
+        ramp=a.ramp,
         seed=a.seed,
         out=a.out,
     )
