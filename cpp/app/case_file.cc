@@ -5,6 +5,8 @@
 
 #include "hdf5_util.h"
 
+#include "floes/io/State.h"
+
 #include <algorithm>
 #include <map>
 
@@ -35,83 +37,25 @@ void need_size(const std::vector<T>& v, size_t n, const std::string& what) {
     throw ParameterError(cat("prepared case: state/", what, " has ", v.size(), " values, expected ", n));
 }
 
-// The state arrays of sim._cpp.get_state() (python/floes/io/checkpoint.py) put back: grains by id
-// (including the forces of the last evaluation), bonds, failures, schedules, generator, histories.
+// The state arrays of sim._cpp.get_state() (python/floes/io/checkpoint.py) put back through the
+// core's apply_state (floes/io/State.h), as the Python binding's set_state does.
 void restore_state(Simulation& s, hid_t f) {
-  static const char* doubles[] = {"x",  "y",  "vx", "vy", "wx", "wy", "wz",  "tx",  "ty",
-                                  "phi", "fx", "fy", "mx", "my", "mz", "pfx", "pfy"};
-  Grains& g = s.mutable_grains();
-  std::vector<double>* fields[] = {&g.x,  &g.y,  &g.vx, &g.vy, &g.wx, &g.wy, &g.wz,  &g.tx,  &g.ty,
-                                   &g.phi, &g.fx, &g.fy, &g.mx, &g.my, &g.mz, &g.pfx, &g.pfy};
-  const size_t n = g.size();
-  for (size_t q = 0; q < sizeof(doubles) / sizeof(*doubles); ++q) {
-    const auto v = read_vector<double>(f, std::string("state/") + doubles[q]);
-    need_size(v, n, doubles[q]);
-    for (size_t i = 0; i < n; ++i) (*fields[q])[g.index_of[i]] = v[i];
+  StateArrays st;
+  for (const auto& [name, kind] : state_fields()) {
+    const std::string path = "state/" + name;
+    switch (kind) {
+      case StateKind::F64: st.f64[name] = read_vector<double>(f, path); break;
+      case StateKind::I64: st.i64[name] = read_vector<std::int64_t>(f, path); break;
+      case StateKind::I32: st.i32[name] = read_vector<std::int32_t>(f, path); break;
+      case StateKind::U8: st.u8[name] = read_vector<std::uint8_t>(f, path); break;
+      case StateKind::I8: st.i8[name] = read_vector<std::int8_t>(f, path); break;
+      case StateKind::U64: st.u64[name] = read_vector<std::uint64_t>(f, path); break;
+    }
   }
-  Bonds B;
-  const auto bi = read_vector<std::int64_t>(f, "state/bond_i");
-  const auto bj = read_vector<std::int64_t>(f, "state/bond_j");
-  const auto bt = read_vector<std::int32_t>(f, "state/bond_type");
-  const auto bh = read_vector<double>(f, "state/bond_h");
-  const auto bc = read_vector<double>(f, "state/bond_created");
-  const size_t nb = bi.size();
-  need_size(bj, nb, "bond_j");
-  need_size(bt, nb, "bond_type");
-  need_size(bh, nb, "bond_h");
-  need_size(bc, nb, "bond_created");
-  for (size_t p = 0; p < nb; ++p) {
-    if (bt[p] < 0 || bt[p] >= static_cast<int>(s.bond_types().size()))
-      throw ParameterError(cat("prepared case: bond ", p, " has an unknown type ", bt[p]));
-    g.at(bi[p]);
-    g.at(bj[p]);
-    B.add(bi[p], bj[p], bt[p], bh[p], bc[p]);
-  }
-  B.fn = read_vector<double>(f, "state/bond_fn");
-  B.ft = read_vector<double>(f, "state/bond_ft");
-  B.fz = read_vector<double>(f, "state/bond_fz");
-  B.mtw = read_vector<double>(f, "state/bond_mtw");
-  B.mbt = read_vector<double>(f, "state/bond_mbt");
-  B.mbz = read_vector<double>(f, "state/bond_mbz");
-  B.intact = read_vector<std::uint8_t>(f, "state/bond_intact");
-  B.failed = read_vector<double>(f, "state/bond_failed");
-  B.mode = read_vector<std::int8_t>(f, "state/bond_mode");
-  B.failing = read_vector<std::int8_t>(f, "state/bond_failing");
-  for (auto* v : {&B.fn, &B.ft, &B.fz, &B.mtw, &B.mbt, &B.mbz, &B.failed}) need_size(*v, nb, "bond arrays");
-  need_size(B.intact, nb, "bond_intact");
-  need_size(B.mode, nb, "bond_mode");
-  need_size(B.failing, nb, "bond_failing");
-  s.mutable_bonds() = std::move(B);
-  auto& F = s.mutable_failures();
-  F.clear();
-  const auto ft = read_vector<double>(f, "state/failure_time");
-  const auto fx = read_vector<double>(f, "state/failure_x");
-  const auto fy = read_vector<double>(f, "state/failure_y");
-  const auto fi = read_vector<std::int64_t>(f, "state/failure_i");
-  const auto fj = read_vector<std::int64_t>(f, "state/failure_j");
-  const auto fb = read_vector<std::int64_t>(f, "state/failure_bond");
-  const auto fm = read_vector<std::int64_t>(f, "state/failure_mode");
-  for (size_t k = 0; k < ft.size(); ++k)
-    F.push_back(Failure{ft[k], fi[k], fj[k], fx[k], fy[k], static_cast<int>(fm[k]), fb[k]});
-  const auto done = read_vector<std::int64_t>(f, "state/schedule_done");
-  auto& sch = s.mutable_schedules();
-  if (done.size() != sch.size())
-    throw ParameterError(cat("prepared case: the state has ", done.size(), " bonding schedules, the configuration ",
-                             sch.size()));
-  for (size_t k = 0; k < sch.size(); ++k) sch[k].done = done[k];
-  Handle st(H5Gopen2(f, "state", H5P_DEFAULT), "group state");
-  s.rng().state = read_attr<std::uint64_t>(st, "rng_state");
-  auto table = [&](const char* kk, const char* kv) {
-    const auto keys = read_vector<std::uint64_t>(f, std::string("state/") + kk);
-    const auto vals = read_vector<double>(f, std::string("state/") + kv);
-    need_size(vals, keys.size(), kv);
-    HistoryTable t;
-    for (size_t k = 0; k < keys.size(); ++k) t.emplace_back(keys[k], vals[k]);
-    std::sort(t.begin(), t.end());
-    return t;
-  };
-  s.restore(read_attr<std::int64_t>(st, "step"), table("contact_keys", "contact_xi"),
-            table("wall_keys", "wall_xi"));
+  Handle group(H5Gopen2(f, "state", H5P_DEFAULT), "group state");
+  st.rng_state = read_attr<std::uint64_t>(group, "rng_state");
+  st.step = read_attr<std::int64_t>(group, "step");
+  apply_state(s, st);
 }
 
 Axis axis(hid_t g, const std::string& name) {
