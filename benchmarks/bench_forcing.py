@@ -26,14 +26,7 @@ import floes
 import numpy as np
 from floes.fields import Grid
 
-DRAG = dict(
-    air_density=1.3,
-    water_density=1025.0,
-    skin_air=1.7e-3,
-    skin_water=5.5e-3,
-    form_air=0.1,
-    form_water=0.1,
-)
+DRAG = floes.forcing.EXAMPLE_DRAG  # SPEC.md §5 example coefficients
 
 
 def lattice_sim(n_grains: int, r: float = 10.0, squeeze: float = 0.01):

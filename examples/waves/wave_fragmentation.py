@@ -40,14 +40,7 @@ TABLE2 = dict(
     ice=floes.Material(density=910.0, young=9e9, poisson=0.33, friction=0.7, restitution=0.5),
 )
 DT0, GAMMA0 = 5e-4, 0.995
-DRAG = dict(
-    air_density=1.3,
-    water_density=1025.0,
-    skin_air=1.7e-3,
-    skin_water=5.5e-3,
-    form_air=0.1,
-    form_water=0.1,
-)
+DRAG = floes.forcing.EXAMPLE_DRAG  # SPEC.md §5 example coefficients
 
 
 def bond_type() -> floes.BondType:

@@ -20,6 +20,19 @@ from .waves import Waves
 __all__ = ["ForcingMixin"]
 
 
+
+#: The drag coefficients the examples use (SPEC.md §5: C_ha = 1.7e-3, C_hw = 5.5e-3,
+#: C_va = C_vw = 0.1, with rho_a = 1.3 and rho_w = 1025 kg/m^3). Not a default: drag is off until
+#: ``set_drag`` is called. Use as ``sim.set_drag(**floes.forcing.EXAMPLE_DRAG)``.
+EXAMPLE_DRAG = dict(
+    air_density=1.3,
+    water_density=1025.0,
+    skin_air=1.7e-3,
+    skin_water=5.5e-3,
+    form_air=0.1,
+    form_water=0.1,
+)
+
 class ForcingMixin:
     """Forcing methods of ``floes.Simulation`` (set_drag, set_wind, set_current, set_coriolis,
     set_waves, surface_elevation)."""

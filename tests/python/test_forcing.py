@@ -12,14 +12,7 @@ from floes.fields import Function, Grid
 from scipy.optimize import fsolve
 
 OMEGA_EARTH = 7.2921e-5
-DRAG = dict(
-    air_density=1.3,
-    water_density=1025.0,
-    skin_air=1.7e-3,
-    skin_water=5.5e-3,
-    form_air=0.1,
-    form_water=0.1,
-)
+DRAG = floes.forcing.EXAMPLE_DRAG  # SPEC.md §5 example coefficients
 ICE = floes.Material(density=910.0)
 R, H = 10.0, 1.0  # grain radius and thickness [m]
 
