@@ -52,7 +52,7 @@ bool VerletList::needs_rebuild(const Grains& g, const Box& box, const std::vecto
     if ((w.velocity * (time - t0_)).squaredNorm() > limit2) return true;
   const size_t n = g.size();
   int moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved) if(n > parallel_min())
+#pragma omp parallel for schedule(static) reduction(| : moved) if(static_cast<std::int64_t>(n) > parallel_min())
   for (size_t i = 0; i < n; ++i) {
     double dx = g.x[i] - x0_[i], dy = g.y[i] - y0_[i];
     box.minimum_image(dx, dy);
@@ -77,7 +77,7 @@ void build_gather(size_t n_grains, const std::vector<Index>& a, const std::vecto
     out.entries[fill[a[p]]++] = static_cast<std::int64_t>(p) << 1;
     if (!b.empty()) out.entries[fill[b[p]]++] = (static_cast<std::int64_t>(p) << 1) | 1;
   }
-#pragma omp parallel for schedule(dynamic, 1024) if(n_grains > parallel_min())
+#pragma omp parallel for schedule(dynamic, 1024) if(static_cast<std::int64_t>(n_grains) > parallel_min())
   for (size_t i = 0; i < n_grains; ++i) {
     auto first = out.entries.begin() + out.offsets[i], last = out.entries.begin() + out.offsets[i + 1];
     if (last - first < 2) continue;
@@ -112,7 +112,7 @@ void VerletList::build(const Grains& g, const Box& box, const CellList& cells,
       }
     }
   };
-#pragma omp parallel for schedule(dynamic, 256) if(n > parallel_min())
+#pragma omp parallel for schedule(dynamic, 256) if(static_cast<std::int64_t>(n) > parallel_min())
   for (size_t i = 0; i < n; ++i) {
     std::int64_t c = 0;
     visit(i, [&](Index) { ++c; });
@@ -121,7 +121,7 @@ void VerletList::build(const Grains& g, const Box& box, const CellList& cells,
   for (size_t i = 0; i < n; ++i) count[i + 1] += count[i];
   auto& P = contacts;
   P.resize(count[n]);
-#pragma omp parallel for schedule(dynamic, 256) if(n > parallel_min())
+#pragma omp parallel for schedule(dynamic, 256) if(static_cast<std::int64_t>(n) > parallel_min())
   for (size_t i = 0; i < n; ++i) {
     std::int64_t p = count[i];
     visit(i, [&](Index j) {
