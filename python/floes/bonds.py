@@ -246,8 +246,11 @@ class BondsMixin:
     @property
     def failures(self):
         """Bond failures in order: columns time [s], i, j (ids), x, y (bond point) [m], mode
-        (1 tension, 2 compression, 3 shear), bond (index into ``sim.bonds``)."""
-        return Table(self._cpp.failures())
+        (1 tension, 2 compression, 3 shear), mode_name ("tension", "compression", "shear"),
+        bond (index into ``sim.bonds``)."""
+        t = Table(self._cpp.failures())
+        t["mode_name"] = np.array([FAILURE_MODES[int(m)] for m in t["mode"]], dtype="<U11")
+        return t
 
     def prescribe_motion(self, ids, velocity=(0.0, 0.0), omega=0.0) -> None:
         """Sets the velocity and angular velocity of a group of grains from time functions.

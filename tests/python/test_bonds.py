@@ -104,6 +104,7 @@ def test_break_loads_equal_strength_times_section(mode, velocity, strength_key, 
     fails = sim.failures
     assert len(fails) == 1
     assert floes.bonds.FAILURE_MODES[int(fails["mode"][0])] == mode
+    assert fails["mode_name"][0] == mode
     b = sim.bonds
     assert not b["intact"][0]
     load = abs(b[state_key][0])
