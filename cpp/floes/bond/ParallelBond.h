@@ -35,13 +35,15 @@ struct BondStress {
   double tau, sigma_t, sigma_c;
 };
 
-inline BondStress bond_stress(const BondGeometry& q, double h, double fn, double ft, double fz,
-                              double mtw, double mbt, double mbz) {
+/// Eqs. 19-21 from a bond's section constants 1/S, R/J, h/I_x, R/I_z (out-of-plane bending
+/// lever h as printed).
+inline BondStress bond_stress(double invS, double RJ, double hIx, double RIz, double fn, double ft,
+                              double fz, double mtw, double mbt, double mbz) {
   BondStress s;
-  s.tau = std::sqrt(ft * ft + fz * fz) / q.S + std::fabs(mtw) * q.R / q.J;  // Eq. 19
-  const double bend = std::fabs(mbt) * h / q.Ix + std::fabs(mbz) * q.R / q.Iz;  // lever h as printed
-  s.sigma_t = -fn / q.S + bend;  // Eq. 20
-  s.sigma_c = fn / q.S + bend;   // Eq. 21
+  s.tau = std::sqrt(ft * ft + fz * fz) * invS + std::fabs(mtw) * RJ;  // Eq. 19
+  const double bend = std::fabs(mbt) * hIx + std::fabs(mbz) * RIz;
+  s.sigma_t = -fn * invS + bend;  // Eq. 20
+  s.sigma_c = fn * invS + bend;   // Eq. 21
   return s;
 }
 
@@ -144,12 +146,7 @@ class ParallelBondKernel {
     mjx_[p] = -lj * fz * tx - own_x;
     mjy_[p] = -lj * fz * ty - own_y;
     mjz_[p] = lj * ft - mbz;
-    // Eqs. 19-21 with the precomputed section constants
-    BondStress s;
-    s.tau = std::sqrt(ft * ft + fz * fz) * invS_[p] + std::fabs(mtw) * RJ_[p];
-    const double bend = std::fabs(mbt) * hIx_[p] + std::fabs(mbz) * RIz_[p];
-    s.sigma_t = -fn * invS_[p] + bend;
-    s.sigma_c = fn * invS_[p] + bend;
+    const BondStress s = bond_stress(invS_[p], RJ_[p], hIx_[p], RIz_[p], fn, ft, fz, mtw, mbt, mbz);
     const int mode = static_cast<int>(failure_mode(type, s));  // Eq. 22
     failing_[p] = static_cast<std::int8_t>(mode);
     return mode;

@@ -16,10 +16,6 @@ inline double fast_tan(double v) {
   return s / c;
 }
 
-// Below this many grains the forcing loop runs on one thread (a thread team costs more than the
-// work); each grain's result does not depend on it.
-constexpr std::int64_t kParallelMin = 512;
-
 void require_coefficient(double v, const char* name) {
   require(std::isfinite(v) && v >= 0.0,
           cat("drag: ", name, " = ", v, " is not allowed; it must be finite and >= 0"));
@@ -139,7 +135,7 @@ void Forcing::apply(Grains& g, double t) const {
   const std::int64_t N = static_cast<std::int64_t>(n);
   const size_t nscratch = waves ? waves_.scratch_size() : 0;
   int uncovered = 0;
-#pragma omp parallel reduction(| : uncovered) if (N >= kParallelMin)
+#pragma omp parallel reduction(| : uncovered) if (N > parallel_min())
   {
     std::vector<double> scratch(nscratch);
 #pragma omp for schedule(static)
@@ -237,7 +233,7 @@ void Forcing::heave_rate(const Grains& g, double t, std::vector<double>& zdot) c
   waves_.prepare(t, n);
   const std::int64_t N = static_cast<std::int64_t>(n);
   const size_t nscratch = waves_.scratch_size();
-#pragma omp parallel if (N >= kParallelMin)
+#pragma omp parallel if (N > parallel_min())
   {
     std::vector<double> scratch(nscratch);
 #pragma omp for schedule(static)
