@@ -59,7 +59,10 @@ endif()
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   # No -ffast-math: results must be reproducible and IEEE; contraction off keeps them identical
   # between the kernels inlined in different places.
-  target_compile_options(floes_core PUBLIC -ffp-contract=off -Wall -Wextra)
+  target_compile_options(floes_core PUBLIC -ffp-contract=off -fno-math-errno -Wall -Wextra)
+  # The wave kernels pass 8-lane vectors only between always-inlined functions: GCC's note on
+  # the vector ABI of out-of-line calls does not apply.
+  set_source_files_properties(cpp/floes/forcing/Waves.cc PROPERTIES COMPILE_OPTIONS -Wno-psabi)
   if(FLOES_NATIVE)
     target_compile_options(floes_core PUBLIC -march=native)
   endif()

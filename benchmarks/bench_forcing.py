@@ -1,10 +1,11 @@
 """Cost of each forcing term as a fraction of a step (prints figures; no asserts).
 
 A periodic triangular lattice of N equal grains squeezed by 1 % of the radius (three contacts per
-grain: a realistic contact load), stepped with and without each forcing term. Besides the step
-time it prints the time spent inside Forcing::apply (measured in the core), as a share of the rest
-of the step: on a busy machine this ratio, taken within one run, is steadier than differences of
-step times.
+grain: a realistic contact load), stepped with and without each forcing term. The forcing is
+evaluated inside the loop that gathers the pair forces, so its cost is the difference of step
+times: "vs none" is a step's time against a step without forcing, "vs drag" against a step with
+drag and Coriolis but no waves (the cost of the waves alone). Rounds are interleaved and the best
+kept, so that a busy machine hurts every kind alike.
 
     none | drag + Coriolis (constants) | drag + gridded wind, current, latitude |
     drag + waves: 1 regular component | 100 JONSWAP components (wavenumber lattice: recurrences)
@@ -111,13 +112,11 @@ KINDS = (
 )
 
 
-def time_steps(sim, steps: int) -> tuple:
-    """(seconds per step, seconds per step inside Forcing::apply) of one batch."""
-    sim._cpp.forcing_timer(reset=True)
+def time_steps(sim, steps: int) -> float:
+    """Seconds per step of one batch."""
     t0 = time.perf_counter()
     sim.run(steps=steps)
-    total = (time.perf_counter() - t0) / steps
-    return total, sim._cpp.forcing_timer()["seconds"] / steps
+    return (time.perf_counter() - t0) / steps
 
 
 def main():
@@ -144,21 +143,23 @@ def main():
         sims[kind] = sim
     for threads in args.threads:
         floes.set_num_threads(threads)
-        best = {k: (math.inf, math.inf) for k in kinds}
+        best = {k: math.inf for k in kinds}
         for _ in range(args.repeats):  # interleaved, so that a busy machine hurts all alike
             for kind in kinds:
                 best[kind] = min(best[kind], time_steps(sims[kind], args.steps))
-        base = best["none"][0]
+        base = best["none"]
+        drag = best.get("drag+coriolis")
         print(f"\nthreads = {threads}")
         print(
-            f"{'forcing':26s} {'N':>8s} {'ms/step':>9s} {'vs none':>8s} {'forcing ms':>11s} "
-            f"{'forcing / rest of step':>23s}"
+            f"{'forcing':26s} {'N':>8s} {'ms/step':>9s} {'vs none':>8s} {'vs drag':>8s} "
+            f"{'grain-steps/s':>14s}"
         )
         for kind in kinds:
-            t, f = best[kind]
+            t = best[kind]
+            vs_drag = f"{t / drag:8.2f}" if drag is not None and kind.startswith(("wave", "jon")) else " " * 8
             print(
-                f"{kind:26s} {sims[kind].n_grains:8d} {t * 1e3:9.2f} {t / base:8.2f} "
-                f"{f * 1e3:11.2f} {f / (t - f) * 100:22.1f}%",
+                f"{kind:26s} {sims[kind].n_grains:8d} {t * 1e3:9.2f} {t / base:8.2f} {vs_drag} "
+                f"{sims[kind].n_grains / t:14.3e}",
                 flush=True,
             )
 

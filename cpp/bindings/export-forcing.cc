@@ -151,15 +151,6 @@ void export_forcing(py::module_& m) {
            })
       .def("forcing_fastest_rate",
            [](const Simulation& s) { return s.forcing().fastest_rate(s.grains()); })
-      .def("forcing_timer",
-           [](const Simulation& s, bool reset) {
-             py::dict d;
-             d["seconds"] = s.forcing().seconds();
-             d["calls"] = s.forcing().calls();
-             if (reset) s.forcing().reset_timer();
-             return d;
-           },
-           py::arg("reset") = false)
       .def("forcing_check_run",
            [](const Simulation& s, double t1) {
              s.forcing().validate_for_run(s.grains(), s.time(), t1);

@@ -214,62 +214,89 @@ void Simulation::compute_wall_contacts(const Law& law, bool increment) {
 }
 
 void Simulation::gather() {
+  // Per block of grains: sum the pair forces (in order of partner id), then add the external
+  // forcing to the block's sums and write each force once.
   auto& g = grains_;
   const auto& P = verlet_.contacts;
   const auto& W = verlet_.wall_pairs;
   const auto& B = bonds_;
-  const std::int64_t n = static_cast<std::int64_t>(g.size());
-#pragma omp parallel for schedule(static) if(n > parallel_min())
-  for (std::int64_t i = 0; i < n; ++i) {
-    double fx = 0.0, fy = 0.0, mz = 0.0;
-    for (std::int64_t k = P.gather.offsets[i]; k < P.gather.offsets[i + 1]; ++k) {
-      const std::int64_t e = P.gather.entries[k], p = e >> 1;
-      if (!P.on[p]) continue;
-      if (e & 1) {
-        fx -= P.fx[p];
-        fy -= P.fy[p];
-        mz += P.tb[p];
-      } else {
-        fx += P.fx[p];
-        fy += P.fy[p];
-        mz += P.ta[p];
-      }
-    }
-    for (std::int64_t k = W.gather.offsets[i]; k < W.gather.offsets[i + 1]; ++k) {
-      const std::int64_t p = W.gather.entries[k] >> 1;
-      if (!W.on[p]) continue;
-      fx += W.fx[p];
-      fy += W.fy[p];
-      mz += W.tz[p];
-    }
-    double mx = 0.0, my = 0.0;
-    if (!B.gather.offsets.empty()) {
-      for (std::int64_t k = B.gather.offsets[i]; k < B.gather.offsets[i + 1]; ++k) {
-        const std::int64_t e = B.gather.entries[k], p = e >> 1;
-        if (!B.intact[p]) continue;
-        if (e & 1) {
-          fx -= B.fx[p];
-          fy -= B.fy[p];
-          mx += B.mjx[p];
-          my += B.mjy[p];
-          mz += B.mjz[p];
-        } else {
-          fx += B.fx[p];
-          fy += B.fy[p];
-          mx += B.mix[p];
-          my += B.miy[p];
-          mz += B.miz[p];
+  const size_t n = g.size();
+  const bool forcing = forcing_.any() && n > 0;
+  if (forcing) forcing_.prepare(g, time());
+  constexpr size_t kB = Forcing::kBlock;
+  const std::int64_t nblocks = static_cast<std::int64_t>((n + kB - 1) / kB);
+  const size_t nscratch = forcing ? forcing_.scratch_size() : 0;
+  const bool bonds = !B.gather.offsets.empty();
+  int uncovered = 0;
+#pragma omp parallel reduction(| : uncovered) if (static_cast<std::int64_t>(n) > parallel_min())
+  {
+    std::vector<double> scratch(nscratch);
+#pragma omp for schedule(static)
+    for (std::int64_t blk = 0; blk < nblocks; ++blk) {
+      const size_t i0 = static_cast<size_t>(blk) * kB, m = std::min(kB, n - i0);
+      alignas(64) double bfx[kB], bfy[kB], bmx[kB], bmy[kB], bmz[kB];
+      for (size_t l = 0; l < m; ++l) {
+        const size_t i = i0 + l;
+        double fx = 0.0, fy = 0.0, mz = 0.0;
+        for (std::int64_t k = P.gather.offsets[i]; k < P.gather.offsets[i + 1]; ++k) {
+          const std::int64_t e = P.gather.entries[k], p = e >> 1;
+          if (!P.on[p]) continue;
+          if (e & 1) {
+            fx -= P.fx[p];
+            fy -= P.fy[p];
+            mz += P.tb[p];
+          } else {
+            fx += P.fx[p];
+            fy += P.fy[p];
+            mz += P.ta[p];
+          }
         }
+        for (std::int64_t k = W.gather.offsets[i]; k < W.gather.offsets[i + 1]; ++k) {
+          const std::int64_t p = W.gather.entries[k] >> 1;
+          if (!W.on[p]) continue;
+          fx += W.fx[p];
+          fy += W.fy[p];
+          mz += W.tz[p];
+        }
+        double mx = 0.0, my = 0.0;
+        if (bonds) {
+          for (std::int64_t k = B.gather.offsets[i]; k < B.gather.offsets[i + 1]; ++k) {
+            const std::int64_t e = B.gather.entries[k], p = e >> 1;
+            if (!B.intact[p]) continue;
+            if (e & 1) {
+              fx -= B.fx[p];
+              fy -= B.fy[p];
+              mx += B.mjx[p];
+              my += B.mjy[p];
+              mz += B.mjz[p];
+            } else {
+              fx += B.fx[p];
+              fy += B.fy[p];
+              mx += B.mix[p];
+              my += B.miy[p];
+              mz += B.miz[p];
+            }
+          }
+        }
+        g.pfx[i] = fx;
+        g.pfy[i] = fy;
+        bfx[l] = fx;
+        bfy[l] = fy;
+        bmx[l] = mx;
+        bmy[l] = my;
+        bmz[l] = mz;
       }
+      if (forcing &&
+          !forcing_.add_block(g, i0, m, scratch.data(), bfx, bfy, bmx, bmy, bmz))
+        uncovered = 1;
+      std::copy(bfx, bfx + m, g.fx.data() + i0);
+      std::copy(bfy, bfy + m, g.fy.data() + i0);
+      std::copy(bmx, bmx + m, g.mx.data() + i0);
+      std::copy(bmy, bmy + m, g.my.data() + i0);
+      std::copy(bmz, bmz + m, g.mz.data() + i0);
     }
-    g.fx[i] = fx;
-    g.fy[i] = fy;
-    g.pfx[i] = fx;
-    g.pfy[i] = fy;
-    g.mx[i] = mx;
-    g.my[i] = my;
-    g.mz[i] = mz;
   }
+  if (uncovered) forcing_.report_uncovered(g, time());
 }
 
 void Simulation::compute_forces(bool increment) {
@@ -287,8 +314,7 @@ void Simulation::compute_forces(bool increment) {
       model_);
   if (bonds_dirty_) refresh_bonds();
   compute_bonds(increment);
-  gather();
-  forcing_.apply(grains_, time());
+  gather();  // the external forcing included
   forces_valid_ = true;
 }
 

@@ -144,20 +144,23 @@ TEST_CASE("gridded field: bilinear in space, linear in time, refuses outside its
           d[((c * 3 + it) * 11 + iy) * 5 + ix] = c == 0 ? 1 + 2 * x - 3 * y + 0.5 * t : -x + 4 * y;
         }
   Field f = Field::grid("current", 2, ax, ay, at, d);
+  auto sample = [&f](double x, double y, double* out) {
+    return f.sample_block(0, 1, &x, &y, &out[0], &out[1]);
+  };
   double out[2];
   f.prepare(nullptr, nullptr, 0, 7.3);
-  REQUIRE(f.sample_grid(3.7, -1.2, out));
+  REQUIRE(sample(3.7, -1.2, out));
   CHECK_THAT(out[0], WithinRel(1 + 2 * 3.7 + 3 * 1.2 + 0.5 * 7.3, 1e-14));
   CHECK_THAT(out[1], WithinRel(-3.7 - 4 * 1.2, 1e-14));
   double per_sample[2], whole_plane[2];
-  REQUIRE(f.sample_grid(7.1, 2.2, per_sample));
+  REQUIRE(sample(7.1, 2.2, per_sample));
   f.prepare(nullptr, nullptr, 1000, 7.3);  // more samples than nodes: the plane, once
-  REQUIRE(f.sample_grid(7.1, 2.2, whole_plane));
+  REQUIRE(sample(7.1, 2.2, whole_plane));
   CHECK(per_sample[0] == whole_plane[0]);  // the same bits either way
   CHECK(per_sample[1] == whole_plane[1]);
-  REQUIRE(f.sample_grid(10.0, 5.0, out));  // the far corner is covered
-  CHECK(!f.sample_grid(10.001, 0.0, out));
-  CHECK(!f.sample_grid(5.0, -5.001, out));
+  REQUIRE(sample(10.0, 5.0, out));  // the far corner is covered
+  CHECK(!sample(10.001, 0.0, out));
+  CHECK(!sample(5.0, -5.001, out));
   REQUIRE_THROWS_AS(f.prepare(nullptr, nullptr, 0, 20.5), ParameterError);
   REQUIRE_THROWS_AS(f.check_time_cover(0.0, 21.0), ParameterError);
   REQUIRE_NOTHROW(f.check_time_cover(0.0, 20.0));
@@ -223,7 +226,7 @@ WaveSpec lattice_spec(bool lattice, WaveAverage avg, double depth, bool integer_
 }  // namespace
 
 TEST_CASE("lattice path equals the direct path") {
-  for (bool integer_k0 : {false, true})  // k0 = 7 dk: exp(i k0 s) by powering
+  for (bool integer_k0 : {false, true})  // k0 = 7 dk or not
   for (WaveAverage avg : {WaveAverage::Diameter, WaveAverage::Disk}) {
     for (double H : {std::numeric_limits<double>::infinity(), 40.0}) {
       Waves L(lattice_spec(true, avg, H, integer_k0)), D(lattice_spec(false, avg, H, integer_k0));
@@ -231,19 +234,19 @@ TEST_CASE("lattice path equals the direct path") {
       REQUIRE(!D.lattice());
       std::vector<double> s1(L.scratch_size()), s2(D.scratch_size());
       for (double t : {3.0, 17.0, 45.0}) {
-        L.prepare(t, 1);
-        D.prepare(t, 1);
+        L.prepare(t);
+        D.prepare(t);
         for (double x : {-300.0, 12.5, 4000.0})
           for (double r : {0.5, 20.0, 70.0}) {
             WaveSample a, b;
-            L.sample(0, x, 0.3 * x + 5, r, true, s1.data(), a);
-            D.sample(0, x, 0.3 * x + 5, r, true, s2.data(), b);
+            L.sample(x, 0.3 * x + 5, r, true, s1.data(), a);
+            D.sample(x, 0.3 * x + 5, r, true, s2.data(), b);
             CHECK(std::abs(a.s1 - b.s1) < 1e-13);
             CHECK(std::abs(a.s2 - b.s2) < 1e-13);
             CHECK(std::abs(a.ux - b.ux) < 1e-13);
             CHECK(std::abs(a.uy - b.uy) < 1e-13);
-            const double hl = L.heave(0, x, 2.0, r, s1.data());
-            CHECK(std::abs(hl - D.heave(0, x, 2.0, r, s2.data())) < 1e-13);
+            const double hl = L.heave(x, 2.0, r, s1.data());
+            CHECK(std::abs(hl - D.heave(x, 2.0, r, s2.data())) < 1e-13);
           }
       }
     }
@@ -254,9 +257,9 @@ TEST_CASE("direct path: slopes are the central difference across the diameter") 
   Waves D(lattice_spec(false, WaveAverage::Diameter, 40.0));
   std::vector<double> s(D.scratch_size());
   const double t = 50.0, x = 31.0, y = -7.0, r = 9.0;  // after the ramp
-  D.prepare(t, 1);
+  D.prepare(t);
   WaveSample a;
-  D.sample(0, x, y, r, false, s.data(), a);
+  D.sample(x, y, r, false, s.data(), a);
   const double d1 = (D.elevation(x + r, y, t) - D.elevation(x - r, y, t)) / (2 * r);
   const double d2 = (D.elevation(x, y + r, t) - D.elevation(x, y - r, t)) / (2 * r);
   CHECK_THAT(a.s1, WithinRel(d1, 1e-11));
@@ -285,14 +288,14 @@ TEST_CASE("disk rule: slope, current and heave are averages over the disk") {
   for (double t : {10.0, 40.0}) {  // inside the ramp and after it
     const double h = 1e-3;
     const double fd = (disk_mean(t + h) - disk_mean(t - h)) / (2 * h);
-    D.prepare(t, 1);
-    CHECK(std::abs(D.heave(0, x, y, r, s.data()) - fd) < 1e-6);  // |heave| ~ 0.5 m/s
+    D.prepare(t);
+    CHECK(std::abs(D.heave(x, y, r, s.data()) - fd) < 1e-6);  // |heave| ~ 0.5 m/s
     // the slope is the disk mean of the gradient: the mean elevation shifted by +-e
     const double e = 1e-3;
     const double dmx = (disk_mean_at(x + e, y, t) - disk_mean_at(x - e, y, t)) / (2 * e);
     const double dmy = (disk_mean_at(x, y + e, t) - disk_mean_at(x, y - e, t)) / (2 * e);
     WaveSample a;
-    D.sample(0, x, y, r, false, s.data(), a);
+    D.sample(x, y, r, false, s.data(), a);
     CHECK(std::abs(a.s1 - dmx) < 1e-7);  // |slope| ~ 0.03
     CHECK(std::abs(a.s2 - dmy) < 1e-7);
   }
@@ -310,8 +313,8 @@ TEST_CASE("heave rate (diameter rule) is the time derivative of the averaged ele
   for (double t : {5.0, 15.0, 29.0, 40.0}) {
     const double h = 1e-4;
     const double fd = (xi_bar(t + h) - xi_bar(t - h)) / (2 * h);
-    W.prepare(t, 1);
-    CHECK(std::abs(W.heave(0, x, y, r, s.data()) - fd) < 1e-8);
+    W.prepare(t);
+    CHECK(std::abs(W.heave(x, y, r, s.data()) - fd) < 1e-8);
   }
   Grains g = one_grain(x, y, r, 1.0, 910.0);
   Forcing none;
@@ -332,18 +335,113 @@ TEST_CASE("every instruction-set variant of the wave kernels gives identical bit
         Waves w(lattice_spec(lattice, avg, 40.0, true));
         const int used = w.set_isa(level);
         CHECK(used <= level);
-        ref.prepare(12.5, 3);
-        w.prepare(12.5, 3);
+        ref.prepare(12.5);
+        w.prepare(12.5);
         for (double x : {-300.0, 12.5, 4000.0}) {
           WaveSample a, b;
-          ref.sample(1, x, 7.0, 17.0, true, s0.data(), a);
-          w.sample(1, x, 7.0, 17.0, true, s1.data(), b);
+          ref.sample(x, 7.0, 17.0, true, s0.data(), a);
+          w.sample(x, 7.0, 17.0, true, s1.data(), b);
           CHECK(a.s1 == b.s1);
           CHECK(a.s2 == b.s2);
           CHECK(a.ux == b.ux);
           CHECK(a.uy == b.uy);
-          CHECK(ref.heave(2, x, 7.0, 17.0, s0.data()) == w.heave(2, x, 7.0, 17.0, s1.data()));
+          CHECK(ref.heave(x, 7.0, 17.0, s0.data()) == w.heave(x, 7.0, 17.0, s1.data()));
         }
       }
     }
+}
+
+TEST_CASE("a block of grains gives each grain the bits it gets alone") {
+  // 21 grains (two full lanes and a partial one), one beyond the fast sine's range (the
+  // library's path), for both paths, both rules, every mode and every instruction set.
+  std::vector<double> x, y, r;
+  for (int i = 0; i < 21; ++i) {
+    x.push_back(-500.0 + 97.3 * i);
+    y.push_back(30.0 - 41.7 * i);
+    r.push_back(0.5 + 3.1 * i);
+  }
+  x[13] = 3.0e7;  // k_max |x| > kSinCosMax
+  for (bool lattice : {true, false})
+    for (WaveAverage avg : {WaveAverage::Diameter, WaveAverage::Disk})
+      for (int level = 0; level <= 2; ++level) {
+        Waves w(lattice_spec(lattice, avg, 40.0));
+        w.set_isa(level);
+        w.prepare(12.5);
+        std::vector<double> s(w.scratch_size());
+        const size_t n = x.size();
+        std::vector<double> s1(n), s2(n), ux(n), uy(n), zd(n);
+        w.sample_block(n, x.data(), y.data(), r.data(), true, s.data(), s1.data(), s2.data(),
+                       ux.data(), uy.data());
+        w.heave_block(n, x.data(), y.data(), r.data(), s.data(), zd.data());
+        for (size_t i = 0; i < n; ++i) {
+          WaveSample a;
+          w.sample(x[i], y[i], r[i], true, s.data(), a);
+          CHECK(a.s1 == s1[i]);
+          CHECK(a.s2 == s2[i]);
+          CHECK(a.ux == ux[i]);
+          CHECK(a.uy == uy[i]);
+          CHECK(w.heave(x[i], y[i], r[i], s.data()) == zd[i]);
+        }
+        // the far grain: the library's sines, close to the direct sum with std::sin
+        Waves ref(lattice_spec(false, avg, 40.0));
+        ref.set_isa(0);
+        ref.prepare(12.5);
+        std::vector<double> sr(ref.scratch_size());
+        WaveSample b;
+        ref.sample(x[13], y[13], r[13], true, sr.data(), b);
+        CHECK(std::abs(b.s1 - s1[13]) < 1e-9);
+        CHECK(std::abs(b.ux - ux[13]) < 1e-9);
+      }
+}
+
+TEST_CASE("every instruction-set variant of the forcing kernels gives identical bits") {
+  // 150 grains (two blocks and a part) with every term on: drag, gridded wind and current
+  // (linear in time between records), a latitude field, waves with the orbital current.
+  Grains g;
+  for (int i = 0; i < 150; ++i)
+    g.add(37.0 * (i % 15) + 3.0, 29.0 * (i / 15) - 140.0, 5.0 + 0.07 * i, 1.0 + 0.01 * i, 0,
+          880.0 + i, 0.01 * std::sin(i), -0.02 * std::cos(i), 0.0, 0.0, 1e-3 * (i % 7 - 3));
+  for (int i = 0; i < 150; ++i) {
+    g.tx[i] = 0.02 * std::sin(0.3 * i);
+    g.ty[i] = -0.01 * std::cos(0.7 * i);
+  }
+  Axis ax{-50.0, 25.0, 30}, ay{-200.0, 20.0, 20}, at{0.0, 60.0, 3};
+  std::vector<double> d(2 * 3 * 20 * 30);
+  for (size_t k = 0; k < d.size(); ++k) d[k] = 5.0 + std::sin(0.37 * k);
+  std::vector<double> lat(20 * 30);
+  for (size_t k = 0; k < lat.size(); ++k) lat[k] = 70.0 + 0.01 * k;
+  auto make = [&](int level) {
+    Forcing F;
+    F.set_drag(table_drag());
+    F.set_wind(Field::grid("wind", 2, ax, ay, at, d));
+    std::vector<double> dc(d);
+    for (double& v : dc) v *= 0.02;
+    F.set_current(Field::grid("current", 2, ax, ay, at, dc));
+    F.set_latitude(Field::grid("latitude", 1, ax, ay, Axis{0.0, 1.0, 1}, lat));
+    WaveSpec w = lattice_spec(true, WaveAverage::Diameter, 40.0);
+    Waves W(w);
+    W.set_isa(level);
+    F.set_waves(W);
+    F.set_isa(level);
+    return F;
+  };
+  Grains ref = g;
+  Forcing F0 = make(0);
+  REQUIRE(F0.isa() == 0);
+  F0.apply(ref, 75.0);
+  for (int level = 1; level <= 2; ++level) {
+    Grains h = g;
+    Forcing F = make(level);
+    INFO("variant " << F.isa());
+    F.apply(h, 75.0);
+    for (size_t i = 0; i < g.size(); ++i) {
+      CHECK(h.fx[i] == ref.fx[i]);
+      CHECK(h.fy[i] == ref.fy[i]);
+      CHECK(h.mx[i] == ref.mx[i]);
+      CHECK(h.my[i] == ref.my[i]);
+      CHECK(h.mz[i] == ref.mz[i]);
+    }
+  }
+  CHECK(ref.fx[0] != 0.0);
+  CHECK(ref.mx[0] != 0.0);
 }

@@ -5,6 +5,8 @@
 // on every thread and, for a given build, on every machine.
 #pragma once
 
+#include "floes/forcing/Simd.h"
+
 #include <cmath>
 #include <vector>
 
@@ -15,43 +17,13 @@ namespace floes::fastmath {
 /// must use std::sin / std::cos.
 constexpr double kSinCosMax = 1.0e6;
 
-/// sin and cos of x for |x| <= kSinCosMax, to about 1-2 ulp. Written without branches and
-/// library calls so that a loop over it vectorises.
-inline void sincos(double x, double& s, double& c) {
-  constexpr double kTwoOverPi = 0.6366197723675814;
-  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: (v + kRound) - kRound = rint(v)
-  constexpr double kP1 = 1.5707963267341256;     // pi/2 = kP1 + kP2 + kP3 (+ 1e-37)
-  constexpr double kP2 = 6.077100506303966e-11;
-  constexpr double kP3 = 2.0222662487959506e-21;
-  const double q = (x * kTwoOverPi + kRound) - kRound;  // nearest multiple of pi/2
-  const double r = ((x - q * kP1) - q * kP2) - q * kP3;  // r in [-pi/4, pi/4]
-  const double z = r * r;
-  // Taylor series on [-pi/4, pi/4]: the first neglected terms are < 5e-17.
-  const double sp =
-      r + r * z *
-              (-1.0 / 6.0 +
-               z * (1.0 / 120.0 +
-                    z * (-1.0 / 5040.0 +
-                         z * (1.0 / 362880.0 +
-                              z * (-1.0 / 39916800.0 +
-                                   z * (1.0 / 6227020800.0 + z * (-1.0 / 1307674368000.0)))))));
-  const double cp =
-      1.0 - 0.5 * z +
-      z * z *
-          (1.0 / 24.0 +
-           z * (-1.0 / 720.0 +
-                z * (1.0 / 40320.0 +
-                     z * (-1.0 / 3628800.0 +
-                          z * (1.0 / 479001600.0 +
-                               z * (-1.0 / 87178291200.0 + z * (1.0 / 20922789888000.0)))))));
-  // quadrant q mod 4 as a value in {-2, -1, 0, 1, 2}
-  const double q4 = q - 4.0 * ((q * 0.25 + kRound) - kRound);
-  const bool odd = (q4 == 1.0) | (q4 == -1.0);
-  const double ss = odd ? cp : sp;
-  const double cc = odd ? sp : cp;
-  s = (q4 > 1.5) | (q4 < -0.5) ? -ss : ss;  // quadrants 2, -2, -1
-  c = (q4 > 0.5) | (q4 < -1.5) ? -cc : cc;  // quadrants 1, 2, -2
-}
+// select() and sincos_t(): the sine and cosine on a double or on vector lanes. The wave kernels
+// include the same text once per instruction set (inside their namespace, so that the vector
+// code is compiled for that target, not lowered for the baseline before inlining).
+#include "floes/forcing/SinCos.inc"
+
+/// sin and cos of a double (|x| <= kSinCosMax).
+FLOES_ALWAYS_INLINE void sincos(double x, double& s, double& c) { sincos_t<double>(x, s, c); }
 
 /// The disk average of a plane wave over a disk of radius r: 2 J1(z)/z with z = k r (1 at z = 0).
 /// A cubic Hermite table on [0, kZMax] built once from std::cyl_bessel_j (error < 2e-12),

@@ -1,8 +1,23 @@
 #include "floes/forcing/Fields.h"
 
+#include "floes/forcing/Simd.h"
+
 #include <algorithm>
 
 namespace floes {
+
+// The grid kernels, once per instruction set (Simd.h).
+namespace grid_isa {
+#define FLOES_SIMD_KERNELS "floes/forcing/GridKernels.inc"
+#include "floes/forcing/SimdVariants.inc"
+#undef FLOES_SIMD_KERNELS
+}  // namespace grid_isa
+
+bool sample_grid_block(const GridView& view, int components, size_t n, const double* x,
+                       const double* y, double* const* out, int level) {
+  using namespace grid_isa;
+  return FLOES_SIMD_DISPATCH(level, sample, view, components, n, x, y, out);
+}
 
 namespace {
 // Times within this fraction of the record spacing beyond a grid's first or last record count as
@@ -111,6 +126,27 @@ void Field::check_time_cover(double t0, double t1) const {
                   "] s (no extrapolation, SPEC.md §9.10); extend the grid or shorten the run"));
 }
 
+void Field::set_view() const {
+  const size_t plane = static_cast<size_t>(ax_[0].n) * ax_[1].n;
+  view_.x0 = ax_[0].start;
+  view_.inv_dx = inv_[0];
+  view_.nx = ax_[0].n;
+  view_.y0 = ax_[1].start;
+  view_.inv_dy = inv_[1];
+  view_.ny = ax_[1].n;
+  if (cur_ != nullptr) {  // one record, or the plane interpolated in time
+    view_.p0 = cur_;
+    view_.p1 = nullptr;
+    view_.cstride = cur_ == data_.data() ? plane * ax_[2].n : plane;
+    view_.tw = 0.0;
+  } else {
+    view_.p0 = data_.data() + static_cast<size_t>(tw_.k) * plane;
+    view_.p1 = data_.data() + static_cast<size_t>(tk1_) * plane;
+    view_.cstride = plane * ax_[2].n;
+    view_.tw = tw_.w;
+  }
+}
+
 void Field::prepare(const double* x, const double* y, size_t n, double t) const {
   if (kind_ == Kind::Grid) {
     const Axis& a = ax_[2];
@@ -119,6 +155,7 @@ void Field::prepare(const double* x, const double* y, size_t n, double t) const 
       tw_ = AxisWeight{0, 0.0};
       tk1_ = 0;
       cur_ = data_.data();
+      set_view();
       return;
     }
     const double u = (t - a.start) / a.step;
@@ -143,6 +180,7 @@ void Field::prepare(const double* x, const double* y, size_t n, double t) const 
       }
       cur_ = plane_.data();
     }
+    set_view();
   } else if (kind_ == Kind::Function) {
     bx_.assign(x, x + n);
     by_.assign(y, y + n);

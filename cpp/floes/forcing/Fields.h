@@ -7,7 +7,9 @@
 #pragma once
 
 #include "floes/common.h"
+#include "floes/forcing/Simd.h"
 
+#include <algorithm>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -29,6 +31,24 @@ struct AxisWeight {
   int k = 0;
   double w = 0.0;
 };
+
+/// What the grid kernels read of a prepared grid (Field::prepare): component c's value at node
+/// (ix, iy) is p0[c cstride + iy nx + ix], or, when p1 is set, (1 - tw) times that plus tw times
+/// the same of p1 (the next record in time).
+struct GridView {
+  double x0 = 0.0, inv_dx = 1.0, y0 = 0.0, inv_dy = 1.0;  // first node [m] and 1/spacing [1/m]
+  int nx = 2, ny = 2;
+  const double* p0 = nullptr;
+  const double* p1 = nullptr;
+  size_t cstride = 0;
+  double tw = 0.0;
+};
+
+/// Samples a grid at n points (x, y) into out[c][0..n), c < components; false if one of them is
+/// outside the grid (its value is then the grid's value at its corner). Vectorised per
+/// instruction set (Simd.h); the same bits on every one.
+bool sample_grid_block(const GridView& view, int components, size_t n, const double* x,
+                       const double* y, double* const* out, int level);
 
 class Field {
  public:
@@ -67,70 +87,33 @@ class Field {
   /// is outside the grid's time cover) or the callback's values at the n positions.
   void prepare(const double* x, const double* y, size_t n, double t) const;
 
-  /// The value at storage position i, position (x, y); false if a grid does not cover (x, y).
-  /// Call prepare() first. Thread-safe (reads only).
-  bool sample(size_t i, double x, double y, double* out) const {
+  /// The values at the n grains in storage positions [i0, i0 + n) at (x, y)[0..n) into c0[n]
+  /// (and c1[n] for two components); false if a grid does not cover one of them (its values
+  /// are then those at a corner of the grid). Call prepare() first. Thread-safe (reads only).
+  /// level: the instruction-set variant of the grid kernel (Simd.h; all give the same bits).
+  bool sample_block(size_t i0, size_t n, const double* x, const double* y, double* c0,
+                    double* c1, int level = simd::best_level()) const {
+    double* out[2] = {c0, c1};
     switch (kind_) {
-      case Kind::None:
-        for (int c = 0; c < ncomp_; ++c) out[c] = 0.0;
+      case Kind::None:  // no field: zeros in whichever arrays are given
+        for (double* o : out)
+          if (o != nullptr) std::fill(o, o + n, 0.0);
         return true;
       case Kind::Constant:
-        for (int c = 0; c < ncomp_; ++c) out[c] = const_[c];
+        for (int c = 0; c < ncomp_; ++c) std::fill(out[c], out[c] + n, const_[c]);
         return true;
       case Kind::Function:
-        for (int c = 0; c < ncomp_; ++c) out[c] = buf_[c * nbuf_ + i];
+        for (int c = 0; c < ncomp_; ++c)
+          std::copy(buf_.begin() + c * nbuf_ + i0, buf_.begin() + c * nbuf_ + i0 + n, out[c]);
         return true;
       case Kind::Grid:
-        return sample_grid(x, y, out);
-    }
-    return true;
-  }
-
-  /// Grid value at (x, y) and the prepared time; false if outside the cover. Linear in time at
-  /// the four nodes around (x, y), then bilinear in space (the same bits whether prepare()
-  /// interpolated the whole plane in time or not).
-  bool sample_grid(double x, double y, double* out) const {
-    AxisWeight wx, wy;
-    if (!locate(ax_[0], inv_[0], x, wx) || !locate(ax_[1], inv_[1], y, wy)) return false;
-    const size_t nx = static_cast<size_t>(ax_[0].n), ny = static_cast<size_t>(ax_[1].n);
-    const size_t plane = nx * ny;
-    const size_t base = static_cast<size_t>(wy.k) * nx + static_cast<size_t>(wx.k);
-    for (int c = 0; c < ncomp_; ++c) {
-      double q0, q1, q2, q3;  // the nodes (ix, iy), (ix+1, iy), (ix, iy+1), (ix+1, iy+1)
-      if (cur_ != nullptr) {
-        const double* p = cur_ + static_cast<size_t>(c) * plane + base;
-        q0 = p[0], q1 = p[1], q2 = p[nx], q3 = p[nx + 1];
-      } else {
-        const size_t rec = static_cast<size_t>(c) * ax_[2].n;
-        const double* p0 = data_.data() + (rec + tw_.k) * plane + base;
-        const double* p1 = data_.data() + (rec + tk1_) * plane + base;
-        const double w = tw_.w, u = 1.0 - tw_.w;
-        q0 = u * p0[0] + w * p1[0];
-        q1 = u * p0[1] + w * p1[1];
-        q2 = u * p0[nx] + w * p1[nx];
-        q3 = u * p0[nx + 1] + w * p1[nx + 1];
-      }
-      const double lo = (1.0 - wx.w) * q0 + wx.w * q1;
-      const double hi = (1.0 - wx.w) * q2 + wx.w * q3;
-      out[c] = (1.0 - wy.w) * lo + wy.w * hi;
+        return sample_grid_block(view_, ncomp_, n, x, y, out, level);
     }
     return true;
   }
 
  private:
-  /// Node and weight of v on a spatial axis (n >= 2); false outside [start, end] (a relative
-  /// tolerance of 1e-12 of the spacing absorbs round-off at the edges).
-  static bool locate(const Axis& a, double inv_step, double v, AxisWeight& out) {
-    const double u = (v - a.start) * inv_step;
-    const double top = static_cast<double>(a.n - 1);
-    if (!(u >= -1e-12 && u <= top + 1e-12)) return false;
-    const double uc = u < 0.0 ? 0.0 : (u > top ? top : u);
-    int k = static_cast<int>(uc);
-    if (k > a.n - 2) k = a.n - 2;
-    out.k = k;
-    out.w = uc - k;
-    return true;
-  }
+  void set_view() const;
 
   Kind kind_ = Kind::None;
   std::string name_;
@@ -150,6 +133,7 @@ class Field {
   // nullptr: sample_grid interpolates its four nodes
   mutable std::vector<double> plane_;
   mutable const double* cur_ = nullptr;
+  mutable GridView view_;  // set by prepare()
   mutable std::vector<double> buf_;
   mutable size_t nbuf_ = 0;
   mutable std::vector<double> bx_, by_;

@@ -3,19 +3,10 @@
 #include "floes/forcing/FastMath.h"
 
 #include <algorithm>
-#include <chrono>
 
 namespace floes {
 
 namespace {
-/// tan by the vectorisable sine and cosine (|v| small here: tilts); the library beyond its range.
-inline double fast_tan(double v) {
-  if (!(std::abs(v) < fastmath::kSinCosMax)) return std::tan(v);
-  double s, c;
-  fastmath::sincos(v, s, c);
-  return s / c;
-}
-
 void require_coefficient(double v, const char* name) {
   require(std::isfinite(v) && v >= 0.0,
           cat("drag: ", name, " = ", v, " is not allowed; it must be finite and >= 0"));
@@ -82,127 +73,134 @@ void Forcing::validate_for_run(const Grains& g, double t0, double t1) const {
 void Forcing::report_uncovered(const Grains& g, double t) const {
   const bool drag = has_drag_;
   const Field* fields[3] = {drag ? &wind_ : nullptr, drag ? &current_ : nullptr, &latitude_};
-  double v[2];
+  double v0, v1;
   for (size_t k = 0; k < g.size(); ++k) {  // the lowest id first
     const Index i = g.index_of[k];
     for (const Field* f : fields) {
       if (f == nullptr || f->kind() != Field::Kind::Grid) continue;
-      if (!f->sample_grid(g.x[i], g.y[i], v))
+      if (!f->sample_block(i, 1, &g.x[i], &g.y[i], &v0, &v1))
         throw ParameterError(cat(f->name(), " grid does not cover grain id ", k, " at position (",
                                  g.x[i], ", ", g.y[i], ") m at t = ", t, " s; the grid covers ",
                                  f->extent(), " (no extrapolation, SPEC.md §9.10)"));
     }
   }
+  throw ParameterError(cat("a forcing grid does not cover a grain at t = ", t, " s"));
 }
 
+void Forcing::prepare(const Grains& g, double t) const {
+  const size_t n = g.size();
+  if (has_drag_ && wind_.active()) wind_.prepare(g.x.data(), g.y.data(), n, t);
+  if (has_drag_ && current_.active()) current_.prepare(g.x.data(), g.y.data(), n, t);
+  if (latitude_.active()) latitude_.prepare(g.x.data(), g.y.data(), n, t);
+  if (waves_.active()) waves_.prepare(t);
+}
+
+size_t Forcing::scratch_size() const { return waves_.active() ? waves_.scratch_size() : 0; }
+
 namespace {
-/// Adds the lifetime of a scope to a counter.
-struct ScopeTimer {
-  double& total;
-  std::int64_t& calls;
-  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
-  ~ScopeTimer() {
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    ++calls;
-  }
+
+/// The per-grain forcing of one block, after the fields and waves were sampled into arrays
+/// (u_a, u_w [m/s]; latitude [degrees]; surface slope; orbital current [m/s]).
+struct BlockInputs {
+  const double *r, *h, *m, *vx, *vy, *wz, *tx, *ty;
+  const double *uax, *uay, *uwx, *uwy, *lat, *s1, *s2, *ox, *oy;
+  double f_const;  // Coriolis parameter of a constant latitude [1/s]
+  double grav, rw;
 };
+
+/// The wave torque of one grain with the library's sine and cosine (tilts beyond the fast
+/// sine's range: a run about to fail; kept exact all the same), added to mx, my.
+void big_tilt_torque(const BlockInputs& in, size_t l, double& mx, double& my) {
+  const double r = in.r[l];
+  const double rho = in.m[l] / (kPi * r * r * in.h[l]);
+  const double c = 0.25 * kPi * 0.5 * (rho + in.rw) * in.grav * r * r * r * r;
+  const double sn1 = std::sin(in.tx[l]), cs1 = std::cos(in.tx[l]);
+  const double sn2 = std::sin(in.ty[l]), cs2 = std::cos(in.ty[l]);
+  mx -= c * (sn1 - in.s2[l] * cs1) / (cs1 + sn1 * in.s2[l]);
+  my -= c * (sn2 + in.s1[l] * cs2) / (cs2 - sn2 * in.s1[l]);
+}
+
 }  // namespace
+
+// The per-grain terms, once per instruction set (Simd.h).
+namespace forcing_isa {
+#define FLOES_SIMD_KERNELS "floes/forcing/ForcingKernels.inc"
+#include "floes/forcing/SimdVariants.inc"
+#undef FLOES_SIMD_KERNELS
+}  // namespace forcing_isa
+
+bool Forcing::add_block(const Grains& g, size_t i0, size_t n, double* scratch, double* fx,
+                        double* fy, double* mx, double* my, double* mz) const {
+  constexpr size_t B = kBlock;
+  const bool drag = has_drag_;
+  const bool coriolis = latitude_.active();
+  const bool lat_field = coriolis && latitude_.kind() != Field::Kind::Constant;
+  const bool waves = waves_.active();
+  const bool orbital = waves && drag;  // waves without drag act through their torque alone
+  alignas(64) double uax[B], uay[B], uwx[B], uwy[B], lat[B], s1[B], s2[B], ox[B], oy[B];
+  const double* x = g.x.data() + i0;
+  const double* y = g.y.data() + i0;
+  bool ok = true;
+  if (drag) {
+    ok &= wind_.sample_block(i0, n, x, y, uax, uay, isa_);  // an inactive field gives zeros
+    ok &= current_.sample_block(i0, n, x, y, uwx, uwy, isa_);
+    if (!orbital) {
+      std::fill(ox, ox + n, 0.0);
+      std::fill(oy, oy + n, 0.0);
+    }
+  }
+  if (lat_field) ok &= latitude_.sample_block(i0, n, x, y, lat, nullptr, isa_);
+  if (waves)
+    waves_.sample_block(n, x, y, g.r.data() + i0, orbital, scratch, s1, s2, ox, oy);
+  BlockInputs in{g.r.data() + i0, g.h.data() + i0, g.m.data() + i0, g.vx.data() + i0,
+                 g.vy.data() + i0, g.wz.data() + i0, g.tx.data() + i0, g.ty.data() + i0,
+                 uax, uay, uwx, uwy, lat, s1, s2, ox, oy, 0.0, 0.0, water_density()};
+  if (coriolis && !lat_field)
+    in.f_const = 2.0 * kEarthRotation * std::sin(latitude_.values()[0] * (kPi / 180.0));
+  if (waves) in.grav = waves_.gravity();
+  using namespace forcing_isa;
+  const int mask = (drag ? 1 : 0) | (coriolis ? 2 : 0) | (lat_field ? 4 : 0) | (waves ? 8 : 0);
+  if (mask == 0) return ok;
+  // tilts beyond the fast sine's range (a run about to fail): their torque is redone with the
+  // library's sines, from the torque-free moments
+  bool big_tilt = false;
+  if (waves)
+    for (size_t l = 0; l < n; ++l)
+      big_tilt |= !(std::abs(in.tx[l]) < fastmath::kSinCosMax) |
+                  !(std::abs(in.ty[l]) < fastmath::kSinCosMax);
+  alignas(64) double mx0[B], my0[B];
+  if (big_tilt) {
+    std::copy(mx, mx + n, mx0);
+    std::copy(my, my + n, my0);
+  }
+  FLOES_SIMD_DISPATCH(isa_, terms, mask, drag_, in, n, fx, fy, mx, my, mz);
+  if (big_tilt)
+    for (size_t l = 0; l < n; ++l) {
+      if (std::abs(in.tx[l]) < fastmath::kSinCosMax && std::abs(in.ty[l]) < fastmath::kSinCosMax)
+        continue;
+      mx[l] = mx0[l];
+      my[l] = my0[l];
+      big_tilt_torque(in, l, mx[l], my[l]);
+    }
+  return ok;
+}
 
 void Forcing::apply(Grains& g, double t) const {
   const size_t n = g.size();
   if (!any() || n == 0) return;
-  ScopeTimer timer{seconds_, calls_};
-  const bool drag = has_drag_;
-  const bool wind = drag && wind_.active();
-  const bool current = drag && current_.active();
-  const bool coriolis = latitude_.active();
-  const bool waves = waves_.active();
-  const bool orbital = waves && drag;  // waves without drag act through their torque alone
-
-  // Serial preparation: grid time weights, callbacks (which take the GIL), wave phases.
-  if (wind) wind_.prepare(g.x.data(), g.y.data(), n, t);
-  if (current) current_.prepare(g.x.data(), g.y.data(), n, t);
-  if (coriolis) latitude_.prepare(g.x.data(), g.y.data(), n, t);
-  if (waves) waves_.prepare(t, n);
-
-  const DragParams D = drag_;
-  const double rw = water_density();
-  const double grav = waves ? waves_.gravity() : 0.0;
-  const double deg = kPi / 180.0;
-  const bool lat_const = latitude_.kind() == Field::Kind::Constant;
-  const double f_const =
-      lat_const ? 2.0 * kEarthRotation * std::sin(latitude_.values()[0] * deg) : 0.0;
-  const std::int64_t N = static_cast<std::int64_t>(n);
-  const size_t nscratch = waves ? waves_.scratch_size() : 0;
+  prepare(g, t);
+  const std::int64_t nb = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
+  const size_t nscratch = scratch_size();
   int uncovered = 0;
-#pragma omp parallel reduction(| : uncovered) if (N > parallel_min())
+#pragma omp parallel reduction(| : uncovered) if (static_cast<std::int64_t>(n) > parallel_min())
   {
     std::vector<double> scratch(nscratch);
 #pragma omp for schedule(static)
-    for (std::int64_t ii = 0; ii < N; ++ii) {
-      const size_t i = static_cast<size_t>(ii);
-      const double x = g.x[i], y = g.y[i], r = g.r[i], h = g.h[i], m = g.m[i];
-      const double area = kPi * r * r;
-      const double rho = m / (area * h);  // the grain's material density
-      double fx = 0.0, fy = 0.0, mx = 0.0, my = 0.0, mz = 0.0;
-      WaveSample ws;
-      if (waves) waves_.sample(static_cast<Id>(i), x, y, r, orbital, scratch.data(), ws);
-      if (drag) {
-        double ua[2] = {0.0, 0.0}, uw[2] = {0.0, 0.0};
-        if (wind && !wind_.sample(i, x, y, ua)) {
-          uncovered = 1;
-          continue;
-        }
-        if (current && !current_.sample(i, x, y, uw)) {
-          uncovered = 1;
-          continue;
-        }
-        // Eq. 28: skin drag on the top, form drag on the freeboard edge
-        const double ca =
-            D.skin_air + (h / r) * ((D.water_density - rho) / D.water_density) * D.form_air;
-        const double sa = area * D.air_density * ca * std::sqrt(ua[0] * ua[0] + ua[1] * ua[1]);
-        // Eq. 29: relative to the water, the orbital current included (Sect. 6.3.2)
-        const double cw = D.skin_water + (h / r) * (rho / D.water_density) * D.form_water;
-        const double dux = uw[0] + ws.ux - g.vx[i], duy = uw[1] + ws.uy - g.vy[i];
-        const double sw = area * D.water_density * cw * std::sqrt(dux * dux + duy * duy);
-        fx += sa * ua[0] + sw * dux;
-        fy += sa * ua[1] + sw * duy;
-        // Eq. 30: water drag on the spin
-        mz -= 0.5 * kPi * r * r * r * r * D.water_density * cw * g.wz[i];
-      }
-      if (coriolis) {
-        double f = f_const;
-        if (!lat_const) {
-          double lat;
-          if (!latitude_.sample(i, x, y, &lat)) {
-            uncovered = 1;
-            continue;
-          }
-          double sl, cl;
-          fastmath::sincos(lat * deg, sl, cl);  // |lat| <= 90 degrees: well inside its range
-          f = 2.0 * kEarthRotation * sl;
-        }
-        // Eq. 23: F = -m f n x u, n x u = (-u_y, u_x)
-        fx += m * f * g.vy[i];
-        fy -= m * f * g.vx[i];
-      }
-      if (waves) {
-        // Eq. 34 in rotation angles (SPEC.md §5): M = -c tan(theta - theta_s) with
-        // theta_s = (atan s2, -atan s1), by tan(a - b) = (tan a - tan b)/(1 + tan a tan b)
-        const double c = 0.25 * kPi * 0.5 * (rho + rw) * grav * r * r * r * r;
-        const double t1 = fast_tan(g.tx[i]), t2 = fast_tan(g.ty[i]);
-        mx -= c * (t1 - ws.s2) / (1.0 + t1 * ws.s2);
-        my -= c * (t2 + ws.s1) / (1.0 - t2 * ws.s1);
-      }
-      if (drag || coriolis) {  // touch only the arrays a term writes (this loop is memory-bound)
-        g.fx[i] += fx;
-        g.fy[i] += fy;
-      }
-      if (waves) {
-        g.mx[i] += mx;
-        g.my[i] += my;
-      }
-      if (drag) g.mz[i] += mz;
+    for (std::int64_t b = 0; b < nb; ++b) {
+      const size_t i0 = static_cast<size_t>(b) * kBlock, m = std::min(kBlock, n - i0);
+      if (!add_block(g, i0, m, scratch.data(), g.fx.data() + i0, g.fy.data() + i0,
+                     g.mx.data() + i0, g.my.data() + i0, g.mz.data() + i0))
+        uncovered = 1;
     }
   }
   if (uncovered) report_uncovered(g, t);
@@ -229,16 +227,18 @@ void Forcing::heave_rate(const Grains& g, double t, std::vector<double>& zdot) c
     std::fill(zdot.begin(), zdot.end(), 0.0);
     return;
   }
-  ScopeTimer timer{seconds_, calls_};
-  waves_.prepare(t, n);
-  const std::int64_t N = static_cast<std::int64_t>(n);
+  waves_.prepare(t);
+  const std::int64_t nb = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
   const size_t nscratch = waves_.scratch_size();
-#pragma omp parallel if (N > parallel_min())
+#pragma omp parallel if (static_cast<std::int64_t>(n) > parallel_min())
   {
     std::vector<double> scratch(nscratch);
 #pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < N; ++i)
-      zdot[i] = waves_.heave(i, g.x[i], g.y[i], g.r[i], scratch.data());
+    for (std::int64_t b = 0; b < nb; ++b) {
+      const size_t i0 = static_cast<size_t>(b) * kBlock, m = std::min(kBlock, n - i0);
+      waves_.heave_block(m, g.x.data() + i0, g.y.data() + i0, g.r.data() + i0, scratch.data(),
+                         zdot.data() + i0);
+    }
   }
 }
 

@@ -1,11 +1,13 @@
 // External forcing of the grains (SPEC.md §5): air and water drag (Eqs. 28-30), Coriolis
 // (Eq. 23), wind and current fields, surface waves (Sect. 6.3: orbital current and wave torque,
-// Eq. 34 in rotation angles). Applied per grain after the pair forces are gathered: each grain's
+// Eq. 34 in rotation angles). Evaluated per block of grains inside the loop that gathers the
+// pair forces (Simulation::gather), so that the forces are written once per step: each grain's
 // external force depends on its own state only, so results stay bitwise identical for any
-// number of threads. With no terms set it adds nothing.
+// number of threads and any blocking. With no terms set it adds nothing.
 #pragma once
 
 #include "floes/forcing/Fields.h"
+#include "floes/forcing/Simd.h"
 #include "floes/forcing/Waves.h"
 #include "floes/state/Grains.h"
 
@@ -61,9 +63,32 @@ class Forcing {
   /// grid time cover, floating grains (density <= water density) when drag is set.
   void validate_for_run(const Grains& g, double t0, double t1) const;
 
-  /// Adds the external forces and moments at time t [s] to g.fx, fy, mx, my, mz, using the
-  /// current (half-step) velocities. Throws ParameterError if a grid does not cover a grain
-  /// (naming the grain, its position and the grid's extent) or the time.
+  /// Grains per block of add_block().
+  static constexpr size_t kBlock = 64;
+
+  /// An evaluation at time t [s] is prepare(g, t) (serial: grid time weights, callbacks, wave
+  /// phases), then add_block() over the grains (from any threads), then report_uncovered() if a
+  /// block returned false. Uses the current (half-step) velocities.
+  void prepare(const Grains& g, double t) const;
+  /// Doubles of per-thread scratch for add_block().
+  size_t scratch_size() const;
+  /// Adds the external forces and moments of the grains in storage positions [i0, i0 + n)
+  /// (n <= kBlock) to fx, fy, mx, my, mz [0..n). False if a grid does not cover one of them.
+  bool add_block(const Grains& g, size_t i0, size_t n, double* scratch, double* fx, double* fy,
+                 double* mx, double* my, double* mz) const;
+  /// Throws ParameterError naming the first grain (lowest id) that a grid does not cover, its
+  /// position and the grid's extent.
+  [[noreturn]] void report_uncovered(const Grains& g, double t) const;
+
+  /// The instruction-set variant of the per-grain kernels (Simd.h; the waves' is their own):
+  /// all give identical bits. set_isa clamps to what the CPU supports and returns the one used.
+  int isa() const { return isa_; }
+  int set_isa(int level) {
+    isa_ = simd::clamp_level(level);
+    return isa_;
+  }
+
+  /// prepare + add_block over all grains, adding to g.fx, fy, mx, my, mz (for direct users).
   void apply(Grains& g, double t) const;
 
   /// The fastest forcing mode [rad/s] for the stable time step: the wave tilt mode sqrt(c/I_x)
@@ -75,21 +100,12 @@ class Forcing {
   /// without waves. zdot is sized by the caller (g.size()).
   void heave_rate(const Grains& g, double t, std::vector<double>& zdot) const;
 
-  /// Wall-clock seconds spent in apply() and heave_rate() since the last reset, and the number
-  /// of calls (for benchmarks: the forcing's share of a step).
-  double seconds() const { return seconds_; }
-  std::int64_t calls() const { return calls_; }
-  void reset_timer() const { seconds_ = 0.0; calls_ = 0; }
-
  private:
-  void report_uncovered(const Grains& g, double t) const;
-
   bool has_drag_ = false;
   DragParams drag_;
   Field wind_, current_, latitude_;
   Waves waves_;
-  mutable double seconds_ = 0.0;
-  mutable std::int64_t calls_ = 0;
+  int isa_ = simd::best_level();
 };
 
 }  // namespace floes

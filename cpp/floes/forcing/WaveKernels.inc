@@ -1,295 +1,197 @@
-// The wave kernels (see Waves.h): included once per instruction set by Waves.cc, inside a
-// namespace named FLOES_WAVE_ISA and, for the SIMD variants, under #pragma GCC target. Every
-// variant performs the same IEEE operations in the same order (no contraction, no reassociation),
-// so they give identical bits; only the vector width differs.
+// The wave kernels (see Waves.h): compiled once per instruction set by Waves.cc through
+// SimdVariants.inc (see Simd.h), inside a namespace named FLOES_ISA.
+//
+// The kernels are vectorised across grains: each is written once on a type T that is either a
+// double (one grain) or vdouble (kLanes grains, one per lane: FLOES_LANES, the width of
+// the instruction set's registers). Lanes never mix, every
+// operation is elementwise IEEE (no contraction, no reassociation), so a grain's result is the
+// same bits whatever the instruction set, whichever grains share its lanes and however the
+// grains are split among threads.
 // NOLINT(build/header_guard): meant to be included several times.
 
-namespace FLOES_WAVE_ISA {
+namespace FLOES_ISA {
 
-/// s = sin(x), c = cos(x) elementwise: the vectorised kernel or the library.
-template <bool Fast>
-inline void trig_array(const double* __restrict x, double* __restrict s, double* __restrict c,
-                       size_t n) {
-  if constexpr (Fast) {
-    for (size_t j = 0; j < n; ++j) fastmath::sincos(x[j], s[j], c[j]);
-  } else {
-    for (size_t j = 0; j < n; ++j) {
-      s[j] = std::sin(x[j]);
-      c[j] = std::cos(x[j]);
-    }
-  }
+#include "floes/forcing/SinCos.inc"
+
+constexpr int kLanes = FLOES_LANES;
+typedef double vdouble __attribute__((vector_size(kLanes * sizeof(double))));
+
+/// Fused multiply-adds, rounded once: the same bits on every target (the instruction where
+/// there is one, std::fma otherwise), so the kernels may use them and still agree bitwise.
+FLOES_ALWAYS_INLINE double fmadd(double a, double b, double c) { return std::fma(a, b, c); }
+FLOES_ALWAYS_INLINE double fmsub(double a, double b, double c) { return std::fma(a, b, -c); }
+FLOES_ALWAYS_INLINE vdouble fmadd(const vdouble& a, const vdouble& b, const vdouble& c) {
+  return FLOES_FMADD(a, b, c);
 }
-
-/// One frequency row of the lattice sums, over the directions d (vectorised over d):
-/// w = z P = a exp(i psi); accumulate; z <- z q (the next wavenumber), and for the diameter slope
-/// X <- X qx, Y <- Y qy.
-template <bool DiameterSlope, bool DiskSlope, bool Current, bool Heave>
-inline void lattice_row(size_t nd, double* __restrict zr, double* __restrict zi,
-                        const double* __restrict qr, const double* __restrict qi,
-                        const double* __restrict Pr, const double* __restrict Pi,
-                        double* __restrict Xr, double* __restrict Xi,
-                        const double* __restrict QXr, const double* __restrict QXi,
-                        double* __restrict Yr, double* __restrict Yi,
-                        const double* __restrict QYr, const double* __restrict QYi,
-                        double* __restrict A1, double* __restrict A2, double* __restrict U,
-                        double* __restrict Z1, double* __restrict Z2, double Kf, double Hf,
-                        double Wf, double Gf) {
-  for (size_t d = 0; d < nd; ++d) {
-    const double wr = zr[d] * Pr[d] - zi[d] * Pi[d];  // a cos(psi)
-    const double wi = zr[d] * Pi[d] + zi[d] * Pr[d];  // a sin(psi)
-    if constexpr (DiameterSlope) {
-      A1[d] += wi * Xi[d];  // a sin(psi) sin(k_f c_d r)
-      A2[d] += wi * Yi[d];
-      const double nxr = Xr[d] * QXr[d] - Xi[d] * QXi[d];
-      Xi[d] = Xr[d] * QXi[d] + Xi[d] * QXr[d];
-      Xr[d] = nxr;
-      const double nyr = Yr[d] * QYr[d] - Yi[d] * QYi[d];
-      Yi[d] = Yr[d] * QYi[d] + Yi[d] * QYr[d];
-      Yr[d] = nyr;
-    }
-    if constexpr (DiskSlope) A1[d] += wi * Kf;
-    if constexpr (Current) U[d] += wr * Hf;
-    if constexpr (Heave) {
-      Z1[d] += wi * Wf;
-      Z2[d] += wr * Gf;
-    }
-    const double nzr = zr[d] * qr[d] - zi[d] * qi[d];
-    zi[d] = zr[d] * qi[d] + zi[d] * qr[d];
-    zr[d] = nzr;
-  }
+FLOES_ALWAYS_INLINE vdouble fmsub(const vdouble& a, const vdouble& b, const vdouble& c) {
+  return FLOES_FMADD(a, b, -c);  // negation is exact
 }
-
-/// z = q^m elementwise (complex, m >= 1) by binary powering: about 2 log2(m) multiplications.
-inline void cpow_array(size_t n, const double* __restrict qr, const double* __restrict qi, long m,
-                       double* __restrict zr, double* __restrict zi) {
-  for (size_t d = 0; d < n; ++d) {
-    double br = qr[d], bi = qi[d], rr = 1.0, ri = 0.0;
-    for (long e = m;;) {
-      if (e & 1) {
-        const double t = rr * br - ri * bi;
-        ri = rr * bi + ri * br;
-        rr = t;
-      }
-      e >>= 1;
-      if (e == 0) break;
-      const double t = br * br - bi * bi;
-      bi = 2.0 * br * bi;
-      br = t;
-    }
-    zr[d] = rr;
-    zi[d] = ri;
+struct FusedMadd {
+  template <class T>
+  static FLOES_ALWAYS_INLINE T madd(const T& a, const T& b, const T& c) {
+    return fmadd(a, b, c);
   }
+};
+
+/// The vectorisable sine and cosine (|x| <= kSinCosMax).
+struct FastTrig {
+  template <class T>
+  static FLOES_ALWAYS_INLINE void sc(const T& x, T& s, T& c) {
+    sincos_t<T, FusedMadd>(x, s, c);  // this target's copy
+  }
+};
+
+/// The library's (any x), for the rare grain far from the origin.
+struct LibTrig {
+  static FLOES_ALWAYS_INLINE void sc(double x, double& s, double& c) {
+    s = std::sin(x);
+    c = std::cos(x);
+  }
+};
+
+/// The disk factor 2 J1(z)/z (a table lookup per lane).
+FLOES_ALWAYS_INLINE void disk_factor(const fastmath::DiskFactor& J, double z, double& out) {
+  out = J(z);
 }
-
-/// The lattice's per-direction arguments: k0 s_d, dk s_d, k0 c_d r, dk c_d r, k0 s_d r, dk s_d r.
-inline void lattice_args(size_t nd, const double* __restrict cd, const double* __restrict sd,
-                         double x, double y, double r, double k0, double dk,
-                         double* __restrict arg) {
-  for (size_t d = 0; d < nd; ++d) {
-    const double s = x * cd[d] + y * sd[d];
-    arg[d] = k0 * s;
-    arg[nd + d] = dk * s;
-    arg[2 * nd + d] = k0 * (cd[d] * r);
-    arg[3 * nd + d] = dk * (cd[d] * r);
-    arg[4 * nd + d] = k0 * (sd[d] * r);
-    arg[5 * nd + d] = dk * (sd[d] * r);
-  }
-}
-
-
-// ------------------------------------------------------------------ direct path
-
-/// The time-independent factors of a grain of radius r, per component j (rows of n):
-/// Fx, Fy (slope: diameter sin(k_x r)/r, sin(k_y r)/r; disk k_x J, k_y J) and G (current and
-/// heave: diameter sin(kr)/(kr), disk J = 2 J1(kr)/(kr)).
-template <bool Disk>
-void radius_row(const WaveKernelData& K, double r, double* __restrict row, double* __restrict tmp) {
-  const size_t n = K.n;
-  double* __restrict Fx = row;
-  double* __restrict Fy = row + n;
-  double* __restrict Gk = row + 2 * n;
-  if constexpr (Disk) {
-    const auto& J = fastmath::DiskFactor::instance();
-    for (size_t j = 0; j < n; ++j) {
-      Gk[j] = J(K.k[j] * r);
-      Fx[j] = K.kx[j] * Gk[j];
-      Fy[j] = K.ky[j] * Gk[j];
-    }
-  } else {
-    double* __restrict arg = tmp;  // kx r, ky r, k r
-    double* __restrict S = tmp + 3 * n;
-    double* __restrict C = tmp + 6 * n;
-    for (size_t j = 0; j < n; ++j) {
-      arg[j] = K.kx[j] * r;
-      arg[n + j] = K.ky[j] * r;
-      arg[2 * n + j] = K.k[j] * r;
-    }
-    // a pure function of r (not of the position), so a cached row is what a fresh one would be
-    if (K.kmax * r < fastmath::kSinCosMax) trig_array<true>(arg, S, C, 3 * n);
-    else trig_array<false>(arg, S, C, 3 * n);
-    for (size_t j = 0; j < n; ++j) {
-      Fx[j] = S[j] / r;
-      Fy[j] = S[n + j] / r;
-      Gk[j] = S[2 * n + j] / arg[2 * n + j];
-    }
-  }
-}
-
-template <bool Disk, bool Slope, bool Current, bool Heave, bool Fast>
-void direct(const WaveKernelData& K, size_t slot, double x, double y, double r, double* scr,
-            double* out) {
-  const size_t n = K.n;
-  double* __restrict arg = scr;           // n: psi
-  double* __restrict S = scr + n;         // sin psi
-  double* __restrict C = scr + 2 * n;     // cos psi
-  const double* row = scr + 3 * n;        // radius factors (3 n)
-  if (K.use_rcache) {
-    const size_t stride = 3 * n + 1;
-    // by storage position: a row is a pure function of r, so after a re-sort a slot whose
-    // radius differs is simply recomputed
-    double* cached = K.rcache + slot * stride;
-    if (cached[stride - 1] != r) {  // first use, or the radius changed
-      radius_row<Disk>(K, r, cached, scr + 3 * n);
-      cached[stride - 1] = r;
-    }
-    row = cached;
-  } else {
-    radius_row<Disk>(K, r, scr + 3 * n, scr + 6 * n);
-  }
-  const double* __restrict kx = K.kx;
-  const double* __restrict ky = K.ky;
-  const double* __restrict c = K.c;
-  for (size_t j = 0; j < n; ++j) arg[j] = kx[j] * x + ky[j] * y + c[j];
-  trig_array<Fast>(arg, S, C, n);
-  const double* __restrict Fx = row;
-  const double* __restrict Fy = row + n;
-  const double* __restrict Gk = row + 2 * n;
-  double s1 = 0, s2 = 0, ux = 0, uy = 0, z1 = 0, z2 = 0;
-  for (size_t j = 0; j < n; ++j) {  // fixed order
-    if constexpr (Slope) {
-      const double as = K.a[j] * S[j];
-      s1 += as * Fx[j];
-      s2 += as * Fy[j];
-    }
-    if constexpr (Current) {
-      const double u = K.orb[j] * C[j] * Gk[j];
-      ux += u * K.ux[j];
-      uy += u * K.uy[j];
-    }
-    if constexpr (Heave) {
-      z1 += K.a[j] * K.w[j] * S[j] * Gk[j];
-      z2 += K.a[j] * C[j] * Gk[j];
-    }
-  }
-  // slope: diameter -(1/r) sum a sin(psi) sin(k_x r); disk -sum a k_x sin(psi) J(kr)
-  out[0] = -K.S * s1;
-  out[1] = -K.S * s2;
-  out[2] = K.S * ux;
-  out[3] = K.S * uy;
-  out[4] = K.S * z1 + K.dS * z2;
+FLOES_ALWAYS_INLINE void disk_factor(const fastmath::DiskFactor& J, const vdouble& z,
+                                     vdouble& out) {
+  for (int l = 0; l < kLanes; ++l) out[l] = J(z[l]);
 }
 
 // ------------------------------------------------------------------ lattice path
 
-template <bool Disk, bool Slope, bool Current, bool Heave, bool Fast>
-void on_lattice(const WaveKernelData& K, double x, double y, double r, double* scr, double* out) {
+/// (zr + i zi) = (qr + i qi)^m, m >= 1, by binary powering (about 2 log2 m products).
+template <class T>
+FLOES_ALWAYS_INLINE void cpow(const T& qr, const T& qi, long m, T& zr, T& zi) {
+  T br = qr, bi = qi;
+  long e = m;
+  for (; !(e & 1); e >>= 1) {  // the trailing zero bits: squarings
+    const T t = br * br - bi * bi;
+    bi = 2.0 * br * bi;
+    br = t;
+  }
+  zr = br;
+  zi = bi;
+  for (e >>= 1; e != 0; e >>= 1) {
+    const T t = br * br - bi * bi;
+    bi = 2.0 * br * bi;
+    br = t;
+    if (e & 1) {
+      const T u = zr * br - zi * bi;
+      zi = zr * bi + zi * br;
+      zr = u;
+    }
+  }
+}
+
+/// exp(i k0 v) and exp(i dk v): two sines, or one and a power when k0 = m dk.
+template <class T, class Trig>
+FLOES_ALWAYS_INLINE void first_terms(const WaveKernelData& K, const T& v, T& zr, T& zi, T& qr,
+                                     T& qi) {
+  Trig::sc(K.dk * v, qi, qr);
+  if (K.m > 0) cpow(qr, qi, K.m, zr, zi);
+  else Trig::sc(K.k0 * v, zi, zr);
+}
+
+/// Spectra on a wavenumber lattice k_f = k0 + f dk (f < nf) times nd directions (c_d, s_d):
+/// per grain and direction, exp(i k_f s) (s = x c_d + y s_d) follows from its first term by
+/// complex multiplication, and for the diameter slope sin(k_f c_d r) and sin(k_f s_d r) by the
+/// Chebyshev recurrence sin(k_{f+1} b) = 2 cos(dk b) sin(k_f b) - sin(k_{f-1} b) (absolute
+/// error below 1e-12 for 20 or so terms, whatever dk b). A few sines per direction (half as
+/// many when k0 = m dk, as Waves.jonswap lays the lattice out), a few products per component. G: scratch of 4 nf T. out: s1, s2, ux, uy, zdot.
+template <class T, class Trig, bool Disk, bool Slope, bool Current, bool Heave>
+void lattice(const WaveKernelData& K, const T& x, const T& y, const T& r, T* __restrict G,
+             T* __restrict out) {
   const size_t nd = K.nd, nf = K.nf;
   constexpr bool kXY = Slope && !Disk;  // the diameter slope needs exp(i k_f c_d r), ...s_d r
-  const size_t na = 6 * nd + nf;
-  double* __restrict arg = scr;
-  double* __restrict S = scr + na;
-  double* __restrict C = scr + 2 * na;
-  double* __restrict A1 = scr + 3 * na;  // accumulators per direction
-  double* __restrict A2 = A1 + nd;
-  double* __restrict U = A1 + 2 * nd;
-  double* __restrict Z1 = A1 + 3 * nd;
-  double* __restrict Z2 = A1 + 4 * nd;
-  double* __restrict G = A1 + 5 * nd;  // averaging factor per frequency
-  const double* __restrict cd = K.cd;
-  const double* __restrict sd = K.sd;
-  const double k0 = K.k0, dk = K.dk;
-  // exp(i arg) = C + i S in blocks of nd: [0] k0 s_d, [1] dk s_d, [2] k0 c_d r, [3] dk c_d r,
-  // [4] k0 s_d r, [5] dk s_d r; then nf values k_f r.
-  lattice_args(nd, cd, sd, x, y, r, k0, dk, arg);
-  std::fill(A1, A1 + 5 * nd, 0.0);
-  for (size_t f = 0; f < nf; ++f) arg[6 * nd + f] = K.kf[f] * r;
-  if (K.m > 0) {
-    // k0 = m dk: exp(i k0 v) = exp(i dk v)^m, 3 sines per direction instead of 6
-    const size_t nb = kXY ? 3 : 1;
-    for (size_t b = 0; b < nb; ++b)
-      trig_array<Fast>(arg + (2 * b + 1) * nd, S + (2 * b + 1) * nd, C + (2 * b + 1) * nd, nd);
-    for (size_t b = 0; b < nb; ++b)
-      cpow_array(nd, C + (2 * b + 1) * nd, S + (2 * b + 1) * nd, K.m, C + 2 * b * nd,
-                 S + 2 * b * nd);
-    if constexpr (!Disk) {
-      // exp(i k_f r) = exp(i dk r)^(m + f)
-      double qs, qc;
-      double one = dk * r;
-      trig_array<Fast>(&one, &qs, &qc, 1);
-      double pr, pi;
-      cpow_array(1, &qc, &qs, K.m, &pr, &pi);
-      for (size_t f = 0; f < nf; ++f) {
-        G[f] = pi / arg[6 * nd + f];
-        const double npr = pr * qc - pi * qs;
-        pi = pr * qs + pi * qc;
-        pr = npr;
-      }
-    }
-  } else {
-    if constexpr (kXY) {
-      trig_array<Fast>(arg, S, C, na);
-    } else {
-      trig_array<Fast>(arg, S, C, 2 * nd);
-      if constexpr (!Disk) trig_array<Fast>(arg + 6 * nd, S + 6 * nd, C + 6 * nd, nf);
-    }
-    if constexpr (!Disk)
-      for (size_t f = 0; f < nf; ++f) G[f] = S[6 * nd + f] / arg[6 * nd + f];
-  }
+  T* __restrict KG = G + nf;            // k_f G_f            (disk slope)
+  T* __restrict HG = G + 2 * nf;        // omega_f coth_f G_f (current)
+  T* __restrict WG = G + 3 * nf;        // omega_f G_f        (heave)
+  // the averaging factor per frequency: diameter sin(k_f r)/(k_f r), disk 2 J1(k_f r)/(k_f r)
   if constexpr (Disk) {
     const auto& J = fastmath::DiskFactor::instance();
-    for (size_t f = 0; f < nf; ++f) G[f] = J(arg[6 * nd + f]);
+    for (size_t f = 0; f < nf; ++f) disk_factor(J, K.kf[f] * r, G[f]);
+  } else if constexpr (Current || Heave) {
+    T ps, pc, qs, qc;
+    first_terms<T, Trig>(K, r, pc, ps, qc, qs);
+    const T inv_r = 1.0 / r;  // products, not divisions, per frequency
+    for (size_t f = 0; f < nf; ++f) {
+      G[f] = (ps * inv_r) * K.inv_kf[f];
+      const T npc = pc * qc - ps * qs;
+      ps = pc * qs + ps * qc;
+      pc = npc;
+    }
   }
-  double* __restrict zr = C;
-  double* __restrict zi = S;
-  const double* __restrict qr = C + nd;
-  const double* __restrict qi = S + nd;
-  double* __restrict Xr = C + 2 * nd;
-  double* __restrict Xi = S + 2 * nd;
-  const double* __restrict QXr = C + 3 * nd;
-  const double* __restrict QXi = S + 3 * nd;
-  double* __restrict Yr = C + 4 * nd;
-  double* __restrict Yi = S + 4 * nd;
-  const double* __restrict QYr = C + 5 * nd;
-  const double* __restrict QYi = S + 5 * nd;
   for (size_t f = 0; f < nf; ++f) {
-    const double* __restrict Pr = K.pr + f * nd;  // a exp(i (phi - omega t))
-    const double* __restrict Pi = K.pi + f * nd;
-    const double Kf = K.kf[f] * G[f];              // disk slope factor
-    const double Hf = K.wf[f] * K.cothf[f] * G[f];  // current factor
-    const double Wf = K.wf[f] * G[f], Gf = G[f];   // heave factors
-    lattice_row<kXY, Disk && Slope, Current, Heave>(nd, zr, zi, qr, qi, Pr, Pi, Xr, Xi, QXr, QXi,
-                                                     Yr, Yi, QYr, QYi, A1, A2, U, Z1, Z2, Kf, Hf,
-                                                     Wf, Gf);
+    if constexpr (Disk && Slope) KG[f] = K.kf[f] * G[f];
+    if constexpr (Current) HG[f] = (K.wf[f] * K.cothf[f]) * G[f];
+    if constexpr (Heave) WG[f] = K.wf[f] * G[f];
   }
-  double s1 = 0, s2 = 0, ux = 0, uy = 0, z1 = 0, z2 = 0;
-  for (size_t d = 0; d < nd; ++d) {  // fixed order
+  T s1{}, s2{}, ux{}, uy{}, z1{}, z2{};
+  for (size_t d = 0; d < nd; ++d) {
+    const double cd = K.cd[d], sd = K.sd[d];
+    const T s = x * cd + y * sd;
+    T zr, zi, qr, qi;  // exp(i k0 s), exp(i dk s)
+    first_terms<T, Trig>(K, s, zr, zi, qr, qi);
+    // sin(k_f a) for a = c_d r, s_d r: X1 the current term, X0 the previous, CX = 2 cos(dk a)
+    T X0{}, X1{}, CX{}, Y0{}, Y1{}, CY{};
     if constexpr (kXY) {
-      s1 += A1[d];
-      s2 += A2[d];
+      const T a = cd * r, b = sd * r;
+      T sa, ca, sq, cq;
+      first_terms<T, Trig>(K, a, ca, sa, cq, sq);
+      X1 = sa;
+      X0 = sa * cq - ca * sq;  // sin(k_{-1} a)
+      CX = 2.0 * cq;
+      first_terms<T, Trig>(K, b, ca, sa, cq, sq);
+      Y1 = sa;
+      Y0 = sa * cq - ca * sq;
+      CY = 2.0 * cq;
+    }
+    T A1{}, A2{}, U{}, Z1{}, Z2{};
+    for (size_t f = 0; f < nf; ++f) {
+      const T Pr = T{} + K.pr[f * nd + d], Pi = T{} + K.pi[f * nd + d];  // a exp(i(phi - w t))
+      const T wr = fmsub(zr, Pr, zi * Pi);  // a cos(psi)
+      const T wi = fmadd(zr, Pi, zi * Pr);  // a sin(psi)
+      if constexpr (kXY) {
+        A1 = fmadd(wi, X1, A1);  // a sin(psi) sin(k_f c_d r)
+        A2 = fmadd(wi, Y1, A2);
+        const T nx = fmsub(CX, X1, X0);
+        X0 = X1;
+        X1 = nx;
+        const T ny = fmsub(CY, Y1, Y0);
+        Y0 = Y1;
+        Y1 = ny;
+      }
+      if constexpr (Disk && Slope) A1 = fmadd(wi, KG[f], A1);
+      if constexpr (Current) U = fmadd(wr, HG[f], U);
+      if constexpr (Heave) {
+        Z1 = fmadd(wi, WG[f], Z1);
+        Z2 = fmadd(wr, G[f], Z2);
+      }
+      const T nzr = fmsub(zr, qr, zi * qi);
+      zi = fmadd(zr, qi, zi * qr);
+      zr = nzr;
+    }
+    if constexpr (kXY) {
+      s1 += A1;
+      s2 += A2;
     } else if constexpr (Slope) {
-      s1 += cd[d] * A1[d];
-      s2 += sd[d] * A1[d];
+      s1 += cd * A1;
+      s2 += sd * A1;
     }
     if constexpr (Current) {
-      ux += cd[d] * U[d];
-      uy += sd[d] * U[d];
+      ux += cd * U;
+      uy += sd * U;
     }
     if constexpr (Heave) {
-      z1 += Z1[d];
-      z2 += Z2[d];
+      z1 += Z1;
+      z2 += Z2;
     }
   }
-  const double sscale = Disk ? -K.S : -K.S / r;
+  // slope: diameter -(1/r) sum a sin(psi) sin(k_x r); disk -sum a k_x sin(psi) J(kr)
+  T sscale;
+  if constexpr (Disk) sscale = T{} - K.S;
+  else sscale = (-K.S) / r;
   out[0] = sscale * s1;
   out[1] = sscale * s2;
   out[2] = K.S * ux;
@@ -297,37 +199,131 @@ void on_lattice(const WaveKernelData& K, double x, double y, double r, double* s
   out[4] = K.S * z1 + K.dS * z2;
 }
 
+// ------------------------------------------------------------------ direct path
+
+/// Any list of components: per grain and component the phase's sine and cosine and the radius
+/// factors Fx, Fy (slope: diameter sin(k_x r)/r, sin(k_y r)/r; disk k_x J, k_y J) and G
+/// (current and heave: diameter sin(kr)/(kr), disk J = 2 J1(kr)/(kr)). No division per
+/// component: 1/r per grain and 1/k per component (divisions cost ten products in SIMD).
+template <class T, class Trig, bool Disk, bool Slope, bool Current, bool Heave>
+void direct(const WaveKernelData& K, const T& x, const T& y, const T& r, T* __restrict out) {
+  const size_t n = K.n;
+  [[maybe_unused]] const fastmath::DiskFactor* J =
+      Disk ? &fastmath::DiskFactor::instance() : nullptr;
+  [[maybe_unused]] const T inv_r = 1.0 / r;  // products, not divisions, per component
+  T s1{}, s2{}, ux{}, uy{}, z1{}, z2{};
+  for (size_t j = 0; j < n; ++j) {  // fixed order
+    T S, C;
+    Trig::sc(K.kx[j] * x + K.ky[j] * y + K.c[j], S, C);
+    T Fx{}, Fy{}, Gk{};
+    if constexpr (Disk) {
+      disk_factor(*J, K.k[j] * r, Gk);
+      Fx = K.kx[j] * Gk;
+      Fy = K.ky[j] * Gk;
+    } else {
+      T unused;
+      if constexpr (Slope) {
+        Trig::sc(K.kx[j] * r, Fx, unused);
+        Trig::sc(K.ky[j] * r, Fy, unused);
+        Fx = Fx * inv_r;
+        Fy = Fy * inv_r;
+      }
+      if constexpr (Current || Heave) {
+        Trig::sc(K.k[j] * r, Gk, unused);
+        Gk = (Gk * inv_r) * K.inv_k[j];
+      }
+    }
+    if constexpr (Slope) {
+      const T as = K.a[j] * S;
+      s1 += as * Fx;
+      s2 += as * Fy;
+    }
+    if constexpr (Current) {
+      const T u = K.orb[j] * C * Gk;
+      ux += u * K.ux[j];
+      uy += u * K.uy[j];
+    }
+    if constexpr (Heave) {
+      z1 += K.a[j] * K.w[j] * S * Gk;
+      z2 += K.a[j] * C * Gk;
+    }
+  }
+  out[0] = -K.S * s1;
+  out[1] = -K.S * s2;
+  out[2] = K.S * ux;
+  out[3] = K.S * uy;
+  out[4] = K.S * z1 + K.dS * z2;
+}
+
+// ------------------------------------------------------------------ blocks of grains
+
+template <class T, class Trig, bool Disk, bool Slope, bool Current, bool Heave>
+FLOES_ALWAYS_INLINE void one(const WaveKernelData& K, const T& x, const T& y, const T& r, T* G,
+                             T* out) {
+  if (K.nf > 0) lattice<T, Trig, Disk, Slope, Current, Heave>(K, x, y, r, G, out);
+  else direct<T, Trig, Disk, Slope, Current, Heave>(K, x, y, r, out);
+}
+
 template <bool Disk, bool Slope, bool Current, bool Heave>
-void dispatch_rule(const WaveKernelData& K, size_t slot, double x, double y, double r,
-                   double* scr, double* out) {
-  // The fast sine needs |argument| <= kSinCosMax: every argument is bounded by
-  // k_max (|x| + |y| + r) + pi.
-  const bool fast = K.kmax * (std::abs(x) + std::abs(y) + r) + 4.0 < fastmath::kSinCosMax;
-  if (K.nf > 0) {
-    if (fast) on_lattice<Disk, Slope, Current, Heave, true>(K, x, y, r, scr, out);
-    else on_lattice<Disk, Slope, Current, Heave, false>(K, x, y, r, scr, out);
-  } else {
-    if (fast) direct<Disk, Slope, Current, Heave, true>(K, slot, x, y, r, scr, out);
-    else direct<Disk, Slope, Current, Heave, false>(K, slot, x, y, r, scr, out);
+void block(const WaveKernelData& K, size_t n, const double* x, const double* y, const double* r,
+           double* scr, double* const* out) {
+  // scratch: 4 nf lanes (64-byte aligned) and 4 nf doubles
+  double* base = reinterpret_cast<double*>((reinterpret_cast<std::uintptr_t>(scr) + 63) & ~std::uintptr_t(63));
+  vdouble* G = reinterpret_cast<vdouble*>(base);
+  double* Gs = base + 4 * K.nf * kLanes;
+  for (size_t i0 = 0; i0 < n; i0 += kLanes) {
+    const size_t m = std::min<size_t>(kLanes, n - i0);
+    vdouble vx{}, vy{}, vr = vdouble{} + 1.0;  // idle lanes: a harmless grain at the origin
+    if (m == static_cast<size_t>(kLanes)) {
+      std::memcpy(&vx, x + i0, sizeof(vdouble));
+      std::memcpy(&vy, y + i0, sizeof(vdouble));
+      std::memcpy(&vr, r + i0, sizeof(vdouble));
+    } else {
+      for (size_t l = 0; l < m; ++l) {
+        vx[l] = x[i0 + l];
+        vy[l] = y[i0 + l];
+        vr[l] = r[i0 + l];
+      }
+    }
+    // every argument of the fast sine is bounded by k_max (|x| + |y| + r) + pi
+    const vdouble bound = K.kmax * (select(vx < 0.0, -vx, vx) + select(vy < 0.0, -vy, vy) + vr);
+    bool slow = false;
+    for (size_t l = 0; l < m; ++l) slow |= !(bound[l] + 4.0 < fastmath::kSinCosMax);
+    vdouble o[5];
+    one<vdouble, FastTrig, Disk, Slope, Current, Heave>(K, vx, vy, vr, G, o);
+    for (int q = 0; q < 5; ++q) {
+      if (out[q] == nullptr) continue;
+      if (m == static_cast<size_t>(kLanes)) std::memcpy(out[q] + i0, &o[q], sizeof(vdouble));
+      else
+        for (size_t l = 0; l < m; ++l) out[q][i0 + l] = o[q][l];
+    }
+    if (!slow) continue;
+    for (size_t l = 0; l < m; ++l) {  // lanes beyond the fast sine's range: the library
+      const size_t i = i0 + l;
+      if (K.kmax * (std::abs(x[i]) + std::abs(y[i]) + r[i]) + 4.0 < fastmath::kSinCosMax)
+        continue;
+      double so[5];
+      one<double, LibTrig, Disk, Slope, Current, Heave>(K, x[i], y[i], r[i], Gs, so);
+      for (int q = 0; q < 5; ++q)
+        if (out[q] != nullptr) out[q][i] = so[q];
+    }
   }
 }
 
 template <bool Slope, bool Current, bool Heave>
-void dispatch(const WaveKernelData& K, size_t slot, double x, double y, double r, double* scr,
-              double* out) {
-  if (K.disk)
-    dispatch_rule<true, Slope, Current, Heave>(K, slot, x, y, r, scr, out);
-  else
-    dispatch_rule<false, Slope, Current, Heave>(K, slot, x, y, r, scr, out);
+void by_rule(const WaveKernelData& K, size_t n, const double* x, const double* y,
+             const double* r, double* scr, double* const* out) {
+  if (K.disk) block<true, Slope, Current, Heave>(K, n, x, y, r, scr, out);
+  else block<false, Slope, Current, Heave>(K, n, x, y, r, scr, out);
 }
 
-/// The entry point of this variant: mode 0 slope, 1 slope and current, 2 heave; out[5] =
-/// (s1, s2, ux, uy, zdot).
-inline void evaluate(const WaveKernelData& K, int mode, size_t slot, double x, double y, double r,
-                     double* scr, double* out) {
-  if (mode == 0) dispatch<true, false, false>(K, slot, x, y, r, scr, out);
-  else if (mode == 1) dispatch<true, true, false>(K, slot, x, y, r, scr, out);
-  else dispatch<false, false, true>(K, slot, x, y, r, scr, out);
+/// The entry point of this variant, for n grains: mode 0 slope, 1 slope and current, 2 heave;
+/// out[5] = (s1, s2, ux, uy, zdot) arrays of n (nullptr: not wanted).
+inline void evaluate(const WaveKernelData& K, int mode, size_t n, const double* x,
+                     const double* y, const double* r, double* scr, double* const* out) {
+  if (mode == 0) by_rule<true, false, false>(K, n, x, y, r, scr, out);
+  else if (mode == 1) by_rule<true, true, false>(K, n, x, y, r, scr, out);
+  else by_rule<false, false, true>(K, n, x, y, r, scr, out);
 }
 
-}  // namespace FLOES_WAVE_ISA
+}  // namespace FLOES_ISA

@@ -1,9 +1,11 @@
 #include "floes/forcing/Waves.h"
 
 #include "floes/forcing/FastMath.h"
+#include "floes/forcing/Simd.h"
 
 #include <algorithm>
 
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 
@@ -15,54 +17,17 @@ constexpr double kTwoPi = 2.0 * kPi;
 
 }  // namespace
 
-// The kernels, once per instruction set. The SIMD variants are compiled under #pragma GCC
-// target and only ever called after a CPU check, so the library still runs on a baseline CPU.
+// The kernels, once per instruction set (Simd.h).
 namespace wave_isa {
-#define FLOES_WAVE_ISA generic
-#include "floes/forcing/WaveKernels.inc"
-#undef FLOES_WAVE_ISA
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define FLOES_WAVE_MULTI_ISA 1
-#pragma GCC push_options
-#pragma GCC target("avx2")
-#define FLOES_WAVE_ISA avx2
-#include "floes/forcing/WaveKernels.inc"
-#undef FLOES_WAVE_ISA
-#pragma GCC pop_options
-#pragma GCC push_options
-#pragma GCC target("avx512f")
-#define FLOES_WAVE_ISA avx512
-#include "floes/forcing/WaveKernels.inc"
-#undef FLOES_WAVE_ISA
-#pragma GCC pop_options
-#endif
+#define FLOES_SIMD_KERNELS "floes/forcing/WaveKernels.inc"
+#include "floes/forcing/SimdVariants.inc"
+#undef FLOES_SIMD_KERNELS
 }  // namespace wave_isa
 
-int Waves::best_isa() {
-  static const int best = [] {
-    int level = 0;
-#ifdef FLOES_WAVE_MULTI_ISA
-    __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx2")) level = 1;
-    if (__builtin_cpu_supports("avx512f")) level = 2;
-#endif
-    if (const char* e = std::getenv("FLOES_WAVE_ISA")) {
-      const int want = !std::strcmp(e, "generic") ? 0 : !std::strcmp(e, "avx2") ? 1 : 2;
-      level = std::min(level, want);
-    }
-    return level;
-  }();
-  return best;
-}
+int Waves::best_isa() { return simd::best_level(); }
 
 int Waves::set_isa(int level) {
-  int supported = 0;
-#ifdef FLOES_WAVE_MULTI_ISA
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx2")) supported = 1;
-  if (__builtin_cpu_supports("avx512f")) supported = 2;
-#endif
-  isa_ = std::max(0, std::min(level, supported));
+  isa_ = simd::clamp_level(level);
   return isa_;
 }
 
@@ -162,25 +127,19 @@ Waves::Waves(const WaveSpec& spec) : spec_(spec), isa_(best_isa()) {
     orb_[j] = w_[j] * a_[j] * coth;  // surface orbital speed (SPEC.md §9.9)
     kmax_ = std::max(kmax_, k);
   }
+  inv_k_.resize(n);
+  for (size_t j = 0; j < n; ++j) inv_k_[j] = 1.0 / k_[j];
   if (nf_ > 0) {
     kf_.resize(nf_);
     wf_.resize(nf_);
     cothf_.resize(nf_);
-    // directions padded to a multiple of 4 with zero amplitude: full vectors in the row loops
-    // (a zero term adds exactly nothing)
-    ndp_ = (nd_ + 3) / 4 * 4;
-    cd_.assign(ndp_, 1.0);
-    sd_.assign(ndp_, 0.0);
-    lpr_.assign(static_cast<size_t>(nf_) * ndp_, 0.0);
-    lpi_.assign(static_cast<size_t>(nf_) * ndp_, 0.0);
-    for (int d = 0; d < nd_; ++d) {
-      cd_[d] = ux_[d];
-      sd_[d] = uy_[d];
-    }
+    cd_.assign(ux_.begin(), ux_.begin() + nd_);
+    sd_.assign(uy_.begin(), uy_.begin() + nd_);
     for (int f = 0; f < nf_; ++f) {
       kf_[f] = k_[static_cast<size_t>(f) * nd_];
       wf_[f] = w_[static_cast<size_t>(f) * nd_];
       cothf_[f] = std::isfinite(H) ? 1.0 / std::tanh(kf_[f] * H) : 1.0;
+      inv_kf_.push_back(1.0 / kf_[f]);
       for (int d = 0; d < nd_; ++d) {
         const size_t j = static_cast<size_t>(f) * nd_ + d;
         if (!(w_[j] == wf_[f] && spec_.direction[j] == spec_.direction[d]))
@@ -192,7 +151,7 @@ Waves::Waves(const WaveSpec& spec) : spec_(spec), isa_(best_isa()) {
   }
   if (nf_ > 0 && dk_ > 0.0) {
     const double m = std::round(k0_ / dk_);
-    if (m >= 1.0 && m < 1e6 && std::abs(k0_ - m * dk_) <= 1e-12 * k0_) m_ = static_cast<long>(m);
+    if (m >= 1.0 && m <= 1024.0 && std::abs(k0_ - m * dk_) <= 1e-12 * k0_) m_ = static_cast<long>(m);
   }
   if (spec_.average == WaveAverage::Disk) (void)fastmath::DiskFactor::instance();
   c_.assign(n, 0.0);
@@ -220,7 +179,7 @@ double Waves::elevation(double x, double y, double t) const {
   return ramp_factor(t) * xi;
 }
 
-void Waves::prepare(double t, size_t n_ids) const {
+void Waves::prepare(double t) const {
   S_ = ramp_factor(t);
   dS_ = ramp_rate(t);
   for (size_t j = 0; j < a_.size(); ++j) {
@@ -238,75 +197,62 @@ void Waves::prepare(double t, size_t n_ids) const {
   K_.uy = uy_.data();
   K_.orb = orb_.data();
   K_.c = c_.data();
-  if (nf_ > 0) {
-    for (int f = 0; f < nf_; ++f)
-      for (int d = 0; d < nd_; ++d) {
-        lpr_[static_cast<size_t>(f) * ndp_ + d] = pr_[static_cast<size_t>(f) * nd_ + d];
-        lpi_[static_cast<size_t>(f) * ndp_ + d] = pi_[static_cast<size_t>(f) * nd_ + d];
-      }
-    K_.pr = lpr_.data();
-    K_.pi = lpi_.data();
-  } else {
-    K_.pr = pr_.data();
-    K_.pi = pi_.data();
-  }
+  K_.pr = pr_.data();
+  K_.pi = pi_.data();
   K_.S = S_;
   K_.dS = dS_;
   K_.kmax = kmax_;
   K_.nf = static_cast<size_t>(nf_);
-  K_.nd = static_cast<size_t>(ndp_);
-  K_.m = m_;
+  K_.nd = static_cast<size_t>(nd_);
   K_.k0 = k0_;
   K_.dk = dk_;
+  K_.m = m_;
   K_.kf = kf_.data();
   K_.wf = wf_.data();
   K_.cothf = cothf_.data();
   K_.cd = cd_.data();
   K_.sd = sd_.data();
+  K_.inv_k = inv_k_.data();
+  K_.inv_kf = inv_kf_.data();
   K_.disk = spec_.average == WaveAverage::Disk;
-  if (nf_ == 0) {
-    const size_t stride = 3 * a_.size() + 1;
-    use_rcache_ = n_ids * stride * sizeof(double) <= kRadiusCacheBytes;
-    if (use_rcache_ && rcache_.size() < n_ids * stride) {
-      const size_t old = rcache_.size() / stride;
-      rcache_.resize(n_ids * stride);
-      for (size_t i = old; i < n_ids; ++i) rcache_[i * stride + stride - 1] = -1.0;  // not yet
-    }
-  }
-  K_.rcache = rcache_.data();
-  K_.use_rcache = use_rcache_;
 }
 
 namespace {
-inline void evaluate(int isa, const WaveKernelData& K, int mode, size_t slot, double x, double y,
-                     double r, double* scr, double* out) {
-#ifdef FLOES_WAVE_MULTI_ISA
-  if (isa == 2) return wave_isa::avx512::evaluate(K, mode, slot, x, y, r, scr, out);
-  if (isa == 1) return wave_isa::avx2::evaluate(K, mode, slot, x, y, r, scr, out);
-#endif
-  (void)isa;
-  wave_isa::generic::evaluate(K, mode, slot, x, y, r, scr, out);
+inline void evaluate(int isa, const WaveKernelData& K, int mode, size_t n, const double* x,
+                     const double* y, const double* r, double* scr, double* const* out) {
+  using namespace wave_isa;
+  FLOES_SIMD_DISPATCH(isa, evaluate, K, mode, n, x, y, r, scr, out);
 }
 }  // namespace
 
 size_t Waves::scratch_size() const {
-  return std::max<size_t>(15 * a_.size(), 23 * static_cast<size_t>(ndp_) + 4 * nf_) + 8;
+  return 4 * static_cast<size_t>(nf_) * (8 + 1) + 8;  // up to 8 lanes, + 8: alignment
 }
 
-void Waves::sample(Id slot, double x, double y, double r, bool want_current, double* scr,
+void Waves::sample_block(size_t n, const double* x, const double* y, const double* r,
+                         bool want_current, double* scr, double* s1, double* s2, double* ux,
+                         double* uy) const {
+  double* const out[5] = {s1, s2, want_current ? ux : nullptr, want_current ? uy : nullptr,
+                          nullptr};
+  evaluate(isa_, K_, want_current ? 1 : 0, n, x, y, r, scr, out);
+}
+
+void Waves::heave_block(size_t n, const double* x, const double* y, const double* r,
+                        double* scr, double* zdot) const {
+  double* const out[5] = {nullptr, nullptr, nullptr, nullptr, zdot};
+  evaluate(isa_, K_, 2, n, x, y, r, scr, out);
+}
+
+void Waves::sample(double x, double y, double r, bool want_current, double* scr,
                    WaveSample& s) const {
-  double out[5];
-  evaluate(isa_, K_, want_current ? 1 : 0, static_cast<size_t>(slot), x, y, r, scr, out);
-  s.s1 = out[0];
-  s.s2 = out[1];
-  s.ux = want_current ? out[2] : 0.0;
-  s.uy = want_current ? out[3] : 0.0;
+  s = WaveSample();
+  sample_block(1, &x, &y, &r, want_current, scr, &s.s1, &s.s2, &s.ux, &s.uy);
 }
 
-double Waves::heave(Id slot, double x, double y, double r, double* scr) const {
-  double out[5];
-  evaluate(isa_, K_, 2, static_cast<size_t>(slot), x, y, r, scr, out);
-  return out[4];
+double Waves::heave(double x, double y, double r, double* scr) const {
+  double z = 0.0;
+  heave_block(1, &x, &y, &r, scr, &z);
+  return z;
 }
 
 }  // namespace floes

@@ -11,7 +11,8 @@
 // lattice one for spectra discretised on a uniform wavenumber grid k_f = k0 + f dk times a set
 // of directions (Waves.jonswap's default), where exp(i k_f s) follows from exp(i k0 s) by the
 // recurrence z <- z exp(i dk s): per grain and direction a few sines, per component a few
-// multiplications.
+// multiplications. Both are vectorised across grains (WaveKernels.inc): blocks of grains are
+// evaluated lane by lane, each grain's bits independent of its neighbours in the block.
 #pragma once
 
 #include "floes/common.h"
@@ -53,13 +54,12 @@ struct WaveKernelData {
                *ux = nullptr, *uy = nullptr, *orb = nullptr, *c = nullptr, *pr = nullptr,
                *pi = nullptr;
   double S = 1.0, dS = 0.0, kmax = 0.0;
-  size_t nf = 0, nd = 0;  // lattice (nf = 0: none)
-  long m = 0;
+  size_t nf = 0, nd = 0;  // lattice (nf = 0: none); pr, pi by f * nd + d
   double k0 = 0.0, dk = 0.0;
+  long m = 0;  // k0 = m dk (an integer m >= 1), else 0
   const double *kf = nullptr, *wf = nullptr, *cothf = nullptr, *cd = nullptr, *sd = nullptr;
+  const double *inv_k = nullptr, *inv_kf = nullptr;  // 1/k per component and per frequency
   bool disk = false;
-  double* rcache = nullptr;
-  bool use_rcache = false;
 };
 
 /// Solves omega^2 = g k tanh(k H) for k (H infinite: k = omega^2 / g) [rad/m].
@@ -83,22 +83,27 @@ class Waves {
   /// Surface elevation at a point (no averaging), ramp included [m].
   double elevation(double x, double y, double t) const;
 
-  /// Serial per-evaluation set-up at time t for n grains (component phases, ramp, the per-grain
-  /// radius cache). Call before sample() and heave().
-  void prepare(double t, size_t n) const;
-  /// Doubles of per-thread scratch that sample() and heave() need.
+  /// Serial per-evaluation set-up at time t (component phases, ramp). Call before sample()
+  /// and heave() and their block forms.
+  void prepare(double t) const;
+  /// Doubles of per-thread scratch that the evaluations need.
   size_t scratch_size() const;
-  /// Slope and (if want_current) orbital current seen by the grain in storage slot `slot`
-  /// (0 .. n-1: it keys the radius cache) of radius r at (x, y).
-  void sample(Id slot, double x, double y, double r, bool want_current, double* scratch,
+  /// Slope and (if want_current) orbital current seen by n grains of radii r at (x, y): s1, s2
+  /// and ux, uy (nullptr unless want_current) are arrays of n. Thread-safe after prepare().
+  void sample_block(size_t n, const double* x, const double* y, const double* r,
+                    bool want_current, double* scratch, double* s1, double* s2, double* ux,
+                    double* uy) const;
+  /// d(xi_bar)/dt of n grains, with the averaging rule and the ramp's rate, into zdot[n].
+  void heave_block(size_t n, const double* x, const double* y, const double* r, double* scratch,
+                   double* zdot) const;
+  /// One grain: the same bits as in a block.
+  void sample(double x, double y, double r, bool want_current, double* scratch,
               WaveSample& out) const;
-  /// d(xi_bar)/dt at (x, y) for the grain in storage slot `slot` of radius r, with the averaging
-  /// rule and the ramp's rate.
-  double heave(Id slot, double x, double y, double r, double* scratch) const;
+  double heave(double x, double y, double r, double* scratch) const;
 
   /// The instruction-set variant of the kernels: 0 generic (the build's baseline), 1 AVX2,
   /// 2 AVX-512F (x86-64 with GCC or Clang). All give identical results; the default is the best
-  /// the CPU supports, or FLOES_WAVE_ISA=generic|avx2|avx512 from the environment.
+  /// the CPU supports, or FLOES_SIMD=generic|avx2|avx512 from the environment (Simd.h).
   int isa() const { return isa_; }
   /// Selects a variant (clamped to what the CPU supports); returns the one in use.
   int set_isa(int level);
@@ -109,23 +114,17 @@ class Waves {
   int isa_ = 0;
   // per component
   std::vector<double> a_, w_, k_, kx_, ky_, ux_, uy_, orb_;  // orb_ = omega a coth(kH) [m/s]
+  std::vector<double> inv_k_;
   double kmax_ = 0.0;
-  // lattice: nf frequencies x nd directions; k0 = m dk for an integer m > 0 lets exp(i k0 s)
-  // follow from exp(i dk s) by powering (m_ = 0: not so)
-  int nf_ = 0, nd_ = 0, ndp_ = 0;  // ndp_: nd_ padded for the row loops
-  long m_ = 0;
+  // lattice: nf frequencies x nd directions
+  int nf_ = 0, nd_ = 0;
   double k0_ = 0.0, dk_ = 0.0;
-  std::vector<double> kf_, wf_, cothf_, cd_, sd_;
-  // per evaluation (prepare): phase phi_n - omega_n t reduced to [-pi, pi], and for the lattice
+  long m_ = 0;  // k0 = m dk: exp(i k0 v) = exp(i dk v)^m (m_ = 0: not so)
+  std::vector<double> kf_, wf_, cothf_, cd_, sd_, inv_kf_;
+  // per evaluation (prepare): phase phi_n - omega_n t reduced to [-pi, pi], and
   // a_n exp(i (phi_n - omega_n t))
-  mutable std::vector<double> c_, pr_, pi_, lpr_, lpi_;  // lpr_, lpi_: pr_, pi_ on padded rows
+  mutable std::vector<double> c_, pr_, pi_;
   mutable double S_ = 1.0, dS_ = 0.0;
-  // direct path: per storage slot, the time-independent radius factors of every component
-  // (3 n values and the radius they were computed for: a pure function of r), when they fit in
-  // kRadiusCacheBytes
-  static constexpr size_t kRadiusCacheBytes = 64u << 20;
-  mutable std::vector<double> rcache_;
-  mutable bool use_rcache_ = false;
   mutable WaveKernelData K_;  // views of the above for the kernels, refreshed by prepare()
 };
 

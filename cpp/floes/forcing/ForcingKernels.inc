@@ -1,0 +1,86 @@
+// The per-grain forcing terms of a block (see Forcing.h): drag (Eqs. 28-30), Coriolis (Eq. 23)
+// and the wave torque (Eq. 34), after the fields and waves were sampled into arrays. Compiled
+// once per instruction set by Forcing.cc through SimdVariants.inc (see Simd.h), inside a
+// namespace named FLOES_ISA: plain loops that the compiler vectorises for that target (no
+// contraction, no reassociation: the same bits on every one). One template per combination of
+// terms, so that each loop is branch-free.
+// NOLINT(build/header_guard): meant to be included several times.
+
+namespace FLOES_ISA {
+
+template <bool Drag, bool Coriolis, bool LatField, bool Waves>
+void block_terms(const DragParams& D, const BlockInputs& in, size_t n, double* __restrict fx,
+                 double* __restrict fy, double* __restrict mx, double* __restrict my,
+                 double* __restrict mz) {
+  const double deg = kPi / 180.0;
+  for (size_t l = 0; l < n; ++l) {
+    const double r = in.r[l], h = in.h[l], m = in.m[l];
+    const double area = kPi * r * r;
+    const double rho = m / (area * h);  // the grain's material density
+    double ex = 0.0, ey = 0.0;
+    if constexpr (Drag) {
+      const double ua0 = in.uax[l], ua1 = in.uay[l];
+      // Eq. 28: skin drag on the top, form drag on the freeboard edge
+      const double ca =
+          D.skin_air + (h / r) * ((D.water_density - rho) / D.water_density) * D.form_air;
+      const double sa = area * D.air_density * ca * std::sqrt(ua0 * ua0 + ua1 * ua1);
+      // Eq. 29: relative to the water, the orbital current included (Sect. 6.3.2)
+      const double cw = D.skin_water + (h / r) * (rho / D.water_density) * D.form_water;
+      const double dux = in.uwx[l] + in.ox[l] - in.vx[l], duy = in.uwy[l] + in.oy[l] - in.vy[l];
+      const double sw = area * D.water_density * cw * std::sqrt(dux * dux + duy * duy);
+      ex += sa * ua0 + sw * dux;
+      ey += sa * ua1 + sw * duy;
+      // Eq. 30: water drag on the spin
+      mz[l] -= 0.5 * kPi * r * r * r * r * D.water_density * cw * in.wz[l];
+    }
+    if constexpr (Coriolis) {
+      double f = in.f_const;
+      if constexpr (LatField) {
+        double sl, cl;
+        fastmath::sincos(in.lat[l] * deg, sl, cl);  // |lat| <= 90 degrees: well inside
+        f = 2.0 * Forcing::kEarthRotation * sl;
+      }
+      // Eq. 23: F = -m f n x u, n x u = (-u_y, u_x)
+      ex += m * f * in.vy[l];
+      ey -= m * f * in.vx[l];
+    }
+    if constexpr (Drag || Coriolis) {
+      fx[l] += ex;
+      fy[l] += ey;
+    }
+    if constexpr (Waves) {
+      // Eq. 34 in rotation angles (SPEC.md §5): M = -c tan(theta - theta_s) with
+      // theta_s = (atan s2, -atan s1)
+      const double c = 0.25 * kPi * 0.5 * (rho + in.rw) * in.grav * r * r * r * r;
+      const double a1 = in.tx[l], a2 = in.ty[l];
+      double sn1, cs1, sn2, cs2;
+      fastmath::sincos(a1, sn1, cs1);
+      fastmath::sincos(a2, sn2, cs2);
+      // (tan a - tan b)/(1 + tan a tan b) with tan a = sin a / cos a: one division, not two
+      mx[l] -= c * (sn1 - in.s2[l] * cs1) / (cs1 + sn1 * in.s2[l]);
+      my[l] -= c * (sn2 + in.s1[l] * cs2) / (cs2 - sn2 * in.s1[l]);
+    }
+  }
+}
+
+using BlockFn = void (*)(const DragParams&, const BlockInputs&, size_t, double*, double*, double*,
+                         double*, double*);
+
+template <int Mask>
+constexpr BlockFn block_fn() {
+  return &block_terms<(Mask & 1) != 0, (Mask & 2) != 0, (Mask & 4) != 0, (Mask & 8) != 0>;
+}
+
+/// Adds the terms of `mask` (1 drag, 2 Coriolis, 4 latitude field, 8 waves) to fx .. mz[0..n)
+/// (the torque with the fast sine: tilts beyond its range are the caller's to redo).
+inline void terms(int mask, const DragParams& D, const BlockInputs& in, size_t n, double* fx,
+                  double* fy, double* mx, double* my, double* mz) {
+  static constexpr BlockFn kFns[16] = {
+      block_fn<0>(),  block_fn<1>(),  block_fn<2>(),  block_fn<3>(),
+      block_fn<4>(),  block_fn<5>(),  block_fn<6>(),  block_fn<7>(),
+      block_fn<8>(),  block_fn<9>(),  block_fn<10>(), block_fn<11>(),
+      block_fn<12>(), block_fn<13>(), block_fn<14>(), block_fn<15>()};
+  kFns[mask](D, in, n, fx, fy, mx, my, mz);
+}
+
+}  // namespace FLOES_ISA

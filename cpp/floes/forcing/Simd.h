@@ -1,0 +1,43 @@
+// Instruction-set variants of the forcing kernels (waves, grids, drag and torque). Each kernel
+// file is compiled once per variant (SimdVariants.inc): the baseline ("generic", whatever the
+// build targets), AVX2 + FMA and AVX-512 (F + DQ) on x86-64 with GCC or Clang. A variant is only
+// called after a CPU check, so the library still runs on a baseline CPU.
+//
+// Every variant performs the same IEEE operations per grain in the same order (no contraction,
+// no reassociation; fused multiply-adds only where written, and then correctly rounded on every
+// target), so all give identical bits; only the vector width differs.
+#pragma once
+
+#include <cmath>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>  // the SIMD variants' fused multiply-adds
+#endif
+
+#if defined(__GNUC__) || defined(__clang__)
+#define FLOES_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define FLOES_ALWAYS_INLINE inline
+#endif
+
+namespace floes::simd {
+
+/// 0 generic, 1 AVX2 + FMA, 2 AVX-512: the best the CPU supports, limited by
+/// FLOES_SIMD=generic|avx2|avx512 from the environment (read once).
+int best_level();
+/// The best level the CPU supports (ignoring FLOES_SIMD).
+int supported_level();
+/// level clamped to [0, supported_level()].
+int clamp_level(int level);
+
+/// The baseline's fused multiply-add on vector lanes: std::fma per lane, correctly rounded, so
+/// the same bits as the instruction of the SIMD variants.
+template <class V>
+FLOES_ALWAYS_INLINE V lanes_fma(const V& a, const V& b, const V& c) {
+  V out;
+  for (int l = 0; l < static_cast<int>(sizeof(V) / sizeof(double)); ++l)
+    out[l] = std::fma(a[l], b[l], c[l]);
+  return out;
+}
+
+}  // namespace floes::simd

@@ -1,0 +1,56 @@
+// The branch-free sine and cosine (see FastMath.h), on a double or on GCC vector lanes. Included
+// by FastMath.h (namespace floes::fastmath) and by WaveKernels.inc once per instruction set.
+// NOLINT(build/header_guard): meant to be included several times.
+
+/// m ? a : b, for a double or elementwise for GCC vector lanes (m from a comparison).
+template <class M, class V>
+FLOES_ALWAYS_INLINE V select(M m, V a, V b) {
+  return m ? a : b;
+}
+
+/// a * b + c with two roundings (the default of sincos_t).
+struct PlainMadd {
+  template <class T>
+  static FLOES_ALWAYS_INLINE T madd(const T& a, const T& b, const T& c) {
+    return a * b + c;
+  }
+};
+
+/// sin and cos of x for |x| <= kSinCosMax, to about 1-2 ulp, on a double or on lanes (the same
+/// operations either way). Written without branches and library calls so that it vectorises.
+/// M::madd(a, b, c) is a * b + c: PlainMadd, or a fused multiply-add where the caller has one
+/// that gives the same bits on every target.
+template <class T, class M = PlainMadd>
+FLOES_ALWAYS_INLINE void sincos_t(T x, T& s, T& c) {
+  constexpr double kTwoOverPi = 0.6366197723675814;
+  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: (v + kRound) - kRound = rint(v)
+  constexpr double kP1 = 1.5707963267341256;     // pi/2 = kP1 + kP2 + kP3 (+ 1e-37)
+  constexpr double kP2 = 6.077100506303966e-11;
+  constexpr double kP3 = 2.0222662487959506e-21;
+  const T zero{};
+  const T q = (x * kTwoOverPi + kRound) - kRound;  // nearest multiple of pi/2
+  const T r = ((x - q * kP1) - q * kP2) - q * kP3;  // r in [-pi/4, pi/4]
+  const T z = r * r;
+  // Taylor series on [-pi/4, pi/4] by Horner's rule: the first neglected terms are < 5e-17.
+  T ps = M::madd(z, zero + (-1.0 / 1307674368000.0), zero + 1.0 / 6227020800.0);
+  ps = M::madd(z, ps, zero + (-1.0 / 39916800.0));
+  ps = M::madd(z, ps, zero + 1.0 / 362880.0);
+  ps = M::madd(z, ps, zero + (-1.0 / 5040.0));
+  ps = M::madd(z, ps, zero + 1.0 / 120.0);
+  ps = M::madd(z, ps, zero + (-1.0 / 6.0));
+  const T sp = M::madd(r * z, ps, r);
+  T pc = M::madd(z, zero + 1.0 / 20922789888000.0, zero + (-1.0 / 87178291200.0));
+  pc = M::madd(z, pc, zero + 1.0 / 479001600.0);
+  pc = M::madd(z, pc, zero + (-1.0 / 3628800.0));
+  pc = M::madd(z, pc, zero + 1.0 / 40320.0);
+  pc = M::madd(z, pc, zero + (-1.0 / 720.0));
+  pc = M::madd(z, pc, zero + 1.0 / 24.0);
+  const T cp = M::madd(z * z, pc, 1.0 - 0.5 * z);
+  // quadrant q mod 4 as a value in {-2, -1, 0, 1, 2}
+  const T q4 = q - 4.0 * ((q * 0.25 + kRound) - kRound);
+  const auto odd = (q4 == 1.0) | (q4 == -1.0);
+  const T ss = select(odd, cp, sp);
+  const T cc = select(odd, sp, cp);
+  s = select((q4 > 1.5) | (q4 < -0.5), -ss, ss);  // quadrants 2, -2, -1
+  c = select((q4 > 0.5) | (q4 < -1.5), -cc, cc);  // quadrants 1, 2, -2
+}
