@@ -361,6 +361,7 @@ TEST_CASE("a block of grains gives each grain the bits it gets alone") {
     r.push_back(0.5 + 3.1 * i);
   }
   x[13] = 3.0e7;  // k_max |x| > kSinCosMax
+  r[5] = 900.0;    // k r > 32: the disk factor beyond its table (the library's Bessel function)
   for (bool lattice : {true, false})
     for (WaveAverage avg : {WaveAverage::Diameter, WaveAverage::Disk})
       for (int level = 0; level <= 2; ++level) {

@@ -49,13 +49,21 @@ class DiskFactor {
     if (!(z < kZMax)) return exact(z);
     const double u = z * kPerUnit;
     const int k = static_cast<int>(u);
-    const double t = u - k;
-    const double f0 = f_[k], f1 = f_[k + 1];
-    const double d0 = d_[k], d1 = d_[k + 1];  // derivatives times the node spacing
-    const double t2 = t * t, t3 = t2 * t;
+    return hermite(u - k, f_[k], f_[k + 1], d_[k], d_[k + 1]);
+  }
+
+  /// The cubic Hermite interpolant at t in [0, 1] between nodes (f0, d0) and (f1, d1), the
+  /// derivatives times the node spacing (on a double or on vector lanes: the same operations).
+  template <class T>
+  static FLOES_ALWAYS_INLINE T hermite(const T& t, const T& f0, const T& f1, const T& d0,
+                                       const T& d1) {
+    const T t2 = t * t, t3 = t2 * t;
     return (2 * t3 - 3 * t2 + 1) * f0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * f1 +
            (t3 - t2) * d1;
   }
+  /// The node values and scaled derivatives (kZMax kPerUnit + 2 of each).
+  const double* values() const { return f_.data(); }
+  const double* derivatives() const { return d_.data(); }
 
  private:
   DiskFactor() {

@@ -13,10 +13,31 @@ namespace grid_isa {
 #undef FLOES_SIMD_KERNELS
 }  // namespace grid_isa
 
-bool sample_grid_block(const GridView& view, int components, size_t n, const double* x,
-                       const double* y, double* const* out, int level) {
+bool locate_grid_block(const GridView& view, size_t n, const double* x, const double* y,
+                       std::int64_t* base, double* wx, double* wy, int level) {
   using namespace grid_isa;
-  return FLOES_SIMD_DISPATCH(level, sample, view, components, n, x, y, out);
+  return FLOES_SIMD_DISPATCH(level, locate, view, n, x, y, base, wx, wy);
+}
+
+void interp_grid_block(const GridView& view, int c, size_t n, const std::int64_t* base,
+                       const double* wx, const double* wy, double* out, int level) {
+  using namespace grid_isa;
+  FLOES_SIMD_DISPATCH(level, interp, view, c, n, base, wx, wy, out);
+}
+
+bool Field::sample_grid(size_t n, const double* x, const double* y, double* const* out,
+                        int level) const {
+  constexpr size_t kChunk = 64;
+  alignas(64) std::int64_t base[kChunk];
+  alignas(64) double wx[kChunk], wy[kChunk];
+  bool ok = true;
+  for (size_t i0 = 0; i0 < n; i0 += kChunk) {
+    const size_t m = std::min(kChunk, n - i0);
+    ok &= locate_grid_block(view_, m, x + i0, y + i0, base, wx, wy, level);
+    for (int c = 0; c < ncomp_; ++c)
+      interp_grid_block(view_, c, m, base, wx, wy, out[c] + i0, level);
+  }
+  return ok;
 }
 
 namespace {

@@ -10,6 +10,7 @@
 #include "floes/forcing/Simd.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -44,11 +45,20 @@ struct GridView {
   double tw = 0.0;
 };
 
-/// Samples a grid at n points (x, y) into out[c][0..n), c < components; false if one of them is
-/// outside the grid (its value is then the grid's value at its corner). Vectorised per
-/// instruction set (Simd.h); the same bits on every one.
-bool sample_grid_block(const GridView& view, int components, size_t n, const double* x,
-                       const double* y, double* const* out, int level);
+/// Where n points fall in a grid (its spatial axes): the lower-left node of each as an offset
+/// into a component's plane, and the weights of the next nodes in x and y. False if one of them
+/// is outside the grid (it is then placed at the first node). Vectorised per instruction set
+/// (Simd.h, `level`); the same bits on every one.
+bool locate_grid_block(const GridView& view, size_t n, const double* x, const double* y,
+                       std::int64_t* base, double* wx, double* wy, int level);
+/// Component c of the grid at n located points, into out[0..n).
+void interp_grid_block(const GridView& view, int c, size_t n, const std::int64_t* base,
+                       const double* wx, const double* wy, double* out, int level);
+/// Whether two grids have the same spatial axes (then one location serves both).
+inline bool same_axes(const GridView& a, const GridView& b) {
+  return a.x0 == b.x0 && a.inv_dx == b.inv_dx && a.nx == b.nx && a.y0 == b.y0 &&
+         a.inv_dy == b.inv_dy && a.ny == b.ny;
+}
 
 class Field {
  public:
@@ -107,13 +117,18 @@ class Field {
           std::copy(buf_.begin() + c * nbuf_ + i0, buf_.begin() + c * nbuf_ + i0 + n, out[c]);
         return true;
       case Kind::Grid:
-        return sample_grid_block(view_, ncomp_, n, x, y, out, level);
+        return sample_grid(n, x, y, out, level);
     }
     return true;
   }
 
+  /// The prepared grid (a grid, after prepare()).
+  const GridView& grid_view() const { return view_; }
+
  private:
   void set_view() const;
+  bool sample_grid(size_t n, const double* x, const double* y, double* const* out,
+                   int level) const;
 
   Kind kind_ = Kind::None;
   std::string name_;
@@ -130,7 +145,7 @@ class Field {
   mutable AxisWeight tw_;  // time record and weight of the next one
   mutable int tk1_ = 0;     // the next record (tw_.k when there is one record)
   // the field interpolated in time on the whole grid (when that is cheaper than per sample), or
-  // nullptr: sample_grid interpolates its four nodes
+  // nullptr: the grid kernel interpolates its four nodes in time
   mutable std::vector<double> plane_;
   mutable const double* cur_ = nullptr;
   mutable GridView view_;  // set by prepare()

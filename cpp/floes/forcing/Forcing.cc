@@ -141,15 +141,39 @@ bool Forcing::add_block(const Grains& g, size_t i0, size_t n, double* scratch, d
   const double* x = g.x.data() + i0;
   const double* y = g.y.data() + i0;
   bool ok = true;
+  // Fields: grids on the same axes share one location of the block's grains.
+  struct Sampled {
+    const Field* field;
+    double* out[2];
+  };
+  Sampled fields[3];
+  int nf = 0;
   if (drag) {
-    ok &= wind_.sample_block(i0, n, x, y, uax, uay, isa_);  // an inactive field gives zeros
-    ok &= current_.sample_block(i0, n, x, y, uwx, uwy, isa_);
+    fields[nf++] = {&wind_, {uax, uay}};  // an inactive field gives zeros
+    fields[nf++] = {&current_, {uwx, uwy}};
     if (!orbital) {
       std::fill(ox, ox + n, 0.0);
       std::fill(oy, oy + n, 0.0);
     }
   }
-  if (lat_field) ok &= latitude_.sample_block(i0, n, x, y, lat, nullptr, isa_);
+  if (lat_field) fields[nf++] = {&latitude_, {lat, nullptr}};
+  alignas(64) std::int64_t base[B];
+  alignas(64) double wx[B], wy[B];
+  const GridView* located = nullptr;
+  for (int k = 0; k < nf; ++k) {
+    const Field& f = *fields[k].field;
+    if (f.kind() != Field::Kind::Grid) {
+      ok &= f.sample_block(i0, n, x, y, fields[k].out[0], fields[k].out[1], isa_);
+      continue;
+    }
+    const GridView& v = f.grid_view();
+    if (located == nullptr || !same_axes(*located, v)) {
+      ok &= locate_grid_block(v, n, x, y, base, wx, wy, isa_);
+      located = &v;
+    }
+    for (int c = 0; c < f.components(); ++c)
+      interp_grid_block(v, c, n, base, wx, wy, fields[k].out[c], isa_);
+  }
   if (waves)
     waves_.sample_block(n, x, y, g.r.data() + i0, orbital, scratch, s1, s2, ox, oy);
   BlockInputs in{g.r.data() + i0, g.h.data() + i0, g.m.data() + i0, g.vx.data() + i0,
@@ -163,11 +187,11 @@ bool Forcing::add_block(const Grains& g, size_t i0, size_t n, double* scratch, d
   if (mask == 0) return ok;
   // tilts beyond the fast sine's range (a run about to fail): their torque is redone with the
   // library's sines, from the torque-free moments
-  bool big_tilt = false;
+  int big_tilt = 0;  // an int reduction: the scan vectorises
   if (waves)
     for (size_t l = 0; l < n; ++l)
-      big_tilt |= !(std::abs(in.tx[l]) < fastmath::kSinCosMax) |
-                  !(std::abs(in.ty[l]) < fastmath::kSinCosMax);
+      big_tilt |= ((std::abs(in.tx[l]) < fastmath::kSinCosMax) &
+                   (std::abs(in.ty[l]) < fastmath::kSinCosMax)) ? 0 : 1;
   alignas(64) double mx0[B], my0[B];
   if (big_tilt) {
     std::copy(mx, mx + n, mx0);

@@ -53,9 +53,38 @@ struct LibTrig {
 FLOES_ALWAYS_INLINE void disk_factor(const fastmath::DiskFactor& J, double z, double& out) {
   out = J(z);
 }
+/// v[idx[l]] per lane (idx >= 0): the target's gather instruction where it has one.
+FLOES_ALWAYS_INLINE vdouble gather(const double* v, const vdouble& idx) {
+#if FLOES_LANES == 8
+  // the masked forms: no undefined sources
+  const __m256i k = _mm512_maskz_cvttpd_epi32(0xFF, (__m512d)idx);
+  return (vdouble)_mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, k, v, 8);
+#elif FLOES_LANES == 4
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));  // the masked form: no
+  return (vdouble)_mm256_mask_i32gather_pd(_mm256_setzero_pd(), v,   // undefined source
+                                           _mm256_cvttpd_epi32((__m256d)idx), all, 8);
+#else
+  vdouble out;
+  for (int l = 0; l < kLanes; ++l) out[l] = v[static_cast<int>(idx[l])];
+  return out;
+#endif
+}
+
+/// The table's lookup on lanes: the same operations as DiskFactor::operator() per lane; lanes
+/// beyond the table take the library's Bessel function.
 FLOES_ALWAYS_INLINE void disk_factor(const fastmath::DiskFactor& J, const vdouble& z,
                                      vdouble& out) {
-  for (int l = 0; l < kLanes; ++l) out[l] = J(z[l]);
+  using DF = fastmath::DiskFactor;
+  const auto in = z < DF::kZMax;
+  const vdouble u = select(in, z * static_cast<double>(DF::kPerUnit), vdouble{});
+  vdouble k;  // trunc(u) >= 0, as the scalar lookup's static_cast<int>
+  for (int l = 0; l < kLanes; ++l) k[l] = static_cast<double>(static_cast<int>(u[l]));
+  const double* f = J.values();
+  const double* d = J.derivatives();
+  out = DF::hermite<vdouble>(u - k, gather(f, k), gather(f + 1, k), gather(d, k),
+                             gather(d + 1, k));
+  for (int l = 0; l < kLanes; ++l)
+    if (!(z[l] < DF::kZMax)) out[l] = DF::exact(z[l]);
 }
 
 // ------------------------------------------------------------------ lattice path
