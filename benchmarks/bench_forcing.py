@@ -128,10 +128,10 @@ def main():
     ap.add_argument("--kinds", nargs="+", default=list(KINDS), choices=KINDS)
     args = ap.parse_args()
     info = floes.build_info()
-    isa = os.environ.get("FLOES_WAVE_ISA", "best the CPU supports")
+    isa = os.environ.get("FLOES_SIMD", "best the CPU supports")
     print(
         f"floes {info['version']} ({info['compiler']}, openmp={info['openmp']}), "
-        f"{os.cpu_count()} CPUs, wave kernels: {isa}; N = {args.grains}; best of "
+        f"{os.cpu_count()} CPUs, forcing kernels: {isa}; N = {args.grains}; best of "
         f"{args.repeats} interleaved rounds of {args.steps} steps"
     )
     kinds = ["none"] + [k for k in args.kinds if k != "none"]

@@ -158,6 +158,25 @@ TEST_CASE("gridded field: bilinear in space, linear in time, refuses outside its
   REQUIRE(sample(7.1, 2.2, whole_plane));
   CHECK(per_sample[0] == whole_plane[0]);  // the same bits either way
   CHECK(per_sample[1] == whole_plane[1]);
+  {
+    // points sharing one cell (nodes read once) and the same points with one in another cell
+    // (nodes gathered per point): the same bits
+    std::vector<double> px, py;
+    for (int i = 0; i < 40; ++i) {
+      px.push_back(5.1 + 0.05 * i);
+      py.push_back(0.2 + 0.02 * i);
+    }
+    std::vector<double> u1(41), v1(41), u2(41), v2(41);
+    REQUIRE(f.sample_block(0, 40, px.data(), py.data(), u1.data(), v1.data()));
+    px.push_back(0.3);
+    py.push_back(-4.0);
+    REQUIRE(f.sample_block(0, 41, px.data(), py.data(), u2.data(), v2.data()));
+    for (int i = 0; i < 40; ++i) {
+      CHECK(u1[i] == u2[i]);
+      CHECK(v1[i] == v2[i]);
+    }
+    CHECK_THAT(u2[40], WithinRel(1 + 2 * 0.3 + 3 * 4.0 + 0.5 * 7.3, 1e-14));
+  }
   REQUIRE(sample(10.0, 5.0, out));  // the far corner is covered
   CHECK(!sample(10.001, 0.0, out));
   CHECK(!sample(5.0, -5.001, out));
