@@ -2,11 +2,11 @@
 // SimdVariants.inc (see Simd.h), inside a namespace named FLOES_ISA.
 //
 // The kernels are vectorised across grains: each is written once on a type T that is either a
-// double (one grain) or vdouble (kLanes grains, one per lane: FLOES_LANES, the width of
-// the instruction set's registers). Lanes never mix, every
-// operation is elementwise IEEE (no contraction, no reassociation), so a grain's result is the
-// same bits whatever the instruction set, whichever grains share its lanes and however the
-// grains are split among threads.
+// double (one grain) or vdouble (kLanes grains, one per lane: FLOES_LANES, the width of the
+// instruction set's registers). Lanes never mix and every operation is elementwise IEEE (no
+// contraction, no reassociation; fused multiply-adds only where written, correctly rounded on
+// every target), so a grain's result is the same bits whatever the instruction set, whichever
+// grains share its lanes and however the grains are split among threads.
 // NOLINT(build/header_guard): meant to be included several times.
 
 namespace FLOES_ISA {
