@@ -128,7 +128,7 @@ def main():
     ap.add_argument("--kinds", nargs="+", default=list(KINDS), choices=KINDS)
     args = ap.parse_args()
     info = floes.build_info()
-    isa = os.environ.get("FLOES_SIMD", "best the CPU supports")
+    isa = info["simd"]  # FLOES_SIMD=generic|avx2|avx512 limits it
     print(
         f"floes {info['version']} ({info['compiler']}, openmp={info['openmp']}), "
         f"{os.cpu_count()} CPUs, forcing kernels: {isa}; N = {args.grains}; best of "

@@ -3,6 +3,7 @@
 #include "bindings/exports.h"
 
 #include "floes/common.h"
+#include "floes/forcing/Simd.h"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -41,6 +42,10 @@ PYBIND11_MODULE(_core, m) {
     d["openmp"] = false;
     d["max_threads"] = 1;
 #endif
+    // the instruction-set variant of the forcing kernels in use (FLOES_SIMD limits it)
+    static const char* kSimd[] = {"generic", "avx2", "avx512"};
+    d["simd"] = kSimd[floes::simd::best_level()];
+    d["simd_supported"] = kSimd[floes::simd::supported_level()];
     return d;
   });
   m.def("set_num_threads", [](int n) {

@@ -24,7 +24,8 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 
 
 def build_info() -> dict:
-    """How the core was built: version, openmp (bool), max_threads, compiler."""
+    """How the core was built: version, openmp (bool), max_threads, compiler, and the
+    instruction-set variant of the forcing kernels in use (simd) and the best supported."""
     info = dict(_core.build_info())
     info["max_threads"] = _core.get_num_threads()
     return info

@@ -414,3 +414,69 @@ def test_bitwise_identical_for_1_and_2_threads_with_all_forcing(kind):
     for k in out[0]:
         np.testing.assert_array_equal(out[0][k], out[1][k], err_msg=k)
     assert np.abs(out[0]["tilt"]).max() > 0  # the waves did act
+
+
+_VARIANT_SCRIPT = r"""
+import sys
+import numpy as np
+import floes
+sys.path.insert(0, sys.argv[2])
+from test_forcing import _all_forcing_sim, ICE
+
+floes.set_num_threads(1)
+waves = floes.Waves.jonswap(hs=2.0, tp=8.0, n_frequencies=6, n_directions=4, seed=5, ramp=0.2)
+sim = _all_forcing_sim(waves)
+disk = floes.Waves(amplitude=[0.5], period=[6.0], direction=[0.4], phase=[0.3], average="disk")
+# a bonded cluster beside it, under a disk-averaged wave and the heave variant's vertical shear
+bonded = floes.Simulation(dt=0.0015, quasi3d="heave", contact=floes.Linear(stiffness=1e7))
+pos, rad = floes.sample.triangular_lattice(size=(200.0, 200.0), radius=10.0, gap=0.0)
+bonded.add_grains(position=pos, radius=rad, thickness=1.0, material=ICE)
+bonded.bond_neighbours(max_gap=1e-3, bond_type=floes.BondType(
+    width_ratio=1.0, length_ratio=0.8, young=6e9, stiffness_ratio=2.5, tensile_strength=2e4,
+    compressive_strength=1e6, shear_strength=1e6, thickness=1.0, retention=1.0))
+bonded.set_drag(**floes.forcing.EXAMPLE_DRAG)
+bonded.set_waves(disk)
+out = {}
+for name, s, steps in (("all", sim, 25), ("bonded", bonded, 200)):
+    s.run(steps=steps)
+    g = s.grains
+    for k in ("position", "velocity", "omega", "tilt", "force", "moment"):
+        out[f"{name}_{k}"] = np.array(g[k])
+out["broken"] = np.array([len(bonded.failures)])
+out["simd"] = np.array([floes.build_info()["simd"]])
+np.savez(sys.argv[1], **out)
+"""
+
+
+def test_bitwise_identical_for_every_instruction_set_variant(tmp_path):
+    """The forcing kernels exist per instruction set (docs/design.md); a whole run gives the same
+    bits with each, chosen by FLOES_SIMD in a fresh process (the choice is made once)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = tmp_path / "variant.py"
+    script.write_text(_VARIANT_SCRIPT)
+    results = {}
+    for variant in ("generic", "avx2", "avx512"):
+        out = tmp_path / f"{variant}.npz"
+        env = dict(os.environ, FLOES_SIMD=variant)
+        subprocess.run(
+            [sys.executable, str(script), str(out), str(Path(__file__).parent)],
+            env=env,
+            check=True,
+        )
+        results[variant] = dict(np.load(out))
+    ref = results["generic"]
+    assert np.abs(ref["all_tilt"]).max() > 0 and np.abs(ref["bonded_tilt"]).max() > 0
+    assert ref["broken"][0] > 0
+    supported = floes.build_info()["simd_supported"]
+    levels = ("generic", "avx2", "avx512")
+    for variant in levels[1:]:
+        used = levels[min(levels.index(variant), levels.index(supported))]
+        assert results[variant]["simd"][0] == used  # FLOES_SIMD took effect
+        for k in ref:
+            if k == "simd":
+                continue
+            np.testing.assert_array_equal(results[variant][k], ref[k], err_msg=f"{variant}: {k}")
