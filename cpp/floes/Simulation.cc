@@ -286,8 +286,8 @@ void Simulation::gather() {
         bmy[l] = my;
         bmz[l] = mz;
       }
-      if (forcing &&
-          !forcing_.add_block(g, i0, m, scratch.data(), bfx, bfy, bmx, bmy, bmz))
+      if (forcing && !forcing_.add_block(g, i0, m, scratch.data(), bfx, bfy, bmx, bmy, bmz,
+                                         waves_pre_valid_ ? &waves_pre_ : nullptr))
         uncovered = 1;
       std::copy(bfx, bfx + m, g.fx.data() + i0);
       std::copy(bfy, bfy + m, g.fy.data() + i0);
@@ -296,6 +296,7 @@ void Simulation::gather() {
       std::copy(bmz, bmz + m, g.mz.data() + i0);
     }
   }
+  waves_pre_valid_ = false;  // used by this evaluation only
   if (uncovered) forcing_.report_uncovered(g, time());
 }
 
@@ -313,6 +314,7 @@ void Simulation::compute_forces(bool increment) {
       },
       model_);
   if (bonds_dirty_) refresh_bonds();
+  waves_pre_valid_ = false;   // set by compute_bonds for the `heave` variant
   compute_bonds(increment);
   gather();  // the external forcing included
   forces_valid_ = true;
@@ -589,9 +591,15 @@ void Simulation::compute_bonds(bool increment) {
   const double dt = opt_.dt;
   const double* zdot = nullptr;
   if (q3d_ == Quasi3D::Heave) {
-    zdot_.assign(grains_.size(), 0.0);
-    forcing_.heave_rate(grains_, time(), zdot_);
-    zdot = zdot_.data();
+    if (forcing_.waves().active()) {
+      // one pass over the waves for the heave rate and, in the gather, slope and current
+      forcing_.sample_waves(grains_, time(), waves_pre_);
+      waves_pre_valid_ = true;
+      zdot = waves_pre_.zdot.data();
+    } else {
+      zdot_.assign(grains_.size(), 0.0);
+      zdot = zdot_.data();
+    }
   }
   std::vector<double> gamma(bond_types_.size());
   for (size_t k = 0; k < bond_types_.size(); ++k) gamma[k] = bond_types_[k].gamma(dt);

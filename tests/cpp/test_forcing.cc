@@ -393,6 +393,15 @@ TEST_CASE("a block of grains gives each grain the bits it gets alone") {
         w.sample_block(n, x.data(), y.data(), r.data(), true, s.data(), s1.data(), s2.data(),
                        ux.data(), uy.data());
         w.heave_block(n, x.data(), y.data(), r.data(), s.data(), zd.data());
+        // all three in one pass (the heave variant's): the same bits
+        std::vector<double> a1(n), a2(n), au(n), av(n), az(n);
+        w.sample_all_block(n, x.data(), y.data(), r.data(), true, s.data(), a1.data(), a2.data(),
+                           au.data(), av.data(), az.data());
+        CHECK(a1 == s1);
+        CHECK(a2 == s2);
+        CHECK(au == ux);
+        CHECK(av == uy);
+        CHECK(az == zd);
         for (size_t i = 0; i < n; ++i) {
           WaveSample a;
           w.sample(x[i], y[i], r[i], true, s.data(), a);

@@ -130,7 +130,8 @@ namespace forcing_isa {
 }  // namespace forcing_isa
 
 bool Forcing::add_block(const Grains& g, size_t i0, size_t n, double* scratch, double* fx,
-                        double* fy, double* mx, double* my, double* mz) const {
+                        double* fy, double* mx, double* my, double* mz,
+                        const WaveFields* pre) const {
   constexpr size_t B = kBlock;
   const bool drag = has_drag_;
   const bool coriolis = latitude_.active();
@@ -174,11 +175,20 @@ bool Forcing::add_block(const Grains& g, size_t i0, size_t n, double* scratch, d
     for (int c = 0; c < f.components(); ++c)
       interp_grid_block(v, c, n, base, wx, wy, fields[k].out[c], isa_);
   }
-  if (waves)
+  const double *ws1 = s1, *ws2 = s2, *wox = ox, *woy = oy;
+  if (waves && pre != nullptr) {  // sampled beforehand, with the heave rate
+    ws1 = pre->s1.data() + i0;
+    ws2 = pre->s2.data() + i0;
+    if (orbital) {
+      wox = pre->ux.data() + i0;
+      woy = pre->uy.data() + i0;
+    }
+  } else if (waves) {
     waves_.sample_block(n, x, y, g.r.data() + i0, orbital, scratch, s1, s2, ox, oy);
+  }
   BlockInputs in{g.r.data() + i0, g.h.data() + i0, g.m.data() + i0, g.vx.data() + i0,
                  g.vy.data() + i0, g.wz.data() + i0, g.tx.data() + i0, g.ty.data() + i0,
-                 uax, uay, uwx, uwy, lat, s1, s2, ox, oy, 0.0, 0.0, water_density()};
+                 uax, uay, uwx, uwy, lat, ws1, ws2, wox, woy, 0.0, 0.0, water_density()};
   if (coriolis && !lat_field)
     in.f_const = 2.0 * kEarthRotation * std::sin(latitude_.values()[0] * (kPi / 180.0));
   if (waves) in.grav = waves_.gravity();
@@ -241,6 +251,27 @@ double Forcing::fastest_rate(const Grains& g) const {
     w = std::max(w, std::sqrt(c / g.Ix[i]));
   }
   return w;
+}
+
+void Forcing::sample_waves(const Grains& g, double t, WaveFields& out) const {
+  require(waves_.active(), "sample_waves: there are no waves");
+  const size_t n = g.size();
+  const bool orbital = has_drag_;
+  for (auto* v : {&out.s1, &out.s2, &out.ux, &out.uy, &out.zdot}) v->assign(n, 0.0);
+  waves_.prepare(t);
+  const std::int64_t nb = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
+  const size_t nscratch = waves_.scratch_size();
+#pragma omp parallel if (static_cast<std::int64_t>(n) > parallel_min())
+  {
+    std::vector<double> scratch(nscratch);
+#pragma omp for schedule(static)
+    for (std::int64_t b = 0; b < nb; ++b) {
+      const size_t i0 = static_cast<size_t>(b) * kBlock, m = std::min(kBlock, n - i0);
+      waves_.sample_all_block(m, g.x.data() + i0, g.y.data() + i0, g.r.data() + i0, orbital,
+                              scratch.data(), out.s1.data() + i0, out.s2.data() + i0,
+                              out.ux.data() + i0, out.uy.data() + i0, out.zdot.data() + i0);
+    }
+  }
 }
 
 void Forcing::heave_rate(const Grains& g, double t, std::vector<double>& zdot) const {

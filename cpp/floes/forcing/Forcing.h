@@ -27,6 +27,12 @@ struct DragParams {
   void validate() const;
 };
 
+/// The waves' effect on every grain at one evaluation, by storage position: slope [-], orbital
+/// current [m/s] (zero without drag) and heave rate [m/s] (Forcing::sample_waves).
+struct WaveFields {
+  std::vector<double> s1, s2, ux, uy, zdot;
+};
+
 class Forcing {
  public:
   static constexpr double kEarthRotation = 7.2921e-5;  // Omega [rad/s] (SPEC.md §5)
@@ -74,8 +80,9 @@ class Forcing {
   size_t scratch_size() const;
   /// Adds the external forces and moments of the grains in storage positions [i0, i0 + n)
   /// (n <= kBlock) to fx, fy, mx, my, mz [0..n). False if a grid does not cover one of them.
+  /// pre: the waves of this evaluation sampled beforehand (sample_waves), or nullptr.
   bool add_block(const Grains& g, size_t i0, size_t n, double* scratch, double* fx, double* fy,
-                 double* mx, double* my, double* mz) const;
+                 double* mx, double* my, double* mz, const WaveFields* pre = nullptr) const;
   /// Throws ParameterError naming the first grain (lowest id) that a grid does not cover, its
   /// position and the grid's extent.
   [[noreturn]] void report_uncovered(const Grains& g, double t) const;
@@ -99,6 +106,10 @@ class Forcing {
   /// position: d(xi_bar)/dt at x_i with the waves' averaging rule and the ramp's rate; zero
   /// without waves. zdot is sized by the caller (g.size()).
   void heave_rate(const Grains& g, double t, std::vector<double>& zdot) const;
+  /// Slope, orbital current and heave rate of every grain at time t in one pass (the `heave`
+  /// variant needs the heave rate before the bonds; the gather then reuses the rest through
+  /// add_block's `pre`). Requires waves; the same bits as heave_rate() and add_block() alone.
+  void sample_waves(const Grains& g, double t, WaveFields& out) const;
 
  private:
   bool has_drag_ = false;

@@ -346,13 +346,18 @@ void by_rule(const WaveKernelData& K, size_t n, const double* x, const double* y
   else block<false, Slope, Current, Heave>(K, n, x, y, r, scr, out);
 }
 
-/// The entry point of this variant, for n grains: mode 0 slope, 1 slope and current, 2 heave;
-/// out[5] = (s1, s2, ux, uy, zdot) arrays of n (nullptr: not wanted).
+/// The entry point of this variant, for n grains: mode 0 slope, 1 slope and current, 2 heave,
+/// 3 slope and heave, 4 all three; out[5] = (s1, s2, ux, uy, zdot) arrays of n (nullptr: not
+/// wanted). Each quantity gets the same bits whichever others are evaluated with it.
 inline void evaluate(const WaveKernelData& K, int mode, size_t n, const double* x,
                      const double* y, const double* r, double* scr, double* const* out) {
-  if (mode == 0) by_rule<true, false, false>(K, n, x, y, r, scr, out);
-  else if (mode == 1) by_rule<true, true, false>(K, n, x, y, r, scr, out);
-  else by_rule<false, false, true>(K, n, x, y, r, scr, out);
+  switch (mode) {
+    case 0: return by_rule<true, false, false>(K, n, x, y, r, scr, out);
+    case 1: return by_rule<true, true, false>(K, n, x, y, r, scr, out);
+    case 2: return by_rule<false, false, true>(K, n, x, y, r, scr, out);
+    case 3: return by_rule<true, false, true>(K, n, x, y, r, scr, out);
+    default: return by_rule<true, true, true>(K, n, x, y, r, scr, out);
+  }
 }
 
 }  // namespace FLOES_ISA

@@ -243,6 +243,13 @@ void Waves::heave_block(size_t n, const double* x, const double* y, const double
   evaluate(isa_, K_, 2, n, x, y, r, scr, out);
 }
 
+void Waves::sample_all_block(size_t n, const double* x, const double* y, const double* r,
+                             bool want_current, double* scr, double* s1, double* s2, double* ux,
+                             double* uy, double* zdot) const {
+  double* const out[5] = {s1, s2, want_current ? ux : nullptr, want_current ? uy : nullptr, zdot};
+  evaluate(isa_, K_, want_current ? 4 : 3, n, x, y, r, scr, out);
+}
+
 void Waves::sample(double x, double y, double r, bool want_current, double* scr,
                    WaveSample& s) const {
   s = WaveSample();

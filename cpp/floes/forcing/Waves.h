@@ -96,6 +96,11 @@ class Waves {
   /// d(xi_bar)/dt of n grains, with the averaging rule and the ramp's rate, into zdot[n].
   void heave_block(size_t n, const double* x, const double* y, const double* r, double* scratch,
                    double* zdot) const;
+  /// Slope, (if want_current) orbital current and heave rate in one pass: the same bits as
+  /// sample_block() and heave_block() give.
+  void sample_all_block(size_t n, const double* x, const double* y, const double* r,
+                        bool want_current, double* scratch, double* s1, double* s2, double* ux,
+                        double* uy, double* zdot) const;
   /// One grain: the same bits as in a block.
   void sample(double x, double y, double r, bool want_current, double* scratch,
               WaveSample& out) const;
