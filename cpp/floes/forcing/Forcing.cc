@@ -89,6 +89,14 @@ void Forcing::report_uncovered(const Grains& g, double t) const {
 
 void Forcing::prepare(const Grains& g, double t) const {
   const size_t n = g.size();
+  // rows of a block for fields without variation: zeros, then wind and current (u row, v row)
+  std::fill(rows_[0], rows_[0] + kBlock, 0.0);
+  const Field* constant[2] = {&wind_, &current_};
+  for (int k = 0; k < 2; ++k)
+    if (constant[k]->kind() == Field::Kind::Constant)
+      for (int c = 0; c < 2; ++c)
+        std::fill(&rows_[k + 1][c * kBlock], &rows_[k + 1][c * kBlock] + kBlock,
+                  constant[k]->values()[c]);
   if (has_drag_ && wind_.active()) wind_.prepare(g.x.data(), g.y.data(), n, t);
   if (has_drag_ && current_.active()) current_.prepare(g.x.data(), g.y.data(), n, t);
   if (latitude_.active()) latitude_.prepare(g.x.data(), g.y.data(), n, t);
@@ -142,27 +150,32 @@ bool Forcing::add_block(const Grains& g, size_t i0, size_t n, double* scratch, d
   const double* x = g.x.data() + i0;
   const double* y = g.y.data() + i0;
   bool ok = true;
-  // Fields: grids on the same axes share one location of the block's grains.
+  // Fields: constant ones (and none) read the rows prepare() filled; grids on the same axes
+  // share one location of the block's grains.
   struct Sampled {
     const Field* field;
     double* out[2];
+    const double** use[2];  // where the kernel will read the values
   };
+  const double *pax = uax, *pay = uay, *pwx = uwx, *pwy = uwy;
   Sampled fields[3];
   int nf = 0;
   if (drag) {
-    fields[nf++] = {&wind_, {uax, uay}};  // an inactive field gives zeros
-    fields[nf++] = {&current_, {uwx, uwy}};
-    if (!orbital) {
-      std::fill(ox, ox + n, 0.0);
-      std::fill(oy, oy + n, 0.0);
-    }
+    fields[nf++] = {&wind_, {uax, uay}, {&pax, &pay}};
+    fields[nf++] = {&current_, {uwx, uwy}, {&pwx, &pwy}};
   }
-  if (lat_field) fields[nf++] = {&latitude_, {lat, nullptr}};
+  if (lat_field) fields[nf++] = {&latitude_, {lat, nullptr}, {nullptr, nullptr}};
   alignas(64) std::int64_t base[B];
   alignas(64) double wx[B], wy[B];
   const GridView* located = nullptr;
   for (int k = 0; k < nf; ++k) {
     const Field& f = *fields[k].field;
+    if (f.kind() == Field::Kind::None || f.kind() == Field::Kind::Constant) {
+      for (int c = 0; c < 2; ++c)
+        if (fields[k].use[c] != nullptr)
+          *fields[k].use[c] = f.kind() == Field::Kind::None ? rows_[0] : &rows_[k + 1][c * B];
+      continue;
+    }
     if (f.kind() != Field::Kind::Grid) {
       ok &= f.sample_block(i0, n, x, y, fields[k].out[0], fields[k].out[1], isa_);
       continue;
@@ -175,7 +188,7 @@ bool Forcing::add_block(const Grains& g, size_t i0, size_t n, double* scratch, d
     for (int c = 0; c < f.components(); ++c)
       interp_grid_block(v, c, n, base, wx, wy, fields[k].out[c], isa_);
   }
-  const double *ws1 = s1, *ws2 = s2, *wox = ox, *woy = oy;
+  const double *ws1 = s1, *ws2 = s2, *wox = orbital ? ox : rows_[0], *woy = orbital ? oy : rows_[0];
   if (waves && pre != nullptr) {  // sampled beforehand, with the heave rate
     ws1 = pre->s1.data() + i0;
     ws2 = pre->s2.data() + i0;
@@ -188,7 +201,7 @@ bool Forcing::add_block(const Grains& g, size_t i0, size_t n, double* scratch, d
   }
   BlockInputs in{g.r.data() + i0, g.h.data() + i0, g.m.data() + i0, g.vx.data() + i0,
                  g.vy.data() + i0, g.wz.data() + i0, g.tx.data() + i0, g.ty.data() + i0,
-                 uax, uay, uwx, uwy, lat, ws1, ws2, wox, woy, 0.0, 0.0, water_density()};
+                 pax, pay, pwx, pwy, lat, ws1, ws2, wox, woy, 0.0, 0.0, water_density()};
   if (coriolis && !lat_field)
     in.f_const = 2.0 * kEarthRotation * std::sin(latitude_.values()[0] * (kPi / 180.0));
   if (waves) in.grav = waves_.gravity();

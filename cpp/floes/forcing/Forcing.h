@@ -117,6 +117,8 @@ class Forcing {
   Field wind_, current_, latitude_;
   Waves waves_;
   int isa_ = simd::best_level();
+  // a block's rows of zeros, of the constant wind (u, v) and of the constant current (prepare)
+  alignas(64) mutable double rows_[3][2 * kBlock] = {};
 };
 
 }  // namespace floes
