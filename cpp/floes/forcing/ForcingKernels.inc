@@ -13,25 +13,29 @@ void block_terms(const DragParams& D, const BlockInputs& in, size_t n, double* _
                  double* __restrict fy, double* __restrict mx, double* __restrict my,
                  double* __restrict mz) {
   const double deg = kPi / 180.0;
+  const double inv_rw = 1.0 / D.water_density;
   for (size_t l = 0; l < n; ++l) {
     const double r = in.r[l], h = in.h[l], m = in.m[l];
-    const double area = kPi * r * r;
-    const double rho = m / (area * h);  // the grain's material density
     double ex = 0.0, ey = 0.0;
     if constexpr (Drag) {
+      // Eqs. 28-29 times the area pi r^2, with rho pi r h = m / r (rho = m / (pi r^2 h)):
+      //   area c_a = pi r^2 C_ha + pi r h (1 - rho / rho_w) C_va
+      //   area c_w = pi r^2 C_hw + pi r h (rho / rho_w) C_vw
+      // one division per grain
+      const double area = kPi * r * r;
+      const double mr_w = (m / r) * inv_rw;  // pi r h rho / rho_w [m^2]
+      const double aca = area * D.skin_air + (kPi * r * h - mr_w) * D.form_air;
+      const double acw = area * D.skin_water + mr_w * D.form_water;
       const double ua0 = in.uax[l], ua1 = in.uay[l];
       // Eq. 28: skin drag on the top, form drag on the freeboard edge
-      const double ca =
-          D.skin_air + (h / r) * ((D.water_density - rho) / D.water_density) * D.form_air;
-      const double sa = area * D.air_density * ca * std::sqrt(ua0 * ua0 + ua1 * ua1);
+      const double sa = D.air_density * aca * std::sqrt(ua0 * ua0 + ua1 * ua1);
       // Eq. 29: relative to the water, the orbital current included (Sect. 6.3.2)
-      const double cw = D.skin_water + (h / r) * (rho / D.water_density) * D.form_water;
       const double dux = in.uwx[l] + in.ox[l] - in.vx[l], duy = in.uwy[l] + in.oy[l] - in.vy[l];
-      const double sw = area * D.water_density * cw * std::sqrt(dux * dux + duy * duy);
+      const double sw = D.water_density * acw * std::sqrt(dux * dux + duy * duy);
       ex += sa * ua0 + sw * dux;
       ey += sa * ua1 + sw * duy;
-      // Eq. 30: water drag on the spin
-      mz[l] -= 0.5 * kPi * r * r * r * r * D.water_density * cw * in.wz[l];
+      // Eq. 30: water drag on the spin, (pi/2) r^4 rho_w c_w = (1/2) r^2 rho_w (area c_w)
+      mz[l] -= 0.5 * r * r * D.water_density * acw * in.wz[l];
     }
     if constexpr (Coriolis) {
       double f = in.f_const;
@@ -51,6 +55,7 @@ void block_terms(const DragParams& D, const BlockInputs& in, size_t n, double* _
     if constexpr (Waves) {
       // Eq. 34 in rotation angles (SPEC.md §5): M = -c tan(theta - theta_s) with
       // theta_s = (atan s2, -atan s1)
+      const double rho = m / (kPi * r * r * h);  // the grain's material density
       const double c = 0.25 * kPi * 0.5 * (rho + in.rw) * in.grav * r * r * r * r;
       const double a1 = in.tx[l], a2 = in.ty[l];
       double sn1, cs1, sn2, cs2;
