@@ -9,7 +9,7 @@ namespace floes::simd {
 int supported_level() {
   static const int level = [] {
     int l = 0;
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#ifdef FLOES_SIMD_VARIANTS
     __builtin_cpu_init();
     if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) l = 1;
     if (l == 1 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) l = 2;

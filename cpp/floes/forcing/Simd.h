@@ -1,6 +1,6 @@
 // Instruction-set variants of the forcing kernels (waves, grids, drag and torque). Each kernel
 // file is compiled once per variant (SimdVariants.inc): the baseline ("generic", whatever the
-// build targets), AVX2 + FMA and AVX-512 (F + DQ) on x86-64 with GCC or Clang. A variant is only
+// build targets), AVX2 + FMA and AVX-512 (F + DQ) on x86-64 with GCC. A variant is only
 // called after a CPU check, so the library still runs on a baseline CPU.
 //
 // Every variant performs the same IEEE operations per grain in the same order (no contraction,
@@ -10,8 +10,11 @@
 
 #include <cmath>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>  // the SIMD variants' fused multiply-adds
+// The SIMD variants need GCC's #pragma GCC target (Clang ignores it); elsewhere only the
+// baseline variant exists, compiled for whatever the build targets (FLOES_NATIVE=ON: this CPU).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define FLOES_SIMD_VARIANTS 1
+#include <immintrin.h>  // the SIMD variants' fused multiply-adds and gathers
 #endif
 
 #if defined(__GNUC__) || defined(__clang__)

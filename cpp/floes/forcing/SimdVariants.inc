@@ -13,7 +13,7 @@
 #undef FLOES_LANES
 #undef FLOES_FMADD
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#ifdef FLOES_SIMD_VARIANTS
 #define FLOES_SIMD_MULTI 1
 #pragma GCC push_options
 #pragma GCC target("avx2,fma")
