@@ -1,5 +1,7 @@
 #include "floes/Simulation.h"
 
+#include "floes/forcing/Simd.h"
+
 #include "floes/bond/ParallelBond.h"
 
 #include <algorithm>
@@ -603,16 +605,31 @@ void Simulation::compute_bonds(bool increment) {
   }
   std::vector<double> gamma(bond_types_.size());
   for (size_t k = 0; k < bond_types_.size(); ++k) gamma[k] = bond_types_[k].gamma(dt);
-  int any = 0;
+  const size_t nt = bond_types_.size();
+  std::vector<double> strengths(3 * nt);
+  for (size_t k = 0; k < nt; ++k) {
+    strengths[k] = bond_types_[k].tensile_strength;
+    strengths[nt + k] = bond_types_[k].compressive_strength;
+    strengths[2 * nt + k] = bond_types_[k].shear_strength;
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  const BondLoopArgs args{B.intact.data(), B.type.data(), gamma.data(), strengths.data(),
+                          strengths.data() + nt, strengths.data() + 2 * nt,
+                          box_.bounded && box_.periodic[0] ? box_.length(0) : inf,
+                          box_.bounded && box_.periodic[1] ? box_.length(1) : inf};
   const ParallelBondKernel kernel(B, grains_, box_, dt, q3d_, zdot, increment);
-  const std::uint8_t* intact = B.intact.data();
-  const int* type = B.type.data();
-  const BondType* types = bond_types_.data();
-  const double* gam = gamma.data();
+  const int level = simd::best_level();
+  // blocks of bonds: vectorised across the bonds of a block (BondKernels.inc)
+  constexpr std::int64_t kB = 256;
+  const std::int64_t nblocks = (nb + kB - 1) / kB;
+  int any = 0;
 #pragma omp parallel for schedule(static) reduction(| : any) if(nb > parallel_min())
-  for (std::int64_t p = 0; p < nb; ++p) {
-    if (!intact[p]) continue;
-    any |= kernel(p, types[type[p]], gam[type[p]]);
+  for (std::int64_t blk = 0; blk < nblocks; ++blk) {
+    const std::int64_t p0 = blk * kB, p1 = std::min(nb, p0 + kB);
+    if (bond_range(level, kernel, args, p0, p1)) {
+      classify_failures(B, bond_types_.data(), p0, p1);
+      any = 1;
+    }
   }
   any_failing_ = any != 0;
 }

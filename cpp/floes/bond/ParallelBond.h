@@ -79,8 +79,8 @@ struct ParallelBond {
 
 };
 
-/// The bond evaluator over all bonds of a step: raw pointers to the arrays are taken once, so
-/// the per-bond work is the arithmetic of Eqs. 14-22 and nothing else. Needs
+/// The arrays of a step's bond evaluation: raw pointers taken once, so that the per-bond work
+/// (bond_range(), BondKernels.inc: the arithmetic of Eqs. 14-22) is nothing else. Needs
 /// ParallelBond::prepare() after creation and after every re-sort.
 class ParallelBondKernel {
  public:
@@ -99,60 +99,6 @@ class ParallelBondKernel {
         miz_(B.miz.data()), mjx_(B.mjx.data()), mjy_(B.mjy.data()), mjz_(B.mjz.data()),
         failing_(B.failing.data()) {}
 
-  /// Updates bond p (if `increment`), its forces/moments on both grains and its failure flag
-  /// (FailureMode, 0 if intact); returns the flag.
-  int operator()(std::int64_t p, const BondType& type, double gamma) const {
-    const Index i = a_[p], j = b_[p];
-    double dx = x_[j] - x_[i], dy = y_[j] - y_[i];
-    box_.minimum_image(dx, dy);
-    const double d = std::sqrt(dx * dx + dy * dy);
-    const double inv_d = 1.0 / d;
-    const double nx = dx * inv_d, ny = dy * inv_d, tx = -ny, ty = nx;
-    const double li = d * lfrac_[p], lj = d - li;  // lever arms (SPEC.md §2)
-    double fn = fn_[p], ft = ft_[p], fz = fz_[p], mtw = mtw_[p], mbt = mbt_[p], mbz = mbz_[p];
-    if (increment_) {
-      // relative velocity of j's bond point w.r.t. i's (Eqs. 14-15)
-      const double rvx = vx_[j] - vx_[i], rvy = vy_[j] - vy_[i];
-      const double du_n = rvx * nx + rvy * ny;
-      const double du_t = rvx * tx + rvy * ty - (li * wz_[i] + lj * wz_[j]);
-      const double dwx = wx_[j] - wx_[i], dwy = wy_[j] - wy_[i], dwz = wz_[j] - wz_[i];
-      const double dw_n = dwx * nx + dwy * ny, dw_t = dwx * tx + dwy * ty;
-      fn = gamma * fn - kSn_[p] * dt_ * du_n;  // Eqs. 14-17
-      ft = gamma * ft + kSt_[p] * dt_ * du_t;
-      if (q3d_ != Quasi3D::Planar) {
-        double du_z = li * (wx_[i] * tx + wy_[i] * ty) + lj * (wx_[j] * tx + wy_[j] * ty);
-        if (zdot_) du_z += zdot_[j] - zdot_[i];
-        fz = gamma * fz + kSt_[p] * dt_ * du_z;
-      }
-      mtw = gamma * mtw + kJ_[p] * dt_ * dw_n;
-      mbt = gamma * mbt + kIx_[p] * dt_ * dw_t;
-      mbz = gamma * mbz + kIz_[p] * dt_ * dwz;
-      fn_[p] = fn;
-      ft_[p] = ft;
-      fz_[p] = fz;
-      mtw_[p] = mtw;
-      mbt_[p] = mbt;
-      mbz_[p] = mbz;
-    }
-    // force on i: -f_n n + f_t t (in the plane); on j the negative
-    fx_[p] = -fn * nx + ft * tx;
-    fy_[p] = -fn * ny + ft * ty;
-    // moment on i (Eq. 18): l_i f_t z - l_i f_z t + m_tw n + m_bt t + m_bz z
-    const double own_x = mtw * nx + mbt * tx, own_y = mtw * ny + mbt * ty;
-    mix_[p] = -li * fz * tx + own_x;
-    miy_[p] = -li * fz * ty + own_y;
-    miz_[p] = li * ft + mbz;
-    // on j: l_j f_t z - l_j f_z t - (m_tw n + m_bt t + m_bz z)
-    mjx_[p] = -lj * fz * tx - own_x;
-    mjy_[p] = -lj * fz * ty - own_y;
-    mjz_[p] = lj * ft - mbz;
-    const BondStress s = bond_stress(invS_[p], RJ_[p], hIx_[p], RIz_[p], fn, ft, fz, mtw, mbt, mbz);
-    const int mode = static_cast<int>(failure_mode(type, s));  // Eq. 22
-    failing_[p] = static_cast<std::int8_t>(mode);
-    return mode;
-  }
-
- private:
   const Box& box_;
   const double dt_;
   const Quasi3D q3d_;
@@ -165,5 +111,28 @@ class ParallelBondKernel {
   double *fx_, *fy_, *mix_, *miy_, *miz_, *mjx_, *mjy_, *mjz_;
   std::int8_t* failing_;
 };
+
+/// Failure flag of a bond whose stress exceeds a strength, before its mode is known.
+constexpr std::int8_t kClassify = 4;
+
+/// Per-type data and flags of the vectorised bond loop.
+struct BondLoopArgs {
+  const std::uint8_t* intact;
+  const int* type;
+  const double *gamma, *tensile, *compressive, *shear;  // per bond type
+  double Lx, Ly;  // periodic lengths (infinity: not periodic)
+};
+
+/// Evaluates the intact bonds in [p0, p1) with the instruction-set variant `level`
+/// (forcing/Simd.h): if `increment`, updates the six-scalar state (Eqs. 14-17); sets the forces
+/// and moments on both grains (Eq. 18) and the failure flag (0, or kClassify when a stress of
+/// Eqs. 19-21 exceeds its strength; classify_failures() then sets the mode). Broken bonds are
+/// left untouched. Each bond's bits depend neither on the variant nor on the blocking. Returns
+/// nonzero if any bond may fail.
+int bond_range(int level, const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0,
+               std::int64_t p1);
+/// Sets the failure mode (Eq. 22) of the bonds in [p0, p1) flagged kClassify from their stored
+/// state.
+void classify_failures(Bonds& B, const BondType* types, std::int64_t p0, std::int64_t p1);
 
 }  // namespace floes

@@ -1,0 +1,151 @@
+// The bond loop (see ParallelBond.h: bond_range), compiled once per instruction set by
+// ParallelBond.cc through SimdVariants.inc (see forcing/Simd.h), inside a namespace named
+// FLOES_ISA. Eqs. 14-21 written without branches, so that the compiler vectorises the loop
+// across bonds (gathers of the grains' states); elementwise IEEE operations only, so every bond
+// gets the same bits on every variant. Broken bonds keep their stored values. The failure mode
+// of a bond whose stress exceeds a strength is left to the caller (flag kClassify): rare.
+// NOLINT(build/header_guard): meant to be included several times.
+
+namespace FLOES_ISA {
+
+/// Box::minimum_image's wrap along one axis of length L (L = infinity: not periodic).
+/// Both arms are computed and then selected: under -ftrapping-math (the default) the compiler
+/// may not speculate a division, so a conditional one would keep the loop scalar.
+FLOES_ALWAYS_INLINE double wrap_delta(double d, double L) {
+  const double h = 0.5 * L;
+  const double up = d - L * std::floor((d + h) / L), down = d + L * std::floor((h - d) / L);
+  return d > h ? up : (d < -h ? down : d);
+}
+
+/// Q: 0 planar, 1 vertical shear without heave, 2 with the heave rate.
+template <bool Increment, int Q>
+int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, std::int64_t p1) {
+  const Index* __restrict a = K.a_;
+  const Index* __restrict b = K.b_;
+  const double* __restrict x = K.x_;
+  const double* __restrict y = K.y_;
+  const double* __restrict vx = K.vx_;
+  const double* __restrict vy = K.vy_;
+  const double* __restrict wx = K.wx_;
+  const double* __restrict wy = K.wy_;
+  const double* __restrict wz = K.wz_;
+  const double* __restrict zdot = K.zdot_;
+  const double* __restrict lfrac = K.lfrac_;
+  const double* __restrict kSn = K.kSn_;
+  const double* __restrict kSt = K.kSt_;
+  const double* __restrict kJ = K.kJ_;
+  const double* __restrict kIx = K.kIx_;
+  const double* __restrict kIz = K.kIz_;
+  const double* __restrict invS_ = K.invS_;
+  const double* __restrict RJ = K.RJ_;
+  const double* __restrict hIx = K.hIx_;
+  const double* __restrict RIz = K.RIz_;
+  double* __restrict sfn = K.fn_;
+  double* __restrict sft = K.ft_;
+  double* __restrict sfz = K.fz_;
+  double* __restrict smtw = K.mtw_;
+  double* __restrict smbt = K.mbt_;
+  double* __restrict smbz = K.mbz_;
+  double* __restrict ofx_ = K.fx_;
+  double* __restrict ofy_ = K.fy_;
+  double* __restrict omix_ = K.mix_;
+  double* __restrict omiy_ = K.miy_;
+  double* __restrict omiz_ = K.miz_;
+  double* __restrict omjx_ = K.mjx_;
+  double* __restrict omjy_ = K.mjy_;
+  double* __restrict omjz_ = K.mjz_;
+  std::int8_t* __restrict failing = K.failing_;
+  const std::uint8_t* __restrict intact = A.intact;
+  const int* __restrict type = A.type;
+  const double* __restrict gam = A.gamma;
+  const double* __restrict st = A.tensile;
+  const double* __restrict sc = A.compressive;
+  const double* __restrict ss = A.shear;
+  const double dt = K.dt_;
+  const double Lx = A.Lx, Ly = A.Ly;
+  int any = 0;
+  // the arrays are distinct (GCC does not take __restrict from local pointers)
+#pragma GCC ivdep
+  for (std::int64_t p = p0; p < p1; ++p) {
+    const bool on = intact[p] != 0;
+    const int ty = type[p];
+    const Index i = a[p], j = b[p];
+    const double dx = wrap_delta(x[j] - x[i], Lx), dy = wrap_delta(y[j] - y[i], Ly);
+    const double d = std::sqrt(dx * dx + dy * dy);
+    const double inv_d = 1.0 / d;
+    const double nx = dx * inv_d, ny = dy * inv_d, tx = -ny, ty_ = nx;
+    const double li = d * lfrac[p], lj = d - li;  // lever arms (SPEC.md §2)
+    const double fn0 = sfn[p], ft0 = sft[p], fz0 = sfz[p], mtw0 = smtw[p],
+                 mbt0 = smbt[p], mbz0 = smbz[p];
+    double fn = fn0, ft = ft0, fz = fz0, mtw = mtw0, mbt = mbt0, mbz = mbz0;
+    if constexpr (Increment) {
+      const double gamma = gam[ty];
+      // relative velocity of j's bond point w.r.t. i's (Eqs. 14-15)
+      const double rvx = vx[j] - vx[i], rvy = vy[j] - vy[i];
+      const double du_n = rvx * nx + rvy * ny;
+      const double du_t = rvx * tx + rvy * ty_ - (li * wz[i] + lj * wz[j]);
+      const double dwx = wx[j] - wx[i], dwy = wy[j] - wy[i], dwz = wz[j] - wz[i];
+      const double dw_n = dwx * nx + dwy * ny, dw_t = dwx * tx + dwy * ty_;
+      fn = gamma * fn - kSn[p] * dt * du_n;  // Eqs. 14-17
+      ft = gamma * ft + kSt[p] * dt * du_t;
+      if constexpr (Q != 0) {
+        double du_z = li * (wx[i] * tx + wy[i] * ty_) + lj * (wx[j] * tx + wy[j] * ty_);
+        if constexpr (Q == 2) du_z += zdot[j] - zdot[i];
+        fz = gamma * fz + kSt[p] * dt * du_z;
+      }
+      mtw = gamma * mtw + kJ[p] * dt * dw_n;
+      mbt = gamma * mbt + kIx[p] * dt * dw_t;
+      mbz = gamma * mbz + kIz[p] * dt * dwz;
+      sfn[p] = on ? fn : fn0;
+      sft[p] = on ? ft : ft0;
+      sfz[p] = on ? fz : fz0;
+      smtw[p] = on ? mtw : mtw0;
+      smbt[p] = on ? mbt : mbt0;
+      smbz[p] = on ? mbz : mbz0;
+    }
+    const double own_x = mtw * nx + mbt * tx, own_y = mtw * ny + mbt * ty_;
+    // broken bonds keep their stored values (read unconditionally: plain selects)
+    const double ofx = ofx_[p], ofy = ofy_[p], omix = omix_[p], omiy = omiy_[p],
+                 omiz = omiz_[p], omjx = omjx_[p], omjy = omjy_[p], omjz = omjz_[p];
+    // force on i: -f_n n + f_t t (in the plane); on j the negative
+    const double nfx = -fn * nx + ft * tx, nfy = -fn * ny + ft * ty_;
+    // moment on i (Eq. 18): l_i f_t z - l_i f_z t + m_tw n + m_bt t + m_bz z;
+    // on j: l_j f_t z - l_j f_z t - (m_tw n + m_bt t + m_bz z)
+    const double nmix = -li * fz * tx + own_x, nmiy = -li * fz * ty_ + own_y, nmiz = li * ft + mbz;
+    const double nmjx = -lj * fz * tx - own_x, nmjy = -lj * fz * ty_ - own_y, nmjz = lj * ft - mbz;
+    ofx_[p] = on ? nfx : ofx;
+    ofy_[p] = on ? nfy : ofy;
+    omix_[p] = on ? nmix : omix;
+    omiy_[p] = on ? nmiy : omiy;
+    omiz_[p] = on ? nmiz : omiz;
+    omjx_[p] = on ? nmjx : omjx;
+    omjy_[p] = on ? nmjy : omjy;
+    omjz_[p] = on ? nmjz : omjz;
+    // Eqs. 19-21 as bond_stress(), then the test of Eq. 22 (the mode: the caller)
+    const double invS = invS_[p];
+    const double tau = std::sqrt(ft * ft + fz * fz) * invS + std::fabs(mtw) * RJ[p];
+    const double bend = std::fabs(mbt) * hIx[p] + std::fabs(mbz) * RIz[p];
+    const double sigma_t = -fn * invS + bend;
+    const double sigma_c = fn * invS + bend;
+    const int over = (sigma_t > st[ty]) | (sigma_c > sc[ty]) |
+                     (tau > ss[ty]);
+    const int flag = on ? over : 0;
+    const std::int8_t ofail = failing[p];
+    failing[p] = on ? static_cast<std::int8_t>(flag ? kClassify : 0) : ofail;
+    any |= flag;
+  }
+  return any;
+}
+
+inline int bond_range(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0,
+                      std::int64_t p1) {
+  const int q = K.q3d_ == Quasi3D::Planar ? 0 : (K.zdot_ != nullptr ? 2 : 1);
+  if (K.increment_) {
+    if (q == 0) return loop<true, 0>(K, A, p0, p1);
+    if (q == 1) return loop<true, 1>(K, A, p0, p1);
+    return loop<true, 2>(K, A, p0, p1);
+  }
+  return loop<false, 0>(K, A, p0, p1);  // without increments the state is read, not changed
+}
+
+}  // namespace FLOES_ISA

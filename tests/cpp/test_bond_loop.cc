@@ -1,0 +1,139 @@
+// The vectorised bond loop (bond/BondKernels.inc): the same bits for every bond on every
+// instruction-set variant and for any blocking, for each quasi-3-D variant and with and without
+// increments, in a periodic box; broken bonds left untouched; failure modes set. (The bond
+// physics itself is tested through Simulation in tests/python/test_bonds.py.)
+#include <catch2/catch.hpp>
+
+#include "floes/Simulation.h"
+#include "floes/bond/ParallelBond.h"
+#include "floes/forcing/Simd.h"
+#include "floes/io/BenchmarkCase.h"
+
+#include <cstring>
+#include <limits>
+#include <random>
+#include <set>
+
+using namespace floes;
+
+namespace {
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("the bond loop gives the same bits on every instruction-set variant and blocking") {
+  BenchmarkSpec spec;
+  spec.grains = 900;
+  spec.packing = "lattice";
+  spec.radius = 10.0;
+  SimulationOptions opt;
+  opt.dt = 2e-4;
+  auto sim = make_benchmark(spec, opt);  // a squeezed periodic lattice
+  REQUIRE(sim->box().any_periodic());
+  BondType bt;
+  bt.tensile_strength = 3e5;
+  bt.shear_strength = 4e5;
+  bt.thickness_spread = 0.4;
+  bt.retention = 0.99;
+  const int type = sim->add_bond_type(bt);
+  REQUIRE(sim->bond_neighbours(0.5, type) > 1000);
+  {
+    Grains& g = sim->mutable_grains();
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (size_t i = 0; i < g.size(); ++i) {
+      g.vx[i] = 0.05 * u(rng);
+      g.vy[i] = 0.05 * u(rng);
+      g.wx[i] = 1e-3 * u(rng);
+      g.wy[i] = 1e-3 * u(rng);
+      g.wz[i] = 1e-3 * u(rng);
+    }
+  }
+  sim->run(30);  // loaded bonds, some failed
+  const Grains g = sim->grains();
+  Bonds ref0 = sim->bonds();
+  // broken bonds with values that must survive
+  for (size_t p = 0; p < ref0.size(); p += 17) {
+    ref0.intact[p] = 0;
+    ref0.fn[p] = 123.0;
+    ref0.fx[p] = -7.0;
+    ref0.failing[p] = 2;
+  }
+  std::vector<double> zdot(g.size());
+  for (size_t i = 0; i < g.size(); ++i) zdot[i] = 1e-3 * std::sin(0.1 * i);
+  const double inf = std::numeric_limits<double>::infinity();
+  const Box& box = sim->box();
+  // evaluated with weaker bonds, so that some are over a strength and get a failure mode
+  BondType weak = bt;
+  weak.tensile_strength = 2e3;
+  weak.compressive_strength = 5e3;
+  weak.shear_strength = 3e3;
+  const std::vector<BondType> types{weak};
+  const double gamma = weak.gamma(opt.dt);
+  const double strengths[3] = {weak.tensile_strength, weak.compressive_strength,
+                               weak.shear_strength};
+  int classified = 0;
+  std::set<int> modes;  // the failure modes met (more than one: the classification is tested)
+  for (Quasi3D q : {Quasi3D::Planar, Quasi3D::Design, Quasi3D::Heave})
+    for (bool increment : {true, false}) {
+      const double* zd = q == Quasi3D::Heave ? zdot.data() : nullptr;
+      // the reference: the baseline variant, one bond at a time
+      Bonds ref = ref0;
+      {
+        const ParallelBondKernel k(ref, g, box, opt.dt, q, zd, increment);
+        const BondLoopArgs args{ref.intact.data(), ref.type.data(), &gamma, &strengths[0],
+                                &strengths[1], &strengths[2],
+                                box.periodic[0] ? box.length(0) : inf,
+                                box.periodic[1] ? box.length(1) : inf};
+        for (std::int64_t p = 0; p < static_cast<std::int64_t>(ref.size()); ++p)
+          if (bond_range(0, k, args, p, p + 1)) classify_failures(ref, types.data(), p, p + 1);
+        for (size_t p = 0; p < ref.size(); ++p)
+          if (ref.intact[p] && ref.failing[p]) modes.insert(ref.failing[p]);
+        for (size_t p = 0; p < ref.size(); p += 17) {  // the broken bonds kept their values
+          CHECK(ref.fn[p] == 123.0);
+          CHECK(ref.fx[p] == -7.0);
+          CHECK(ref.failing[p] == 2);
+        }
+        if (increment) CHECK(!same_bits(ref.fn, ref0.fn));
+      }
+      for (int level = 0; level <= 2; ++level) {
+        INFO("quasi3d " << static_cast<int>(q) << ", increment " << increment << ", variant "
+                        << simd::clamp_level(level));
+        Bonds v = ref0;
+        const ParallelBondKernel k(v, g, box, opt.dt, q, zd, increment);
+        const BondLoopArgs args{v.intact.data(), v.type.data(), &gamma, &strengths[0],
+                                &strengths[1], &strengths[2],
+                                box.periodic[0] ? box.length(0) : inf,
+                                box.periodic[1] ? box.length(1) : inf};
+        const std::int64_t nb = static_cast<std::int64_t>(v.size());
+        for (std::int64_t p0 = 0; p0 < nb; p0 += 100) {  // blocks, the last one partial
+          const std::int64_t p1 = std::min(nb, p0 + 100);
+          if (bond_range(simd::clamp_level(level), k, args, p0, p1)) {
+            classify_failures(v, types.data(), p0, p1);
+            ++classified;
+          }
+        }
+        CHECK(same_bits(v.fn, ref.fn));
+        CHECK(same_bits(v.ft, ref.ft));
+        CHECK(same_bits(v.fz, ref.fz));
+        CHECK(same_bits(v.mtw, ref.mtw));
+        CHECK(same_bits(v.mbt, ref.mbt));
+        CHECK(same_bits(v.mbz, ref.mbz));
+        CHECK(same_bits(v.fx, ref.fx));
+        CHECK(same_bits(v.fy, ref.fy));
+        CHECK(same_bits(v.mix, ref.mix));
+        CHECK(same_bits(v.miy, ref.miy));
+        CHECK(same_bits(v.miz, ref.miz));
+        CHECK(same_bits(v.mjx, ref.mjx));
+        CHECK(same_bits(v.mjy, ref.mjy));
+        CHECK(same_bits(v.mjz, ref.mjz));
+        CHECK(same_bits(v.failing, ref.failing));
+      }
+    }
+  CHECK(classified > 0);  // some bonds were over a strength: the modes were compared too
+  CHECK(modes.size() >= 2);
+}
