@@ -31,6 +31,18 @@ int best_level() {
   return best;
 }
 
+bool hardware_fma() {
+  static const bool has = [] {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("fma") != 0;
+#else
+    return true;
+#endif
+  }();
+  return has;
+}
+
 int clamp_level(int level) { return std::max(0, std::min(level, supported_level())); }
 
 }  // namespace floes::simd

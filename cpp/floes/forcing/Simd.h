@@ -33,10 +33,21 @@ int supported_level();
 /// level clamped to [0, supported_level()].
 int clamp_level(int level);
 
-/// The baseline's fused multiply-add on vector lanes: std::fma per lane, correctly rounded, so
-/// the same bits as the instruction of the SIMD variants.
+/// Whether the CPU has a fused multiply-add instruction (x86-64: FMA3, since 2013; elsewhere
+/// assumed, as on ARMv8).
+bool hardware_fma();
+
+/// a * b + c rounded once (std::fma, the same bits as the SIMD variants' instruction) where the
+/// CPU has the instruction; on an x86-64 CPU without it, where std::fma is a slow software
+/// routine, rounded twice (that machine's results then differ in the last bits from others').
+FLOES_ALWAYS_INLINE double fma(double a, double b, double c) {
+  return hardware_fma() ? std::fma(a, b, c) : a * b + c;
+}
+
+/// The baseline's fused multiply-add on vector lanes: fma() per lane.
 template <class V>
 FLOES_ALWAYS_INLINE V lanes_fma(const V& a, const V& b, const V& c) {
+  if (!hardware_fma()) return a * b + c;
   V out;
   for (int l = 0; l < static_cast<int>(sizeof(V) / sizeof(double)); ++l)
     out[l] = std::fma(a[l], b[l], c[l]);

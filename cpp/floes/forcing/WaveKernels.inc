@@ -16,10 +16,11 @@ namespace FLOES_ISA {
 constexpr int kLanes = FLOES_LANES;
 typedef double vdouble __attribute__((vector_size(kLanes * sizeof(double))));
 
-/// Fused multiply-adds, rounded once: the same bits on every target (the instruction where
-/// there is one, std::fma otherwise), so the kernels may use them and still agree bitwise.
-FLOES_ALWAYS_INLINE double fmadd(double a, double b, double c) { return std::fma(a, b, c); }
-FLOES_ALWAYS_INLINE double fmsub(double a, double b, double c) { return std::fma(a, b, -c); }
+/// Fused multiply-adds, rounded once: the same bits on every target (the instruction in the SIMD
+/// variants, std::fma in the baseline; simd::fma), so the kernels may use them and still agree
+/// bitwise.
+FLOES_ALWAYS_INLINE double fmadd(double a, double b, double c) { return simd::fma(a, b, c); }
+FLOES_ALWAYS_INLINE double fmsub(double a, double b, double c) { return simd::fma(a, b, -c); }
 FLOES_ALWAYS_INLINE vdouble fmadd(const vdouble& a, const vdouble& b, const vdouble& c) {
   return FLOES_FMADD(a, b, c);
 }
