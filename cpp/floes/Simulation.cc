@@ -612,11 +612,8 @@ void Simulation::compute_bonds(bool increment) {
     strengths[nt + k] = bond_types_[k].compressive_strength;
     strengths[2 * nt + k] = bond_types_[k].shear_strength;
   }
-  const double inf = std::numeric_limits<double>::infinity();
   const BondLoopArgs args{B.intact.data(), B.type.data(), gamma.data(), strengths.data(),
-                          strengths.data() + nt, strengths.data() + 2 * nt,
-                          box_.bounded && box_.periodic[0] ? box_.length(0) : inf,
-                          box_.bounded && box_.periodic[1] ? box_.length(1) : inf};
+                          strengths.data() + nt, strengths.data() + 2 * nt};
   const ParallelBondKernel kernel(B, grains_, box_, dt, q3d_, zdot, increment);
   const int level = simd::best_level();
   // blocks of bonds: vectorised across the bonds of a block (BondKernels.inc)

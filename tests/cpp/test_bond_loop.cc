@@ -65,7 +65,6 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
   }
   std::vector<double> zdot(g.size());
   for (size_t i = 0; i < g.size(); ++i) zdot[i] = 1e-3 * std::sin(0.1 * i);
-  const double inf = std::numeric_limits<double>::infinity();
   const Box& box = sim->box();
   // evaluated with weaker bonds, so that some are over a strength and get a failure mode
   BondType weak = bt;
@@ -86,9 +85,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
       {
         const ParallelBondKernel k(ref, g, box, opt.dt, q, zd, increment);
         const BondLoopArgs args{ref.intact.data(), ref.type.data(), &gamma, &strengths[0],
-                                &strengths[1], &strengths[2],
-                                box.periodic[0] ? box.length(0) : inf,
-                                box.periodic[1] ? box.length(1) : inf};
+                                &strengths[1], &strengths[2]};
         for (std::int64_t p = 0; p < static_cast<std::int64_t>(ref.size()); ++p)
           if (bond_range(0, k, args, p, p + 1)) classify_failures(ref, types.data(), p, p + 1);
         for (size_t p = 0; p < ref.size(); ++p)
@@ -106,9 +103,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
         Bonds v = ref0;
         const ParallelBondKernel k(v, g, box, opt.dt, q, zd, increment);
         const BondLoopArgs args{v.intact.data(), v.type.data(), &gamma, &strengths[0],
-                                &strengths[1], &strengths[2],
-                                box.periodic[0] ? box.length(0) : inf,
-                                box.periodic[1] ? box.length(1) : inf};
+                                &strengths[1], &strengths[2]};
         const std::int64_t nb = static_cast<std::int64_t>(v.size());
         for (std::int64_t p0 = 0; p0 < nb; p0 += 100) {  // blocks, the last one partial
           const std::int64_t p1 = std::min(nb, p0 + 100);

@@ -62,7 +62,11 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
   const double* __restrict sc = A.compressive;
   const double* __restrict ss = A.shear;
   const double dt = K.dt_;
-  const double Lx = A.Lx, Ly = A.Ly;
+  // periodic lengths (infinity along an open axis: wrap_delta then leaves d as it is)
+  const Box& box = K.box_;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double Lx = box.bounded && box.periodic[0] ? box.length(0) : inf;
+  const double Ly = box.bounded && box.periodic[1] ? box.length(1) : inf;
   int any = 0;
   // the arrays are distinct (GCC does not take __restrict from local pointers)
 #pragma GCC ivdep

@@ -3,6 +3,7 @@
 #include "floes/forcing/Simd.h"
 
 #include <cmath>
+#include <limits>
 
 namespace floes {
 

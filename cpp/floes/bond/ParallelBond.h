@@ -120,7 +120,6 @@ struct BondLoopArgs {
   const std::uint8_t* intact;
   const int* type;
   const double *gamma, *tensile, *compressive, *shear;  // per bond type
-  double Lx, Ly;  // periodic lengths (infinity: not periodic)
 };
 
 /// Evaluates the intact bonds in [p0, p1) with the instruction-set variant `level`

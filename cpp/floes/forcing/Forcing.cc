@@ -232,24 +232,35 @@ bool Forcing::add_block(const Grains& g, size_t i0, size_t n, double* scratch, d
   return ok;
 }
 
-void Forcing::apply(Grains& g, double t) const {
-  const size_t n = g.size();
-  if (!any() || n == 0) return;
-  prepare(g, t);
-  const std::int64_t nb = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
-  const size_t nscratch = scratch_size();
-  int uncovered = 0;
-#pragma omp parallel reduction(| : uncovered) if (static_cast<std::int64_t>(n) > parallel_min())
+namespace {
+/// Calls fn(i0, m, scratch) for the blocks [i0, i0 + m) of n grains, in parallel above the
+/// threshold, with a per-thread scratch of nscratch doubles; returns whether any call did.
+template <class Fn>
+bool for_blocks(size_t n, size_t nscratch, const Fn& fn) {
+  constexpr size_t B = Forcing::kBlock;
+  const std::int64_t nb = static_cast<std::int64_t>((n + B - 1) / B);
+  int any = 0;
+#pragma omp parallel reduction(| : any) if (static_cast<std::int64_t>(n) > parallel_min())
   {
     std::vector<double> scratch(nscratch);
 #pragma omp for schedule(static)
     for (std::int64_t b = 0; b < nb; ++b) {
-      const size_t i0 = static_cast<size_t>(b) * kBlock, m = std::min(kBlock, n - i0);
-      if (!add_block(g, i0, m, scratch.data(), g.fx.data() + i0, g.fy.data() + i0,
-                     g.mx.data() + i0, g.my.data() + i0, g.mz.data() + i0))
-        uncovered = 1;
+      const size_t i0 = static_cast<size_t>(b) * B;
+      if (fn(i0, std::min(B, n - i0), scratch.data())) any = 1;
     }
   }
+  return any != 0;
+}
+}  // namespace
+
+void Forcing::apply(Grains& g, double t) const {
+  const size_t n = g.size();
+  if (!any() || n == 0) return;
+  prepare(g, t);
+  const bool uncovered = for_blocks(n, scratch_size(), [&](size_t i0, size_t m, double* scr) {
+    return !add_block(g, i0, m, scr, g.fx.data() + i0, g.fy.data() + i0, g.mx.data() + i0,
+                      g.my.data() + i0, g.mz.data() + i0);
+  });
   if (uncovered) report_uncovered(g, t);
 }
 
@@ -272,19 +283,12 @@ void Forcing::sample_waves(const Grains& g, double t, WaveFields& out) const {
   const bool orbital = has_drag_;
   for (auto* v : {&out.s1, &out.s2, &out.ux, &out.uy, &out.zdot}) v->assign(n, 0.0);
   waves_.prepare(t);
-  const std::int64_t nb = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
-  const size_t nscratch = waves_.scratch_size();
-#pragma omp parallel if (static_cast<std::int64_t>(n) > parallel_min())
-  {
-    std::vector<double> scratch(nscratch);
-#pragma omp for schedule(static)
-    for (std::int64_t b = 0; b < nb; ++b) {
-      const size_t i0 = static_cast<size_t>(b) * kBlock, m = std::min(kBlock, n - i0);
-      waves_.sample_all_block(m, g.x.data() + i0, g.y.data() + i0, g.r.data() + i0, orbital,
-                              scratch.data(), out.s1.data() + i0, out.s2.data() + i0,
-                              out.ux.data() + i0, out.uy.data() + i0, out.zdot.data() + i0);
-    }
-  }
+  for_blocks(n, waves_.scratch_size(), [&](size_t i0, size_t m, double* scr) {
+    waves_.sample_all_block(m, g.x.data() + i0, g.y.data() + i0, g.r.data() + i0, orbital, scr,
+                            out.s1.data() + i0, out.s2.data() + i0, out.ux.data() + i0,
+                            out.uy.data() + i0, out.zdot.data() + i0);
+    return false;
+  });
 }
 
 void Forcing::heave_rate(const Grains& g, double t, std::vector<double>& zdot) const {
@@ -296,18 +300,11 @@ void Forcing::heave_rate(const Grains& g, double t, std::vector<double>& zdot) c
     return;
   }
   waves_.prepare(t);
-  const std::int64_t nb = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
-  const size_t nscratch = waves_.scratch_size();
-#pragma omp parallel if (static_cast<std::int64_t>(n) > parallel_min())
-  {
-    std::vector<double> scratch(nscratch);
-#pragma omp for schedule(static)
-    for (std::int64_t b = 0; b < nb; ++b) {
-      const size_t i0 = static_cast<size_t>(b) * kBlock, m = std::min(kBlock, n - i0);
-      waves_.heave_block(m, g.x.data() + i0, g.y.data() + i0, g.r.data() + i0, scratch.data(),
-                         zdot.data() + i0);
-    }
-  }
+  for_blocks(n, waves_.scratch_size(), [&](size_t i0, size_t m, double* scr) {
+    waves_.heave_block(m, g.x.data() + i0, g.y.data() + i0, g.r.data() + i0, scr,
+                       zdot.data() + i0);
+    return false;
+  });
 }
 
 }  // namespace floes
