@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 CASES = {
-    # Table 1 (SPEC.md §7): radii [50, 150] m, side for ~7 829 grains
+    # Table 1 (docs/model.md §7): radii [50, 150] m, side for ~7 829 grains
     # bonding gap thresholds (fractions of r_min) giving the paper's bonds per grain with
     # floes.sample.dense_packing: 0.011 -> 4.08 (Table 1: 4.08), 0.36 -> 4.9 (Table 2: 4.89)
     "table1": dict(radius=(50.0, 150.0), side=17800.0, gap=0.011, bond=dict(

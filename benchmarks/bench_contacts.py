@@ -12,7 +12,7 @@ over its wall time: about the thread count when the threads really ran; less mea
 held the cores (floes-sim mode estimates it by subtracting a run with --steps 0). A case whose
 threads did not all run is retried (--retries).
 
-Targets (SPEC/issue, 2-core machine): >= 1e7 grain-steps/s with 2 threads at N = 1e5, parallel
+Targets (the issue tracker, 2-core machine): >= 1e7 grain-steps/s with 2 threads at N = 1e5, parallel
 efficiency >= 85 % from 1 to 2 threads, <= 1 KB per grain at N = 1e6.
 
     python benchmarks/bench_contacts.py                    # everything (about a minute)

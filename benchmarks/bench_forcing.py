@@ -27,7 +27,7 @@ import floes
 import numpy as np
 from floes.fields import Grid
 
-DRAG = floes.forcing.EXAMPLE_DRAG  # SPEC.md §5 example coefficients
+DRAG = floes.forcing.EXAMPLE_DRAG  # docs/model.md §5 example coefficients
 
 
 def lattice_sim(n_grains: int, r: float = 10.0, squeeze: float = 0.01):

@@ -2,7 +2,7 @@
 
 Run: ``python benchmarks/bench_sample.py [--quick]``
 
-For the two reference samples of SPEC §7 (radii uniform in [50, 150] m, ~7 800 grains,
+For the two reference samples of docs/model.md §7 (radii uniform in [50, 150] m, ~7 800 grains,
 Table 1; radii uniform in [12.5, 37.5] m, ~30 000 grains, Table 2) it prints the number
 of grains, the area fraction, the wall-clock time, the smallest gap and the mean number
 of neighbours per grain within gap thresholds (pairs with d - r_i - r_j < threshold,

@@ -1,4 +1,4 @@
-// Forcing (SPEC.md §5): drag, wind/current/latitude fields, waves. Adds forcing_* methods to
+// Forcing (docs/model.md §5): drag, wind/current/latitude fields, waves. Adds forcing_* methods to
 // floes._core.Simulation; python/floes/forcing.py validates first and forwards here.
 #include "bindings/exports.h"
 

@@ -1,4 +1,4 @@
-// The complete dynamic state of a Simulation as NumPy arrays, for checkpoints (SPEC.md §8):
+// The complete dynamic state of a Simulation as NumPy arrays, for checkpoints (docs/model.md §8):
 // get_state() and set_state(dict), through floes/io/State.h (shared with floes-sim's case reader).
 #include "bindings/exports.h"
 

@@ -155,7 +155,7 @@ void Simulation::compute_contacts(const Law& law, bool increment) {
     const double d = std::sqrt(d2);
     const double nx = dx / d, ny = dy / d;  // unit normal from i to j
     const double tx = -ny, ty = nx;         // t = z x n
-    const double li = d * g.r[i] / rsum, lj = d * g.r[j] / rsum;  // lever arms (SPEC.md §2)
+    const double li = d * g.r[i] / rsum, lj = d * g.r[j] / rsum;  // lever arms (docs/model.md §2)
     const double rvx = g.vx[j] - g.vx[i], rvy = g.vy[j] - g.vy[i];
     const double vn = rvx * nx + rvy * ny;
     const double vt = rvx * tx + rvy * ty - (li * g.wz[i] + lj * g.wz[j]);
@@ -163,7 +163,7 @@ void Simulation::compute_contacts(const Law& law, bool increment) {
     geo.delta = rsum - d;
     geo.Rstar = g.r[i] * g.r[j] / rsum;
     geo.mstar = g.m[i] * g.m[j] / (g.m[i] + g.m[j]);
-    geo.hc = g.h[i] + g.h[j];  // DESIgn passes the sum (SPEC.md §3)
+    geo.hc = g.h[i] + g.h[j];  // DESIgn passes the sum (docs/model.md §3)
     const PairMaterial& pm = materials_.pair(g.material[i], g.material[j]);
     const ContactCoefficients c = law.coefficients(geo, pm);
     const ContactForce f = resolve(c, geo.delta, vn, vt, pm.mu, dt, increment, limit, P.xi[p]);
@@ -187,7 +187,7 @@ void Simulation::compute_wall_contacts(const Law& law, bool increment) {
     const Index i = W.grain[p];
     const Wall& wall = walls_[W.wall[p]];
     const Vec2 pos(g.x[i], g.y[i]);
-    const Vec2 dvec = wall.closest_point(pos, t) - pos;  // SPEC.md §9.4
+    const Vec2 dvec = wall.closest_point(pos, t) - pos;  // docs/model.md §9.4
     const double d = dvec.norm();
     if (d >= g.r[i] || d == 0.0) {
       W.on[p] = 0;
@@ -335,7 +335,7 @@ void Simulation::run(std::int64_t steps) {
     const double sdt = stable_dt();
     if (opt_.dt > sdt)
       throw StabilityError(cat("dt = ", opt_.dt, " s exceeds the stable time step ", sdt,
-                               " s (SPEC.md §8, safety ", opt_.dt_safety,
+                               " s (docs/model.md §8, safety ", opt_.dt_safety,
                                "); reduce dt or create the simulation with check_dt=False"));
   }
   ensure_forces();
@@ -402,7 +402,7 @@ double Simulation::stable_dt() const {
   std::visit(
       [&](const auto& law) {
         for (size_t i = 0; i < g.size(); ++i) {
-          // contact with an equal grain at an overlap of 1 % of the radius (SPEC.md §8)
+          // contact with an equal grain at an overlap of 1 % of the radius (docs/model.md §8)
           const PairMaterial& pm = materials_.pair(g.material[i], g.material[i]);
           ContactGeometry geo{0.01 * g.r[i], 0.5 * g.r[i], 0.5 * g.m[i], 2.0 * g.h[i]};
           const ContactCoefficients c = law.coefficients(geo, pm);
@@ -413,7 +413,7 @@ double Simulation::stable_dt() const {
         }
       },
       model_);
-  // bonds: axial, shear, in-plane and out-of-plane bending and twist (SPEC.md §8)
+  // bonds: axial, shear, in-plane and out-of-plane bending and twist (docs/model.md §8)
   for (size_t p = 0; p < bonds_.size(); ++p) {
     if (!bonds_.intact[p]) continue;
     const Index i = g.index_of[bonds_.i[p]], j = g.index_of[bonds_.j[p]];
@@ -496,7 +496,7 @@ int Simulation::add_bond_type(const BondType& t) {
 
 double Simulation::draw_bond_thickness(const BondType& t) {
   if (t.thickness_spread == 0.0) return t.thickness;
-  return t.thickness + t.thickness_spread * (rng_.uniform() - 0.5);  // SPEC.md §9.7
+  return t.thickness + t.thickness_spread * (rng_.uniform() - 0.5);  // docs/model.md §9.7
 }
 
 size_t Simulation::add_bonds(const std::vector<Id>& bi, const std::vector<Id>& bj, int type) {
@@ -746,7 +746,7 @@ std::vector<double> Simulation::grain_stress(StressSource source) {
   const auto& g = grains_;
   const size_t n = g.size();
   std::vector<double> s(4 * n, 0.0);
-  // sigma_i = -(1/(pi r_i^2 h_i)) sum_j sym(l_i n (x) F_ij), F_ij the force on i (SPEC.md §6)
+  // sigma_i = -(1/(pi r_i^2 h_i)) sum_j sym(l_i n (x) F_ij), F_ij the force on i (docs/model.md §6)
   auto add = [&](Index i, double l, double nx, double ny, double fx, double fy) {
     const double c = -l / (kPi * g.r[i] * g.r[i] * g.h[i]);
     const double off = 0.5 * (nx * fy + ny * fx);

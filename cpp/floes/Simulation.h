@@ -1,5 +1,5 @@
 // The simulation: owns the state (grains, walls, box, materials), the neighbour lists and the
-// force models, and runs steps (SPEC.md §2, §8, §9).
+// force models, and runs steps (docs/model.md §2, §8, §9).
 #pragma once
 
 #include "floes/bond/BondCreation.h"
@@ -29,16 +29,16 @@ struct SimulationOptions {
   double linear_stiffness = 0;   // k_n for contact = "linear" [N/m]
   bool limit_force = false;      // clamp attractive normal damping forces at zero
   bool check_dt = true;          // refuse dt > stable_dt()
-  double dt_safety = 0.2;        // s in dt_stable = s min 2/omega (SPEC.md §8)
+  double dt_safety = 0.2;        // s in dt_stable = s min 2/omega (docs/model.md §8)
   double skin = -1.0;            // Verlet skin [m]; < 0: 0.1 x the largest radius at first build
   int sort_every = 20;           // re-sort grains along a Morton curve every this many list builds
-  std::string quasi3d = "planar";  // vertical bond shear: "planar" | "design" | "heave" (SPEC.md §4)
+  std::string quasi3d = "planar";  // vertical bond shear: "planar" | "design" | "heave" (docs/model.md §4)
   std::uint64_t seed = 0;        // seed of the simulation's generator (bond thicknesses)
 
   void validate() const;
 };
 
-/// One bond failure (SPEC.md §9.6).
+/// One bond failure (docs/model.md §9.6).
 struct Failure {
   double time;     // end of the step in which it failed [s]
   Id i, j;         // grain ids
@@ -64,7 +64,7 @@ class Simulation {
                double wx = 0, double wy = 0, double wz = 0);
   int add_wall(const Wall& w);
 
-  // ---- bonds (SPEC.md §4)
+  // ---- bonds (docs/model.md §4)
   int add_bond_type(const BondType& t);
   /// Bonds explicit id pairs (each with its own drawn thickness); returns the number made.
   size_t add_bonds(const std::vector<Id>& i, const std::vector<Id>& j, int type);
@@ -82,7 +82,7 @@ class Simulation {
   Random& rng() { return rng_; }
   const Random& rng() const { return rng_; }
 
-  // ---- prescribed motion (SPEC.md §9.8)
+  // ---- prescribed motion (docs/model.md §9.8)
   /// The group's grains get u and omega from the functions instead of integration; a grain
   /// already in another group moves to this one. Returns the group index.
   int prescribe_motion(const std::vector<Id>& ids, const TimeFunction& velocity,
@@ -92,14 +92,14 @@ class Simulation {
   /// Sum of contact, wall and bond forces on the grains (latest evaluation) [N].
   Vec2 group_force(const std::vector<Id>& ids);
   /// Love-Weber stress per grain, by storage position: (sxx, sxy, syx, syy) [Pa], compression
-  /// positive (SPEC.md §6).
+  /// positive (docs/model.md §6).
   std::vector<double> grain_stress(StressSource source);
 
   // ---- running
   /// Runs `steps` velocity-Verlet steps. Throws StabilityError (dt > stable_dt with check_dt)
   /// and NonFiniteError.
   void run(std::int64_t steps);
-  /// Largest stable time step by SPEC.md §8 [s] (infinite with no grains).
+  /// Largest stable time step by docs/model.md §8 [s] (infinite with no grains).
   double stable_dt() const;
 
   // ---- state and diagnostics
@@ -112,7 +112,7 @@ class Simulation {
   const ContactModel& contact_model() const { return model_; }
   double dt() const { return opt_.dt; }
   std::int64_t step() const { return step_; }
-  double time() const { return static_cast<double>(step_) * opt_.dt; }  // SPEC.md §9.2
+  double time() const { return static_cast<double>(step_) * opt_.dt; }  // docs/model.md §9.2
 
   KineticEnergy kinetic_energy() const;
   Vec2 momentum() const;
@@ -123,7 +123,7 @@ class Simulation {
   const VerletList& neighbours() const { return verlet_; }
   size_t memory_bytes() const;
 
-  // ---- checkpoint and restart (SPEC.md §8): the complete dynamic state
+  // ---- checkpoint and restart (docs/model.md §8): the complete dynamic state
   /// Contact and wall-contact histories by id (see HistoryTable).
   HistoryTable contact_histories() const { return verlet_.contact_history(grains_); }
   HistoryTable wall_histories() const { return verlet_.wall_history(grains_); }
@@ -137,7 +137,7 @@ class Simulation {
   void ensure_forces();
   void set_num_threads(int n);
 
-  // ---- forcing (SPEC.md §5)
+  // ---- forcing (docs/model.md §5)
   Forcing& forcing() { invalidate(); return forcing_; }
   const Forcing& forcing() const { return forcing_; }
 

@@ -21,7 +21,7 @@ class ParameterError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// A time step above the stable estimate (SPEC.md §8).
+/// A time step above the stable estimate (docs/model.md §8).
 class StabilityError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -72,7 +72,7 @@ inline std::int64_t& parallel_min() {
 }
 
 /// SplitMix64: a small, fast generator whose whole state is one 64-bit word, so that a
-/// checkpoint holds it exactly (SPEC.md §8).
+/// checkpoint holds it exactly (docs/model.md §8).
 struct Random {
   std::uint64_t state = 0;
   std::uint64_t next() {

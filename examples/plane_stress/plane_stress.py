@@ -1,7 +1,7 @@
 """Sect. 8.1 of the paper, reduced: a bonded sample of sea ice under uniaxial tension,
 uniaxial compression or shear until terminal failure.
 
-Table 1 values (SPEC.md §7): radii uniform in [50, 150] m, h = 1.5 m, E = E_b = 6 GPa,
+Table 1 values (docs/model.md §7): radii uniform in [50, 150] m, h = 1.5 m, E = E_b = 6 GPa,
 nu = 0.33, mu = 0.7, lambda_b = 0.8, lambda_R = 1, h_m = 1 m, lambda_ns = 2.5,
 sigma_c,max = tau_max = 1 MPa, sigma_t,max = 0.1 MPa, bond retention 0.995 per step at
 dt = 5e-4 s (tau_b = 0.0998 s), contact law hertz-disk. Grains within a band of the bottom edge

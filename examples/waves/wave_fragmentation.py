@@ -1,20 +1,20 @@
 """Sect. 8.2 of the paper, reduced: a bonded ice cover broken up by a regular swell.
 
-Table 2 values (SPEC.md §7): radii uniform in [12.5, 37.5] m, h = 1.5 m, lambda_b = 0.4,
+Table 2 values (docs/model.md §7): radii uniform in [12.5, 37.5] m, h = 1.5 m, lambda_b = 0.4,
 lambda_R = 1, h_m = 0.5 m, lambda_ns = 2, E_b = 9 GPa, sigma_c,max = 0.5 MPa,
 sigma_t,max = tau_max = 50 kPa, bond retention 0.995 per step at dt = 5e-4 s (tau_b = 0.0998 s);
-one regular deep-water wave, a = 1.5 m, T = 25 s, along +x, ramped in over 30 s (SPEC.md §5: an
+one regular deep-water wave, a = 1.5 m, T = 25 s, along +x, ramped in over 30 s (docs/model.md §5: an
 abrupt start excites the tilt mode). The grains' own elastic constants are not in Table 2; this
 script uses E = E_b = 9 GPa, nu = 0.33, mu = 0.7, e = 0.5 (say so when you quote results).
 Without --drag the waves act through their torque alone (the orbital current needs the water
-drag); with --drag the example coefficients of SPEC.md §5 (C_ha = 1.7e-3, C_hw = 5.5e-3,
+drag); with --drag the example coefficients of docs/model.md §5 (C_ha = 1.7e-3, C_hw = 5.5e-3,
 C_va = C_vw = 0.1) are used.
 
 The run stops when no bond has broken for `--quiet-periods` wave periods after the ramp, or at
 --t-max. Expected (Figs. 12-13): T = 25 s gives floes over orders of magnitude of size; T < 23 s
 hardly any floe over 10 grains; T > 26 s a few floes hold most grains (with the default
 quasi3d="planar"; "heave" shifts the regimes to longer periods, "design" shatters the ice up to
-27 s: SPEC.md §4).
+27 s: docs/model.md §4).
 
 Run:  python examples/waves/wave_fragmentation.py [--period 25] [--grains 800]
           [--quasi3d planar|design|heave] [--drag] [--out DIR]
@@ -40,7 +40,7 @@ TABLE2 = dict(
     ice=floes.Material(density=910.0, young=9e9, poisson=0.33, friction=0.7, restitution=0.5),
 )
 DT0, GAMMA0 = 5e-4, 0.995
-DRAG = floes.forcing.EXAMPLE_DRAG  # SPEC.md §5 example coefficients
+DRAG = floes.forcing.EXAMPLE_DRAG  # docs/model.md §5 example coefficients
 
 
 def bond_type() -> floes.BondType:

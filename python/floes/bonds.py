@@ -1,4 +1,4 @@
-"""Bonds, bond creation, prescribed motion and stress diagnostics (SPEC.md §4, §6, §9).
+"""Bonds, bond creation, prescribed motion and stress diagnostics (docs/model.md §4, §6, §9).
 
 The methods live on ``floes.Simulation`` through ``BondsMixin``.
 """
@@ -18,7 +18,7 @@ FAILURE_MODES = {1: "tension", 2: "compression", 3: "shear"}
 
 @dataclass(frozen=True)
 class BondType:
-    """A family of parallel bonds (SPEC.md §1, Eqs. 11-22).
+    """A family of parallel bonds (docs/model.md §1, Eqs. 11-22).
 
     Args:
         width_ratio (float): λ_R in (0, 1]; bond half-width R = λ_R min(r_i, r_j) [-].
@@ -262,7 +262,7 @@ class BondsMixin:
                 a ``floes.Ramp`` of either, a callable t -> either, or None: only the velocity
                 is prescribed and the rotation is integrated (e.g. a free tip of a cantilever).
 
-        The group's reaction force is ``group_force(ids)`` (SPEC.md §9.8).
+        The group's reaction force is ``group_force(ids)`` (docs/model.md §9.8).
         """
         a = self._ids("ids", ids)
         if a.size == 0:
@@ -296,7 +296,7 @@ class BondsMixin:
 
     def grain_stress(self, source: str = "all") -> np.ndarray:
         """Love-Weber stress tensor of each grain [Pa], (N, 2, 2) ordered by id, compression
-        positive: σ_i = −(1/(π r_i² h_i)) Σ_j sym(ℓ_i n ⊗ F_ij) (SPEC.md §6).
+        positive: σ_i = −(1/(π r_i² h_i)) Σ_j sym(ℓ_i n ⊗ F_ij) (docs/model.md §6).
 
         Args:
             source (str): "bonds", "contacts" (grain and wall contacts) or "all".

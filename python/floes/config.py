@@ -87,7 +87,7 @@ class SimulationTable(_Model):
     dt: float = num(unit="s", gt=0, doc="time step Δt")
     contact: Union[str, LinearContact] = opt(
         "hertz-disk",
-        doc="contact law (SPEC.md §3)",
+        doc="contact law (docs/model.md §3)",
         range='"hertz-disk", "hertz" or {law = "linear", stiffness = k_n}',
     )
     check_dt: bool = opt(True, doc="refuse a dt above the stable estimate")
@@ -100,7 +100,7 @@ class SimulationTable(_Model):
     seed: int = num(0, ge=0, doc="seed of the simulation's generator (bond thicknesses)")
     quasi3d: Literal["planar", "design", "heave"] = opt(
         "planar",
-        doc="vertical bond shear variant (SPEC.md §4)",
+        doc="vertical bond shear variant (docs/model.md §4)",
         range='"planar", "design", "heave"',
     )
 
@@ -375,7 +375,7 @@ class CheckpointTable(_Model):
 
 class DragTable(_Model):
     """``[forcing.drag]`` → ``sim.set_drag(...)``: air and water drag (Eqs. 28–30). The coefficients
-    have no default (SPEC.md §5); the examples use C_ha = 1.7e-3, C_hw = 5.5e-3, C_va = C_vw = 0.1."""
+    have no default (docs/model.md §5); the examples use C_ha = 1.7e-3, C_hw = 5.5e-3, C_va = C_vw = 0.1."""
 
     air_density: float = num(1.3, unit="kg/m^3", gt=0, doc="ρ_a")
     water_density: float = num(
@@ -460,7 +460,7 @@ WavesTable.model_rebuild()
 
 
 class ForcingTable(_Model):
-    """``[forcing]``: external forcing (SPEC.md §5) → sim.set_drag, set_wind, set_current,
+    """``[forcing]``: external forcing (docs/model.md §5) → sim.set_drag, set_wind, set_current,
     set_coriolis, set_waves."""
 
     drag: Optional[DragTable] = opt(None, doc="air and water drag")
@@ -595,7 +595,7 @@ class Case(_Model):
 
     # ------------------------------------------------------------------ derived values
     def steps(self) -> int:
-        """The run length in steps: run.steps, or round(run.time / dt) (SPEC.md §9.2)."""
+        """The run length in steps: run.steps, or round(run.time / dt) (docs/model.md §9.2)."""
         if self.run.steps is not None:
             return int(self.run.steps)
         return int(round(self.run.time / self.simulation.dt))

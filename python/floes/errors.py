@@ -6,7 +6,7 @@ class ParameterError(ValueError):
 
 
 class StabilityError(RuntimeError):
-    """The time step exceeds the stable estimate (SPEC.md §8); see ``Simulation.stable_dt``."""
+    """The time step exceeds the stable estimate (docs/model.md §8); see ``Simulation.stable_dt``."""
 
 
 class NonFiniteError(FloatingPointError):

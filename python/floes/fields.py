@@ -1,4 +1,4 @@
-"""Forcing fields (SPEC.md §5, §9.10): wind and current velocities [m/s] and latitude [degrees]
+"""Forcing fields (docs/model.md §5, §9.10): wind and current velocities [m/s] and latitude [degrees]
 given as a regular grid in x, y and time, or as a Python function of (x, y, t).
 
 A constant needs no class: ``sim.set_wind((10.0, 0.0))``, ``sim.set_coriolis(latitude=75.0)``.
@@ -125,7 +125,7 @@ class Grid:
         u, v (array (nt, ny, nx)): velocity components [m/s] (wind or current); with ``t=None``
             also (ny, nx).
         t (array (nt,) | None): record times [s] of simulation time, strictly increasing and
-            uniform; None or one record: constant in time (SPEC.md §9.10).
+            uniform; None or one record: constant in time (docs/model.md §9.10).
         value (array (nt, ny, nx)): a scalar field instead of u, v (latitude [degrees]).
 
     Examples:

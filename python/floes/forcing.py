@@ -1,4 +1,4 @@
-"""External forcing of the grains (SPEC.md §5): drag, Coriolis, wind and current fields, waves.
+"""External forcing of the grains (docs/model.md §5): drag, Coriolis, wind and current fields, waves.
 
 The methods live on ``floes.Simulation`` through ``ForcingMixin``; the physics runs in the C++
 force loop (``Forcing::apply``, after the pair forces are gathered: each grain's external force
@@ -21,7 +21,7 @@ __all__ = ["ForcingMixin"]
 
 
 
-#: The drag coefficients the examples use (SPEC.md §5: C_ha = 1.7e-3, C_hw = 5.5e-3,
+#: The drag coefficients the examples use (docs/model.md §5: C_ha = 1.7e-3, C_hw = 5.5e-3,
 #: C_va = C_vw = 0.1, with rho_a = 1.3 and rho_w = 1025 kg/m^3). Not a default: drag is off until
 #: ``set_drag`` is called. Use as ``sim.set_drag(**floes.forcing.EXAMPLE_DRAG)``.
 EXAMPLE_DRAG = dict(
@@ -61,7 +61,7 @@ class ForcingMixin:
         form_water: float,
     ) -> None:
         """Air and water skin and form (body) drag, Eqs. 28–29, and the water drag on the spin,
-        Eq. 30. The coefficients have no default (SPEC.md §5); without drag, wind and current
+        Eq. 30. The coefficients have no default (docs/model.md §5); without drag, wind and current
         cannot act (``run`` raises ParameterError) and waves act through their torque alone.
 
         Args:
@@ -210,7 +210,7 @@ class ForcingMixin:
 
     def heave_rate(self) -> np.ndarray:
         """ż_i = ∂ξ̄/∂t at each grain's position and the current time [m/s], by id, with the
-        waves' averaging rule and the ramp's rate (the ``heave`` variant, SPEC.md §4); zeros
+        waves' averaging rule and the ramp's rate (the ``heave`` variant, docs/model.md §4); zeros
         without waves."""
         return np.asarray(self._cpp.forcing_heave_rate())
 

@@ -1,4 +1,4 @@
-"""Grain and wall materials (SPEC.md §1)."""
+"""Grain and wall materials (docs/model.md §1)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Initial samples: dense, non-overlapping packings of disks in a rectangle.
 
-Bonded sea ice that starts with overlapping grains explodes (SPEC §9.12), so every
+Bonded sea ice that starts with overlapping grains explodes (docs/model.md §9.12), so every
 generator here returns disks with **no overlapping pair**: ``d - r_i - r_j > 0`` for
 every pair, computed in float64 from the returned arrays.
 

@@ -58,7 +58,7 @@ class Box:
 
 @dataclass(frozen=True)
 class Linear:
-    """The ``linear`` verification contact law (SPEC.md §3): constant normal stiffness.
+    """The ``linear`` verification contact law (docs/model.md §3): constant normal stiffness.
 
     Args:
         stiffness (float): normal stiffness k_n [N/m], > 0.
@@ -121,7 +121,7 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
     Args:
         dt (float): time step Δt [s], > 0.
         contact (str | Linear): contact law, ``"hertz-disk"`` (default), ``"hertz"`` or
-            ``floes.Linear(stiffness=k_n)`` (SPEC.md §3).
+            ``floes.Linear(stiffness=k_n)`` (docs/model.md §3).
         box (Box | None): the domain; None for the unbounded plane.
         check_dt (bool): refuse a dt above ``stable_dt()`` with ``floes.StabilityError``.
         dt_safety (float): safety factor s of the stable time step rule, in (0, 1].
@@ -129,7 +129,7 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
         skin (float | None): Verlet skin [m]; None: 0.1 × the largest radius.
         sort_every (int): re-sort grains along a space-filling curve every this many list builds.
         seed (int): seed of the simulation's random generator (bond thicknesses).
-        quasi3d (str): vertical bond shear variant (SPEC.md §4): ``"planar"`` (default, the
+        quasi3d (str): vertical bond shear variant (docs/model.md §4): ``"planar"`` (default, the
             paper as printed: f_z ≡ 0), ``"design"`` (DESIgn's code: f_z of co-tilting
             neighbours acts) or ``"heave"`` (centres heave with the surface).
 
@@ -289,7 +289,7 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
         self._cpp.run(n)
 
     def stable_dt(self) -> float:
-        """The stable time-step estimate of SPEC.md §8 [s]."""
+        """The stable time-step estimate of docs/model.md §8 [s]."""
         return self._cpp.stable_dt()
 
     @property

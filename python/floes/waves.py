@@ -1,10 +1,10 @@
-"""Surface waves (Sect. 6.3, SPEC.md §5): regular components and JONSWAP spectra.
+"""Surface waves (Sect. 6.3, docs/model.md §5): regular components and JONSWAP spectra.
 
     xi(x, t) = S(t / ramp) sum_n a_n cos(k_n . x - omega_n t + phi_n)          (Eq. 31)
 
 Deep water omega^2 = g k, or finite depth H: omega^2 = g k tanh(kH) (solved once per component
 by Newton in the core). Angles are radians; the direction is the propagation direction,
-counter-clockwise from +x (SPEC.md §9.9). See docs/forcing.md.
+counter-clockwise from +x (docs/model.md §9.9). See docs/forcing.md.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-// Contact laws (SPEC.md §3, §9.3-9.4): the evaluator structs' coefficients and the common
+// Contact laws (docs/model.md §3, §9.3-9.4): the evaluator structs' coefficients and the common
 // `resolve` against hand-derived values, and the forces and torques of configured grain pairs and
 // grain-wall pairs against the golden files in tests/golden (read by the Python tests too).
 #include <catch2/catch.hpp>
@@ -90,7 +90,7 @@ void check_golden_file(const std::string& file) {
       CHECK(close(g.fx[i], e["force"][0].number(), fs, rel));
       CHECK(close(g.fy[i], e["force"][1].number(), fs, rel));
       CHECK(close(g.mz[i], e["moment_z"].number(), ms, rel));
-      CHECK(g.mx[i] == 0.0);  // contacts act in the plane: no horizontal moments (SPEC.md §2)
+      CHECK(g.mx[i] == 0.0);  // contacts act in the plane: no horizontal moments (docs/model.md §2)
       CHECK(g.my[i] == 0.0);
     }
   }
@@ -149,7 +149,7 @@ TEST_CASE("linear law coefficients, hand-derived", "[contact][linear]") {
   const ContactGeometry geo{0.01, 0.5, 1000.0, 2.0};
   const ContactCoefficients c = law.coefficients(geo, pm);
   CHECK(c.kn == 1e8);
-  CHECK(c.kt == Approx(1e8 * 2 * (1 - 0.33) / (2 - 0.33)).epsilon(1e-14));  // SPEC.md §9.3
+  CHECK(c.kt == Approx(1e8 * 2 * (1 - 0.33) / (2 - 0.33)).epsilon(1e-14));  // docs/model.md §9.3
   CHECK(c.cn == Approx(2 * 0.21545376197 * std::sqrt(1e8 * 1000.0)).epsilon(1e-10));
   CHECK(c.ct == Approx(2 * 0.21545376197 * std::sqrt(c.kt * 1000.0)).epsilon(1e-10));
   // independent of the overlap
@@ -250,7 +250,7 @@ TEST_CASE("resolve: tangential history and the Coulomb cap", "[contact][resolve]
   f = resolve(c, delta, 0.0, 0.0, mu, dt, false, false, xi2);
   CHECK(f.ft == Approx(5e3).epsilon(1e-15));
   CHECK(xi2 == 1e-2);
-  // the cap uses |F_n| (attractive damping still carries friction, as SPEC.md §3 writes mu|F_n|)
+  // the cap uses |F_n| (attractive damping still carries friction, as docs/model.md §3 writes mu|F_n|)
   xi = 0.0;
   f = resolve(c, 1e-4, 1.0, 5.0, mu, dt, true, false, xi);
   CHECK(f.fn == Approx(-1900.0).epsilon(1e-14));
@@ -334,7 +334,7 @@ TEST_CASE("pair forces are objective and independent of the grains' order", "[co
   CHECK(ref[2] / ref[5] == Approx(40.0 / 20.2).epsilon(1e-12));
 }
 
-TEST_CASE("stable time step: the rule of SPEC.md §8 for the linear law", "[contact][stability]") {
+TEST_CASE("stable time step: the rule of docs/model.md §8 for the linear law", "[contact][stability]") {
   SimulationOptions o;
   o.dt = 1e-5;
   o.contact = "linear";

@@ -1,4 +1,4 @@
-// Determinism (SPEC.md §8, §9.1): bitwise-identical trajectories for 1 and 2 OpenMP threads in a
+// Determinism (docs/model.md §8, §9.1): bitwise-identical trajectories for 1 and 2 OpenMP threads in a
 // dense squeezed system, run(a); run(b) == run(a + b), and forces before the first step evaluated
 // without history increments.
 #include <catch2/catch.hpp>
@@ -117,7 +117,7 @@ TEST_CASE("bitwise identical for 1 and 2 threads: dense squeezed systems", "[det
   set_threads(1);
 }
 
-TEST_CASE("run(a); run(b) is bitwise run(a + b) (SPEC.md §9.1)", "[determinism]") {
+TEST_CASE("run(a); run(b) is bitwise run(a + b) (docs/model.md §9.1)", "[determinism]") {
   set_threads(1);
   auto whole = dense_system("poly", 1000);
   whole->run(250);

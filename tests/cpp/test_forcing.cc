@@ -1,4 +1,4 @@
-// Forcing (SPEC.md §5): drag, Coriolis and wave torque of one grain against hand-computed values;
+// Forcing (docs/model.md §5): drag, Coriolis and wave torque of one grain against hand-computed values;
 // the fast sine, the disk-average table, the dispersion relation, gridded fields, the lattice
 // path against the direct path, and the heave rate against a finite difference in time.
 #include <catch2/catch.hpp>

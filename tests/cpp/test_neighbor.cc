@@ -1,4 +1,4 @@
-// Neighbour search (SPEC.md §8): cell list + Verlet list against an O(N^2) minimum-image search
+// Neighbour search (docs/model.md §8): cell list + Verlet list against an O(N^2) minimum-image search
 // (periodic images included), the rebuild rule, the gather index, grain-wall pairs, and contact
 // histories that survive list rebuilds and re-sorting.
 #include <catch2/catch.hpp>

@@ -1,9 +1,9 @@
 """Writes the golden files of the contact laws (STYLE.md pattern 6): one JSON per law with a
 configuration, the reference forces and torques on every grain, and a tolerance.
 
-The reference values are derived here by hand from SPEC.md §3 and §9.3–9.4, independently of the
+The reference values are derived here by hand from docs/model.md §3 and §9.3–9.4, independently of the
 C++ core (plain Python floats, no floes import). The forces are those of a first force evaluation
-(SPEC.md §9.1: no history increments), so the tangential spring history is zero and the trial
+(docs/model.md §9.1: no history increments), so the tangential spring history is zero and the trial
 tangential force is the damping term c_t (v·t), capped by Coulomb.
 
     python tests/golden/make_golden.py        # rewrites tests/golden/{linear,hertz-disk,hertz}.json
@@ -21,7 +21,7 @@ REL_TOL = 1e-9  # relative to the case's force (or moment) scale
 
 # ---------------------------------------------------------------------------- materials
 def pair_material(a: dict, b: dict) -> dict:
-    """Effective values of SPEC.md §3 for materials a, b (min friction, min restitution)."""
+    """Effective values of docs/model.md §3 for materials a, b (min friction, min restitution)."""
     estar = 1.0 / ((1 - a["poisson"] ** 2) / a["young"] + (1 - b["poisson"] ** 2) / b["young"])
     gstar = 1.0 / (2 * (2 - a["poisson"]) * (1 + a["poisson"]) / a["young"]
                    + 2 * (2 - b["poisson"]) * (1 + b["poisson"]) / b["young"])
@@ -32,7 +32,7 @@ def pair_material(a: dict, b: dict) -> dict:
 
 def coefficients(law: str, stiffness: float, delta: float, rstar: float, mstar: float, hc: float,
                  pm: dict) -> dict:
-    """k_n, k_t, c_n, c_t of SPEC.md §3."""
+    """k_n, k_t, c_n, c_t of docs/model.md §3."""
     E, G, b = pm["Estar"], pm["Gstar"], abs(pm["beta"])
     if law == "hertz-disk":
         x = delta * rstar / (2 * hc * hc)
@@ -50,7 +50,7 @@ def coefficients(law: str, stiffness: float, delta: float, rstar: float, mstar: 
         ct = 2 * math.sqrt(5.0 / 6.0) * b * math.sqrt(st * mstar)
     elif law == "linear":
         kn = stiffness
-        kt = 4 * (G / E) * kn  # SPEC.md §9.3
+        kt = 4 * (G / E) * kn  # docs/model.md §9.3
         cn = 2 * b * math.sqrt(kn * mstar)
         ct = 2 * b * math.sqrt(kt * mstar)
     else:
@@ -74,7 +74,7 @@ def pair_forces(law, k, gi, gj, mats, limit_force):
         return (0.0, 0.0), 0.0, (0.0, 0.0), 0.0
     n = (dx / d, dy / d)
     t = (-n[1], n[0])  # z x n
-    li, lj = d * ri / (ri + rj), d * rj / (ri + rj)  # lever arms (SPEC.md §2)
+    li, lj = d * ri / (ri + rj), d * rj / (ri + rj)  # lever arms (docs/model.md §2)
     v = [gj["velocity"][c] - gi["velocity"][c] - (li * gi["omega"][2] + lj * gj["omega"][2]) * t[c]
          for c in range(2)]
     vn = v[0] * n[0] + v[1] * n[1]
@@ -105,7 +105,7 @@ def closest_point(w, p):
 
 
 def wall_forces(law, k, g, w, mats, limit_force):
-    """(F, M) on grain g from wall w at t = 0 (SPEC.md §9.4)."""
+    """(F, M) on grain g from wall w at t = 0 (docs/model.md §9.4)."""
     q = closest_point(w, g["position"])
     dx, dy = q[0] - g["position"][0], q[1] - g["position"][1]
     d = math.hypot(dx, dy)
@@ -241,7 +241,7 @@ def main() -> None:
                                                     g["hc"], pm)})
         doc = {
             "law": law,
-            "description": f"Golden forces of the '{law}' contact law (SPEC.md §3): first force "
+            "description": f"Golden forces of the '{law}' contact law (docs/model.md §3): first force "
                            "evaluation (no history increments), forces [N] and z-moments [N m] "
                            "on each grain by id; written by make_golden.py",
             "options": {"contact": law, "linear_stiffness": k, "dt": 1e-5},

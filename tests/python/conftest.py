@@ -1,5 +1,5 @@
 """Shared helpers of the physics tests: the golden files and an independent implementation of the
-contact laws of SPEC.md §3 (tests/golden/make_golden.py, no floes import), and a fixture that
+contact laws of docs/model.md §3 (tests/golden/make_golden.py, no floes import), and a fixture that
 restores the OpenMP thread count."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Bond mechanics (SPEC.md §4): stiffness, break loads, objectivity, retention, beam theory,
+"""Bond mechanics (docs/model.md §4): stiffness, break loads, objectivity, retention, beam theory,
 conservation, determinism, bond creation and schedules, bad input."""
 
 import numpy as np
@@ -122,7 +122,7 @@ def test_break_loads_equal_strength_times_section(mode, velocity, strength_key, 
 
 def test_objectivity_rigid_rotation_and_translation_build_no_bond_forces():
     """A bonded triangle moved rigidly (prescribed exact rigid motion) keeps zero bond state
-    but for the second-order secular term of SPEC.md §9.5."""
+    but for the second-order secular term of docs/model.md §9.5."""
     bt = bond_type()
     sim = floes.Simulation(dt=5e-4)
     c = np.array([0.0, 0.0])
@@ -179,7 +179,7 @@ def test_relaxation_time_gives_the_same_result_at_two_time_steps():
 
 def test_maxwell_steady_force_under_steady_stretching():
     """gamma_d < 1 makes a Maxwell element: under steady relative motion the force tends to
-    k S du tau_b (SPEC.md §1)."""
+    k S du tau_b (docs/model.md §1)."""
     dt, gamma = 5e-4, 0.995
     tau = -dt / np.log(gamma)
     bt = bond_type(retention=gamma, tensile_strength=1e9)

@@ -1,6 +1,6 @@
 """Conservation laws: energy of an elastic, frictionless dense gas (error ~ dt^2, the integrator's
 order), and linear and angular momentum with friction and damping (to round-off: pair forces are
-equal and opposite and act at the lever-arm point of SPEC.md §2)."""
+equal and opposite and act at the lever-arm point of docs/model.md §2)."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ def gas(contact, dt, material, n_side=12, speed=2.0, spin=0.0, seed=1, box=True)
 
 
 def potential_energy(sim, law, k, material):
-    """Elastic energy of the touching pairs, by SPEC.md §3: int_0^delta k_n(s) s ds (mu = 0)."""
+    """Elastic energy of the touching pairs, by docs/model.md §3: int_0^delta k_n(s) s ds (mu = 0)."""
     md = material_dict(material)
     pm = reference.pair_material(md, md)
     g = sim.grains
@@ -70,7 +70,7 @@ def test_energy_of_an_elastic_frictionless_gas(law):
     k = 1e7
     contact = floes.Linear(stiffness=k) if law == "linear" else law
     dt_stable = gas(contact, 1e-5, mat).stable_dt()
-    omega = 0.2 * 2 / dt_stable  # SPEC.md §8: dt_stable = s 2 / omega_max
+    omega = 0.2 * 2 / dt_stable  # docs/model.md §8: dt_stable = s 2 / omega_max
     for dt in (dt_stable / 4, dt_stable / 8):
         sim = gas(contact, dt, mat)
         e0 = total_energy(sim, law, k, mat)

@@ -1,4 +1,4 @@
-"""Contact laws (SPEC.md §3): golden forces, binary-collision restitution and contact duration
+"""Contact laws (docs/model.md §3): golden forces, binary-collision restitution and contact duration
 (exact for `linear`; against an independent high-accuracy integration of the same law for
 `hertz-disk` and `hertz`), and collisions across periodic boundaries."""
 
@@ -84,7 +84,7 @@ def linear_law(e, k=1e8):
 @pytest.mark.parametrize("e", [0.1, 0.5, 0.9, 1.0])
 def test_linear_restitution_and_duration_exact(e):
     """A damped linear oscillator: e exactly, duration pi/omega_d, up to integration error. The
-    attractive damping force ends abruptly when the disks separate (SPEC.md §3), a jump that
+    attractive damping force ends abruptly when the disks separate (docs/model.md §3), a jump that
     costs O(|beta| omega dt); with e = 1 the force is continuous and the error is
     O((omega dt)^2)."""
     contact, mat, w0 = linear_law(e)
@@ -104,7 +104,7 @@ def test_linear_elastic_collision_error_is_second_order():
 
 
 def ode_collision(law, mat, speed=SPEED, radius=RADIUS, thickness=THICKNESS):
-    """e and duration of m* d''delta = -(k_n(delta) delta + c_n(delta) delta') (SPEC.md §3) by
+    """e and duration of m* d''delta = -(k_n(delta) delta + c_n(delta) delta') (docs/model.md §3) by
     scipy's solve_ivp at high accuracy."""
     md = material_dict(mat)
     pm = reference.pair_material(md, md)

@@ -1,4 +1,4 @@
-"""Determinism (SPEC.md §8, §9.1): bitwise-identical results for 1 and 2 threads, and
+"""Determinism (docs/model.md §8, §9.1): bitwise-identical results for 1 and 2 threads, and
 run(a); run(b) bitwise equal to run(a + b)."""
 
 from __future__ import annotations
@@ -125,7 +125,7 @@ def test_adding_a_grain_mid_run_keeps_the_histories():
     """A far-away grain added in the middle of a run triggers a rebuild (and re-sort) but keeps
     every contact history: the others' trajectories stay within round-off-like distance of the
     undisturbed run. (Not bitwise: adding invalidates the forces, which are then re-evaluated
-    from the stored full-step velocities (SPEC.md §9.1's first-evaluation rule), while the
+    from the stored full-step velocities (docs/model.md §9.1's first-evaluation rule), while the
     undisturbed run uses those of the half-step velocities in its damping terms. Lost histories
     would show as O(mu F_n dt / m) jumps at the sticking contacts, ~1e-2 m/s here.)"""
     a = sheared_layer(skin=0.2, sort_every=1)

@@ -1,4 +1,4 @@
-"""Forcing (SPEC.md §5): drag, Coriolis, fields; checked against closed forms and root-finder
+"""Forcing (docs/model.md §5): drag, Coriolis, fields; checked against closed forms and root-finder
 solutions of the force balance; bad input; thread-count independence with every term on."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from floes.fields import Function, Grid
 from scipy.optimize import fsolve
 
 OMEGA_EARTH = 7.2921e-5
-DRAG = floes.forcing.EXAMPLE_DRAG  # SPEC.md §5 example coefficients
+DRAG = floes.forcing.EXAMPLE_DRAG  # docs/model.md §5 example coefficients
 ICE = floes.Material(density=910.0)
 R, H = 10.0, 1.0  # grain radius and thickness [m]
 

@@ -1,4 +1,4 @@
-"""Grain-wall contacts (SPEC.md §1, §9.4): Coulomb sliding against walls (friction force = mu x
+"""Grain-wall contacts (docs/model.md §1, §9.4): Coulomb sliding against walls (friction force = mu x
 normal force, the analytic deceleration of a sliding and of a spinning grain, a moving wall
 dragging a grain), restitution against a wall (m* = m), and segment ends."""
 
@@ -27,7 +27,7 @@ def channel(contact, mu, velocity=(0.0, 0.0), omega=0.0, wall_velocity=(0.0, 0.0
     y = R - OVERLAP
     sim.add_wall((-1e3, -y), (1e3, -y), wall, velocity=wall_velocity, infinite=True)
     sim.add_wall((-1e3, y), (1e3, y), wall, velocity=wall_velocity, infinite=True)
-    # normal force of one wall, by SPEC.md §3 with R* = r, m* = m, h_c = 2h (no normal motion)
+    # normal force of one wall, by docs/model.md §3 with R* = r, m* = m, h_c = 2h (no normal motion)
     law = "linear" if isinstance(contact, floes.Linear) else contact
     k = contact.stiffness if law == "linear" else 0.0
     m = math.pi * ice.density * H * R**2
@@ -74,7 +74,7 @@ def test_sliding_friction_is_mu_times_normal_force(contact):
 @pytest.mark.parametrize("contact", LAWS, ids=IDS)
 def test_spinning_grain_decelerates_at_the_analytic_rate(contact):
     """u = 0, spin w0: both contact points slip the other way; the frictions' torques add,
-    I_z dw/dt = -2 mu F_n d with d = r - overlap (the lever arm to the wall, SPEC.md §9.4), and
+    I_z dw/dt = -2 mu F_n d with d = r - overlap (the lever arm to the wall, docs/model.md §9.4), and
     the forces cancel. Once stopped, the grain stays (static friction)."""
     mu, w0 = 0.1, 30.0
     sim, fn, m = channel(contact, mu, omega=w0)
@@ -112,7 +112,7 @@ def test_moving_walls_drag_the_grain_up_to_their_speed(contact):
 def test_tangential_spring_stiffness(contact):
     """e = 1 (no damping), high friction: the grain sticks to walls that start sliding at V and
     oscillates about them on the two tangential springs, u(t) = V (1 - cos w t) with
-    w = sqrt(2 k_t / m): k_t of SPEC.md §3 (linear 4 G*/E* k_n, hertz-disk 6 G*/E* k_n, hertz S_t)."""
+    w = sqrt(2 k_t / m): k_t of docs/model.md §3 (linear 4 G*/E* k_n, hertz-disk 6 G*/E* k_n, hertz S_t)."""
     V = 1e-3
     ice = floes.Material(friction=0.9, restitution=1.0)
     wall = floes.Material(young=9e9, poisson=0.3, friction=0.9, restitution=1.0)

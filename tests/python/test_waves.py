@@ -1,4 +1,4 @@
-"""Waves (Sect. 6.3, SPEC.md §5): tilt of a lone grain against the surface slope, the averaging
+"""Waves (Sect. 6.3, docs/model.md §5): tilt of a lone grain against the surface slope, the averaging
 factors sin(kr)/(kr) and 2 J1(kr)/(kr), the orbital current in the drag, finite depth, the ramp,
 the heave rate, JONSWAP spectra, the tilt mode in stable_dt, bad input."""
 

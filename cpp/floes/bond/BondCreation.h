@@ -1,4 +1,4 @@
-// Bond creation by neighbourhood (SPEC.md §4, Sect. 3.1): every pair whose gap d - r_i - r_j is
+// Bond creation by neighbourhood (docs/model.md §4, Sect. 3.1): every pair whose gap d - r_i - r_j is
 // below a threshold. Also the schedule of repeated bonding (refreezing).
 #pragma once
 

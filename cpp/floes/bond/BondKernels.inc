@@ -78,7 +78,7 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     const double d = std::sqrt(dx * dx + dy * dy);
     const double inv_d = 1.0 / d;
     const double nx = dx * inv_d, ny = dy * inv_d, tx = -ny, ty_ = nx;
-    const double li = d * lfrac[p], lj = d - li;  // lever arms (SPEC.md §2)
+    const double li = d * lfrac[p], lj = d - li;  // lever arms (docs/model.md §2)
     const double fn0 = sfn[p], ft0 = sft[p], fz0 = sfz[p], mtw0 = smtw[p],
                  mbt0 = smbt[p], mbz0 = smbz[p];
     double fn = fn0, ft = ft0, fz = fz0, mtw = mtw0, mbt = mbt0, mbz = mbz0;

@@ -1,11 +1,11 @@
-// Bond types: the parameters of a family of parallel bonds (SPEC.md §1, Sect. 5 of the paper).
+// Bond types: the parameters of a family of parallel bonds (docs/model.md §1, Sect. 5 of the paper).
 #pragma once
 
 #include "floes/common.h"
 
 namespace floes {
 
-enum class Quasi3D { Planar, Design, Heave };  // SPEC.md §4
+enum class Quasi3D { Planar, Design, Heave };  // docs/model.md §4
 
 struct BondType {
   double width_ratio = 1.0;            // lambda_R in (0, 1]: R_ij = lambda_R min(r_i, r_j)

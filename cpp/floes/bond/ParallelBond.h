@@ -1,5 +1,5 @@
-// The parallel bond (SPEC.md §4; Eqs. 11-22): geometry, the six-scalar incremental state in the
-// co-rotating bond frame, forces and moments with the lever arms of SPEC.md §2, stresses and
+// The parallel bond (docs/model.md §4; Eqs. 11-22): geometry, the six-scalar incremental state in the
+// co-rotating bond frame, forces and moments with the lever arms of docs/model.md §2, stresses and
 // the failure rule.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The common part of every grain-grain contact law (SPEC.md §3): normal spring-dashpot,
+// The common part of every grain-grain contact law (docs/model.md §3): normal spring-dashpot,
 // tangential spring history with Coulomb cap. A law only supplies its coefficients
 // (k_n, k_t, c_n, c_t) for an overlap; `resolve` does the rest. One templated pair loop runs any
 // law (see Simulation::compute_contacts).

@@ -1,4 +1,4 @@
-// `hertz-disk`: disks in edge contact, DESIgn's "hertz/disk" law (SPEC.md §3), the default.
+// `hertz-disk`: disks in edge contact, DESIgn's "hertz/disk" law (docs/model.md §3), the default.
 #pragma once
 
 #include "floes/contact/ContactLaw.h"

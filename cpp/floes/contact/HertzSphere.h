@@ -1,4 +1,4 @@
-// `hertz`: LIGGGHTS' sphere-like Hertz law (SPEC.md §3).
+// `hertz`: LIGGGHTS' sphere-like Hertz law (docs/model.md §3).
 #pragma once
 
 #include "floes/contact/ContactLaw.h"

@@ -1,4 +1,4 @@
-// `linear`: constant-stiffness spring-dashpot, the verification law (SPEC.md §3, §9.3).
+// `linear`: constant-stiffness spring-dashpot, the verification law (docs/model.md §3, §9.3).
 // A binary collision has restitution e exactly (to integration error).
 #pragma once
 

@@ -144,7 +144,7 @@ void Field::check_time_cover(double t0, double t1) const {
   const bool ok = t0 >= a.start - slack && t1 <= a.end() + slack;
   require(ok, cat(name_, " grid does not cover the run's times [", t0, ", ", t1,
                   "] s: its records span t in [", a.start, ", ", a.end(),
-                  "] s (no extrapolation, SPEC.md §9.10); extend the grid or shorten the run"));
+                  "] s (no extrapolation, docs/model.md §9.10); extend the grid or shorten the run"));
 }
 
 void Field::set_view() const {
@@ -184,7 +184,7 @@ void Field::prepare(const double* x, const double* y, size_t n, double t) const 
     if (!(u >= -kTimeSlack && u <= top + kTimeSlack))
       throw ParameterError(cat(name_, " grid does not cover time t = ", t,
                                " s: its records span t in [", a.start, ", ", a.end(),
-                               "] s (no extrapolation, SPEC.md §9.10)"));
+                               "] s (no extrapolation, docs/model.md §9.10)"));
     const double uc = std::min(std::max(u, 0.0), top);
     int k = std::min(static_cast<int>(uc), a.n - 2);
     tw_ = AxisWeight{k, uc - k};

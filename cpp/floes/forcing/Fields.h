@@ -1,4 +1,4 @@
-// Fields of the forcing (SPEC.md §5, §9.10): wind, current (two components) and latitude (one),
+// Fields of the forcing (docs/model.md §5, §9.10): wind, current (two components) and latitude (one),
 // each constant, a regular grid in x, y and time (bilinear in space, linear in time), or a
 // callback evaluated on arrays of positions (the slow path: the Python binding holds the GIL).
 //

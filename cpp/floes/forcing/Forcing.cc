@@ -52,7 +52,7 @@ void Forcing::validate_for_run(const Grains& g, double t0, double t1) const {
     for (const Field* f : {&wind_, &current_})
       require(!f->active(),
               cat(f->name(), " is set but there is no drag to transmit it: call set_drag(...) "
-                             "with the drag coefficients (they have no default, SPEC.md §5), or "
+                             "with the drag coefficients (they have no default, docs/model.md §5), or "
                              "remove the ", f->name()));
   }
   for (const Field* f : {&wind_, &current_, &latitude_}) f->check_time_cover(t0, t1);
@@ -81,7 +81,7 @@ void Forcing::report_uncovered(const Grains& g, double t) const {
       if (!f->sample_block(i, 1, &g.x[i], &g.y[i], &v0, &v1))
         throw ParameterError(cat(f->name(), " grid does not cover grain id ", k, " at position (",
                                  g.x[i], ", ", g.y[i], ") m at t = ", t, " s; the grid covers ",
-                                 f->extent(), " (no extrapolation, SPEC.md §9.10)"));
+                                 f->extent(), " (no extrapolation, docs/model.md §9.10)"));
     }
   }
   throw ParameterError(cat("a forcing grid does not cover a grain at t = ", t, " s"));

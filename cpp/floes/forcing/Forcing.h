@@ -1,4 +1,4 @@
-// External forcing of the grains (SPEC.md §5): air and water drag (Eqs. 28-30), Coriolis
+// External forcing of the grains (docs/model.md §5): air and water drag (Eqs. 28-30), Coriolis
 // (Eq. 23), wind and current fields, surface waves (Sect. 6.3: orbital current and wave torque,
 // Eq. 34 in rotation angles). Evaluated per block of grains inside the loop that gathers the
 // pair forces (Simulation::gather), so that the forces are written once per step: each grain's
@@ -35,7 +35,7 @@ struct WaveFields {
 
 class Forcing {
  public:
-  static constexpr double kEarthRotation = 7.2921e-5;  // Omega [rad/s] (SPEC.md §5)
+  static constexpr double kEarthRotation = 7.2921e-5;  // Omega [rad/s] (docs/model.md §5)
   static constexpr double kDefaultWaterDensity = 1025.0;
 
   // ---- configuration
@@ -99,10 +99,10 @@ class Forcing {
   void apply(Grains& g, double t) const;
 
   /// The fastest forcing mode [rad/s] for the stable time step: the wave tilt mode sqrt(c/I_x)
-  /// with c = (pi/4) ((rho + rho_w)/2) g r^4 (SPEC.md §8); 0 without waves.
+  /// with c = (pi/4) ((rho + rho_w)/2) g r^4 (docs/model.md §8); 0 without waves.
   double fastest_rate(const Grains& g) const;
 
-  /// Vertical velocity of the grain centres (the `heave` variant, SPEC.md §4), by storage
+  /// Vertical velocity of the grain centres (the `heave` variant, docs/model.md §4), by storage
   /// position: d(xi_bar)/dt at x_i with the waves' averaging rule and the ramp's rate; zero
   /// without waves. zdot is sized by the caller (g.size()).
   void heave_rate(const Grains& g, double t, std::vector<double>& zdot) const;

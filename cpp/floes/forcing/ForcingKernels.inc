@@ -53,7 +53,7 @@ void block_terms(const DragParams& D, const BlockInputs& in, size_t n, double* _
       fy[l] += ey;
     }
     if constexpr (Waves) {
-      // Eq. 34 in rotation angles (SPEC.md §5): M = -c tan(theta - theta_s) with
+      // Eq. 34 in rotation angles (docs/model.md §5): M = -c tan(theta - theta_s) with
       // theta_s = (atan s2, -atan s1)
       const double rho = m / (kPi * r * r * h);  // the grain's material density
       const double c = 0.25 * kPi * 0.5 * (rho + in.rw) * in.grav * r * r * r * r;

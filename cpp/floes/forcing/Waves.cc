@@ -124,7 +124,7 @@ Waves::Waves(const WaveSpec& spec) : spec_(spec), isa_(best_isa()) {
     kx_[j] = k * ux_[j];
     ky_[j] = k * uy_[j];
     const double coth = std::isfinite(H) ? 1.0 / std::tanh(k * H) : 1.0;
-    orb_[j] = w_[j] * a_[j] * coth;  // surface orbital speed (SPEC.md §9.9)
+    orb_[j] = w_[j] * a_[j] * coth;  // surface orbital speed (docs/model.md §9.9)
     kmax_ = std::max(kmax_, k);
   }
   inv_k_.resize(n);

@@ -1,4 +1,4 @@
-// Surface waves (Sect. 6.3, SPEC.md §5): a sum of linear components
+// Surface waves (Sect. 6.3, docs/model.md §5): a sum of linear components
 //   xi = S(t/t_ramp) sum_n a_n cos(k_n . x - omega_n t + phi_n)                        (Eq. 31)
 // in deep water (omega^2 = g k) or finite depth H (omega^2 = g k tanh kH, solved once per
 // component by safeguarded Newton). Per grain it gives the grain-averaged surface slope (for the

@@ -1,4 +1,4 @@
-// Prescribed motion (SPEC.md §5, §9.8): a group of grains whose velocity and angular velocity
+// Prescribed motion (docs/model.md §5, §9.8): a group of grains whose velocity and angular velocity
 // are set from a function of time instead of integrated (the driven bands of a strain test).
 #pragma once
 

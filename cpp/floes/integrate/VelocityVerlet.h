@@ -1,5 +1,5 @@
 // Velocity Verlet for translation, Euler rotation (Eqs. 7-8, with the gyroscopic term) and tilt
-// (SPEC.md §2): half kick, drift (x, theta, phi), forces, half kick.
+// (docs/model.md §2): half kick, drift (x, theta, phi), forces, half kick.
 #pragma once
 
 #include "floes/state/Box.h"

@@ -1,4 +1,4 @@
-// The complete dynamic state of a Simulation as named flat arrays (SPEC.md §8): what a checkpoint
+// The complete dynamic state of a Simulation as named flat arrays (docs/model.md §8): what a checkpoint
 // or a prepared case stores, and what restores a run bitwise onto a simulation rebuilt from the
 // same configuration with the same grains. Configuration (options, box, materials, bond types,
 // walls, forcing, prescribed groups, schedules) is not part of it. One definition serves the

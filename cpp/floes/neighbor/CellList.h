@@ -1,4 +1,4 @@
-// Cell lists over the grains (SPEC.md §8): a uniform grid with cells at least one cutoff wide,
+// Cell lists over the grains (docs/model.md §8): a uniform grid with cells at least one cutoff wide,
 // periodic along periodic axes, clamped at the bounding box along open ones.
 #pragma once
 

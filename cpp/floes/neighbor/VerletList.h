@@ -1,4 +1,4 @@
-// Verlet lists with a skin (SPEC.md §8): every grain pair (and grain-wall pair) closer than the
+// Verlet lists with a skin (docs/model.md §8): every grain pair (and grain-wall pair) closer than the
 // contact distance plus the skin, rebuilt only when some grain or wall has moved more than half
 // the skin since the last build. Each pair carries its contact history (the tangential spring
 // xi), keyed by grain ids so that it survives rebuilds and re-sorting.
@@ -18,7 +18,7 @@ namespace floes {
 using HistoryTable = std::vector<std::pair<std::uint64_t, double>>;
 
 /// Per-grain lists of pair entries (pair index << 1 | role) in a fixed order: the gather side of
-/// pair-first-then-gather (SPEC.md §8).
+/// pair-first-then-gather (docs/model.md §8).
 struct GatherIndex {
   std::vector<std::int64_t> offsets;  // N + 1
   std::vector<std::int64_t> entries;  // pair << 1 | role (role 0: the grain is the pair's a)

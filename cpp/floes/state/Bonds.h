@@ -1,5 +1,5 @@
-// Bonds: parallel bonds between grain pairs, by grain ids (SPEC.md §4). Structure of arrays.
-// Broken bonds stay (intact = 0) with their last state and failure record (SPEC.md §9.6).
+// Bonds: parallel bonds between grain pairs, by grain ids (docs/model.md §4). Structure of arrays.
+// Broken bonds stay (intact = 0) with their last state and failure record (docs/model.md §9.6).
 #pragma once
 
 #include "floes/neighbor/VerletList.h"
@@ -17,7 +17,7 @@ struct Bonds {
   std::vector<int> type;
   std::vector<double> h;        // bond thickness h_ij [m]
   std::vector<double> created;  // creation time [s]
-  // state in the co-rotating bond frame (SPEC.md §4)
+  // state in the co-rotating bond frame (docs/model.md §4)
   std::vector<double> fn, ft, fz;       // normal (+ compression), shear along t, vertical shear [N]
   std::vector<double> mtw, mbt, mbz;    // twist about n, bending about t, bending about z [N m]
   std::vector<std::uint8_t> intact;

@@ -1,4 +1,4 @@
-// The domain: unbounded, or periodic along either axis (SPEC.md §1).
+// The domain: unbounded, or periodic along either axis (docs/model.md §1).
 #pragma once
 
 #include "floes/common.h"

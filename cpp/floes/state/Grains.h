@@ -1,4 +1,4 @@
-// Grains: disks on the sea surface, stored as a structure of arrays (SPEC.md §1).
+// Grains: disks on the sea surface, stored as a structure of arrays (docs/model.md §1).
 // Ids are stable and distinct from storage positions; re-sorting permutes storage only.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Grain and wall material (SPEC.md §1): density, elastic moduli, friction and restitution.
+// Grain and wall material (docs/model.md §1): density, elastic moduli, friction and restitution.
 #pragma once
 
 #include "floes/common.h"
@@ -18,7 +18,7 @@ struct Material {
   void validate() const;
 };
 
-/// Effective properties of a pair of materials (SPEC.md §3, §9.3), precomputed once.
+/// Effective properties of a pair of materials (docs/model.md §3, §9.3), precomputed once.
 struct PairMaterial {
   double Estar = 0;  // 1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j
   double Gstar = 0;  // 1/G* = 2(2-nu_i)(1+nu_i)/E_i + ...

@@ -1,5 +1,5 @@
 // Rigid walls: straight segments or infinite lines with a material and a prescribed velocity
-// (SPEC.md §1). A grain-wall contact is a contact with a grain of infinite radius and mass.
+// (docs/model.md §1). A grain-wall contact is a contact with a grain of infinite radius and mass.
 #pragma once
 
 #include "floes/common.h"

@@ -1,6 +1,6 @@
 """Analyses of a floes configuration: floe detection, floe-size distributions and stresses.
 
-- :func:`find_floes`, :func:`find_floes_from_arrays` → :class:`Floes` (SPEC.md §6, §9.13)
+- :func:`find_floes`, :func:`find_floes_from_arrays` → :class:`Floes` (docs/model.md §6, §9.13)
 - :func:`rank_order`, :func:`histogram`, :func:`power_law_fit` → :class:`PowerLawFit`
 - :func:`principal_stresses`, :func:`volume_averaged_stress`
 

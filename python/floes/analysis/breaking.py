@@ -1,4 +1,4 @@
-"""Global bond-breaking diagnostics (SPEC.md §6): broken fraction and breaking rate."""
+"""Global bond-breaking diagnostics (docs/model.md §6): broken fraction and breaking rate."""
 
 from __future__ import annotations
 

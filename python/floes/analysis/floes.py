@@ -1,4 +1,4 @@
-"""Floe detection: connected components of the intact-bond graph (SPEC.md §6, §9.13).
+"""Floe detection: connected components of the intact-bond graph (docs/model.md §6, §9.13).
 
 A *floe* is a set of grains connected by intact bonds; a grain without intact bonds is a floe of its
 own. Per floe this module gives the number of grains, the area Σ π r² [m²], the area-weighted

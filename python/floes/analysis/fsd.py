@@ -1,4 +1,4 @@
-"""Floe-size distribution (FSD) statistics: rank order, histograms and power-law fits (SPEC.md §6).
+"""Floe-size distribution (FSD) statistics: rank order, histograms and power-law fits (docs/model.md §6).
 
 The values are floe sizes: grain counts (dimensionless, discrete) or areas [m²] (continuous), e.g.
 ``Floes.sizes`` or ``Floes.areas``.

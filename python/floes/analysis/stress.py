@@ -1,4 +1,4 @@
-"""Stress-tensor helpers for the per-grain Love-Weber stresses (SPEC.md §6).
+"""Stress-tensor helpers for the per-grain Love-Weber stresses (docs/model.md §6).
 
 Per-grain tensors σ_i [Pa] are 2 x 2 (in-plane), compression positive, as given by the simulation
 (σ_i = -(1/(π r_i² h_i)) Σ_j sym(ℓ_i n ⊗ F_ij)).

@@ -1,5 +1,5 @@
 """Checkpoints: the complete dynamic state of a simulation plus the recipe that rebuilds its
-configuration (SPEC.md §8; docs/output.md).
+configuration (docs/model.md §8; docs/output.md).
 
 A checkpoint file holds
 
