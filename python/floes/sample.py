@@ -5,10 +5,11 @@ generator here returns disks with **no overlapping pair**: ``d - r_i - r_j > 0``
 every pair, computed in float64 from the returned arrays.
 
 Functions:
-    dense_packing: polydisperse packing of a given radius distribution, area
-        fraction about 0.84 for radii uniform in [r, 3 r].
-    triangular_lattice: regular hexagonal lattice of equal disks.
-    area_fraction: sum of the disk areas over the box area.
+
+* ``dense_packing``: polydisperse packing of a given radius distribution, area
+  fraction about 0.84 for radii uniform in [r, 3 r].
+* ``triangular_lattice``: regular hexagonal lattice of equal disks.
+* ``area_fraction``: sum of the disk areas over the box area.
 
 ``dense_packing`` is a constructive advancing-front method in the spirit of Feng, Han &
 Owen (2003, "Filling domains with disks: an advancing front approach", Int. J. Numer.
@@ -569,7 +570,7 @@ def triangular_lattice(size, radius, gap=0.0, origin=(0.0, 0.0)):
     Rows run along x, ``sqrt(3)/2 * (2 radius + gap)`` apart; odd rows are shifted by
     half a spacing. The first disk touches the lower-left corner; every disk lies
     inside ``[origin, origin + size]``. Neighbours are ``2 radius + gap`` apart, so with
-    ``gap = 0`` they touch up to float64 round-off (|gap| ~ 1e-12 m): pass a small
+    ``gap = 0`` they touch up to float64 round-off (``|gap|`` ~ 1e-12 m): pass a small
     positive gap where no overlap at all is needed.
 
     Args:

@@ -136,7 +136,7 @@ class Waves:
                 (n_directions is then 1).
             spreading_form (str): ``"half-angle"`` (default, Longuet-Higgins): D(θ) ∝
                 cos^(2s)((θ−θ0)/2) on the full circle; ``"cosine"``: D(θ) ∝ cos^(2s)(θ−θ0) on
-                |θ−θ0| < π/2.
+                ``|θ−θ0| < π/2``.
             n_frequencies (int): number of frequencies (wavenumbers), >= 1.
             n_directions (int): number of directions, >= 1, spread uniformly over the central
                 interval holding 99 % of D; weights D(θ_d) normalised to sum 1.
@@ -266,13 +266,13 @@ class Waves:
 
     @property
     def wavenumber(self) -> np.ndarray:
-        """|k_n| [rad/m] from the dispersion relation."""
+        """Wavenumbers ``|k_n|`` [rad/m] from the dispersion relation."""
         H = math.inf if self.depth is None else self.depth
         return np.array([_core.wave_number(float(w), H, self.gravity) for w in self.omega])
 
     @property
     def wavelength(self) -> np.ndarray:
-        """2π/|k_n| [m]."""
+        """Wavelengths ``2π/|k_n|`` [m]."""
         return 2.0 * np.pi / self.wavenumber
 
     def ramp_factor(self, t) -> np.ndarray:
