@@ -5,6 +5,8 @@
     floes info out.h5                           # what a file holds
     floes plot out.h5 --what snapshot|stress|broken|fsd [--time t] -o fig.png
     floes export out.h5 --vtk dir/              # ParaView: .vtp per frame + .pvd
+    floes sweep study.toml -o DIR [--workers N] [--threads-per-run K] [--scheduler ADDRESS]
+    floes plot DIR --x KEY --y METRIC [--hue KEY] -o fig.png   # a study (docs/studies.md)
 
 Exit status: 0 done, 1 the run failed (non-finite values, unstable time step ...), 2 bad input
 (case file, arguments, files), 130 interrupted by Ctrl-C (a checkpoint was written).
@@ -283,6 +285,10 @@ def cmd_info(args) -> int:
 
 
 def cmd_plot(args) -> int:
+    if Path(args.path).is_dir() or args.x is not None or args.y is not None:
+        from floes.study.command import plot_command  # a study folder (docs/studies.md)
+
+        return plot_command(args)
     from floes.plot import plot_file
 
     path = plot_file(args.path, what=args.what, time=args.time, output=args.output)
@@ -296,6 +302,18 @@ def cmd_export(args) -> int:
     pvd = export_vtk(args.path, args.vtk)
     print(f"floes export: wrote {pvd} and its .vtp frames")
     return EXIT_OK
+
+
+def cmd_sweep(args) -> int:
+    from floes.study.command import sweep_command  # docs/studies.md
+
+    return sweep_command(args)
+
+
+def _add_sweep_arguments(s) -> None:
+    from floes.study.command import add_sweep_arguments
+
+    add_sweep_arguments(s)
 
 
 def _positive_int(text: str) -> int:
@@ -353,7 +371,17 @@ def parser() -> argparse.ArgumentParser:
         "--time", type=_number, help="simulated time of the frame [s] (default: the last)"
     )
     pl.add_argument("-o", "--output", required=True, help="the figure (.png, .pdf, .svg)")
+    pl.add_argument("--x", metavar="KEY", help="a study folder: the parameter on the x axis")
+    pl.add_argument("--y", metavar="METRIC", help="a study folder: the metric on the y axis")
+    pl.add_argument("--hue", metavar="KEY", help="a study folder: a line per value of KEY")
     pl.set_defaults(handler=cmd_plot)
+    sw = sub.add_parser(
+        "sweep",
+        help="run a parameter study on Dask",
+        description="Runs the points of a study file (docs/studies.md).",
+    )
+    _add_sweep_arguments(sw)
+    sw.set_defaults(handler=cmd_sweep)
     e = sub.add_parser("export", help="export an output to ParaView")
     e.add_argument("path")
     e.add_argument(
