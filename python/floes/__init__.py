@@ -48,3 +48,6 @@ __all__ = [
 ]
 __all__ += ["Case", "CaseError", "CheckpointError", "Trajectory", "load"]
 __all__ += ["Waves", "fields"]
+from .study import Study  # noqa: E402  parameter studies on Dask (docs/studies.md)
+
+__all__ += ["Study"]
