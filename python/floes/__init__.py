@@ -8,7 +8,7 @@ from __future__ import annotations
 from importlib.metadata import PackageNotFoundError, version as _version
 
 from . import _core, analysis, sample
-from .errors import NonFiniteError, ParameterError, StabilityError
+from .errors import NonFiniteError, OutputError, ParameterError, StabilityError
 from .bonds import BondType, Ramp
 from .materials import Material
 from .simulation import Box, Grains, Linear, Simulation
@@ -46,7 +46,7 @@ __all__ = [
     "BondType", "Box", "Grains", "Ramp", "Linear", "Material", "NonFiniteError", "ParameterError", "Simulation",
     "StabilityError", "build_info", "get_num_threads", "set_num_threads", "__version__",
 ]
-__all__ += ["Case", "CaseError", "CheckpointError", "Trajectory", "load"]
+__all__ += ["Case", "CaseError", "CheckpointError", "OutputError", "Trajectory", "load"]
 __all__ += ["Waves", "fields"]
 from .study import Study  # noqa: E402  parameter studies on Dask (docs/studies.md)
 

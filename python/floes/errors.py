@@ -11,3 +11,9 @@ class StabilityError(RuntimeError):
 
 class NonFiniteError(FloatingPointError):
     """A non-finite value appeared in the state; the message names the grain id, step, quantity."""
+
+
+class OutputError(OSError):
+    """Writing an output or checkpoint failed (a full disk, a file-size limit, a lost folder).
+    The message names the file, the frame that failed and what the file still holds; the frames
+    written before stay readable (docs/output.md, "Kill safety")."""

@@ -21,7 +21,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import OutputError, ParameterError
 
 _CONFIG_METHODS = {"bond_neighbours"}
 _CONFIG_PREFIXES = ("add_", "set_", "clear_", "schedule_", "prescribe_", "release_")
@@ -102,17 +102,40 @@ def _with_outputs(run):
             return run(self, steps=steps, time=time)
         n = _steps(self, steps, time)
         target = self.step + n
-        for w in events:
-            w.start(self)
-        while self.step < target:
-            nxt = min(min(w.next_after(self.step) for w in events), target)
-            run(self, steps=nxt - self.step)
+        try:
             for w in events:
-                if w.due(self.step):
-                    w.fire(self)
+                w.start(self)
+            while self.step < target:
+                nxt = min(min(w.next_after(self.step) for w in events), target)
+                run(self, steps=nxt - self.step)
+                for w in events:
+                    if w.due(self.step):
+                        w.fire(self)
+            # run() returns with every frame of the run complete on disk (the writing overlaps
+            # the stepping only inside a run)
+            for w in events:
+                if w.kind == "output":
+                    w.flush()
+        except OutputError as e:
+            raise OutputError(f"{e}; {_checkpoint_note(events)}") from e.__cause__
 
     wrapper._floes_wrapped = True
     return wrapper
+
+
+def _checkpoint_note(events) -> str:
+    """Where the last good checkpoint of a run is, in words."""
+    notes = []
+    for c in events:
+        if c.kind != "checkpoint":
+            continue
+        if c.last_step is not None:
+            notes.append(f"the last checkpoint is {c.path} (step {c.last_step})")
+        elif Path(c.path).exists():
+            notes.append(f"the checkpoint {c.path} is from before this run")
+        else:
+            notes.append(f"no checkpoint was written to {c.path}")
+    return "; ".join(notes) if notes else "no periodic checkpoint is attached"
 
 
 def _steps(sim, steps, time) -> int:
@@ -156,6 +179,7 @@ class CheckpointSchedule:
         self.path = Path(path)
         self.schedule = Schedule(every, interval, "add_checkpoint")
         self.written = 0
+        self.last_step: Optional[int] = None  # the step of the last checkpoint written
         self._start_step: Optional[int] = None
 
     def bind(self, sim) -> None:
@@ -174,6 +198,7 @@ class CheckpointSchedule:
         if sim.step != self._start_step:
             sim.checkpoint(self.path)
             self.written += 1
+            self.last_step = sim.step
 
     def describe(self) -> dict:
         return {"path": str(self.path.resolve()), **self.schedule.describe()}

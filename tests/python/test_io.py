@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
@@ -334,9 +335,11 @@ def test_sigkill_leaves_a_readable_file(tmp_path):
     env = dict(os.environ, OMP_NUM_THREADS="1")
     p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, env=env)
     try:
+        ready, _, _ = select.select([p.stdout], [], [], 120)  # no read without a timeout
+        assert ready, "the run did not report its first frames within 120 s"
         line = p.stdout.readline()
         assert line.strip() == "written", line
-        time.sleep(0.5)
+        time.sleep(0.2)  # frames go on being written; the kill lands anywhere among them
     finally:
         p.send_signal(signal.SIGKILL)
         p.wait(timeout=30)

@@ -257,11 +257,37 @@ def write_checkpoint(sim, path) -> Path:
                 {str(k): v for k, v in sim.__dict__.get("_group_labels", {}).items()}
             )
         os.replace(tmp, path)
+    except OSError as e:
+        from ..errors import OutputError
+
+        _discard(tmp)
+        reason = e.strerror if e.strerror else str(e)
+        before = "the previous checkpoint there is intact" if path.exists() else "none was there"
+        raise OutputError(
+            f"checkpoint {path}: writing the state at step {sim.step} (t = {sim.time:g} s) "
+            f"failed: {reason}; {before}"
+        ) from e
     except BaseException:
-        if tmp.exists():
-            tmp.unlink()
+        _discard(tmp)
         raise
     return path
+
+
+def _discard(tmp: Path) -> None:
+    """Removes a half-written temporary file (quietly: h5py may report failed closes)."""
+    import gc
+    import sys
+
+    hook = sys.unraisablehook
+    sys.unraisablehook = lambda *a: None
+    try:
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    try:
+        tmp.unlink()
+    except FileNotFoundError:
+        pass
 
 
 class Checkpoint:

@@ -25,6 +25,7 @@ from __future__ import annotations
 import getpass
 import json
 import math
+import os
 import struct
 import subprocess
 import weakref
@@ -72,6 +73,10 @@ FAILURE_COLUMNS = {
     "bond": ("i8", ""),
 }
 _CHUNK_BYTES = 1 << 20
+# The commit record: (complete frames, bond rows, failure rows), rewritten after each frame is
+# flushed whole. Readers trust it over the lengths of the series (docs/output.md, "Kill safety").
+COMMIT_PATH = "floes/committed"
+COMMIT_COLUMNS = ("frames", "bond_rows", "failure_rows")
 _OPEN_WRITERS: "weakref.WeakSet" = weakref.WeakSet()  # the writers of this process
 
 
@@ -245,6 +250,45 @@ def open_for_append(path: str | Path) -> h5py.File:
             raise
     clear_status_flags(path)
     return h5py.File(path, "a", libver=LIBVER)
+
+
+def _series_lengths(f: h5py.File) -> list:
+    """The lengths of every time series dataset (value, step, time) of an output."""
+    out = []
+
+    def visit(name, obj):
+        if isinstance(obj, h5py.Dataset) and name.rsplit("/", 1)[-1] in ("value", "step", "time"):
+            out.append(obj.shape[0])
+
+    for top in ("particles", "observables"):
+        if top in f:
+            f[top].visititems(visit)
+    return out
+
+
+def committed(f: h5py.File) -> tuple:
+    """What an output holds complete: (frames, bond rows, failure rows).
+
+    Written by floes after each frame is flushed whole, so it never counts a frame a kill cut
+    short. Files without the record (older floes) count the frames as the shortest series, and
+    their tables whole."""
+    lengths = _series_lengths(f)
+    shortest = min(lengths) if lengths else 0
+    con = f["connectivity"] if "connectivity" in f else None
+    bond_rows = con["bonds"].shape[0] if con is not None and "bonds" in con else 0
+    fail_rows = (
+        min(con["failures"][k].shape[0] for k in con["failures"])
+        if con is not None and "failures" in con and len(con["failures"])
+        else 0
+    )
+    if COMMIT_PATH in f:
+        c = f[COMMIT_PATH][()]
+        return (
+            int(min(c[0], shortest)),
+            int(min(c[1], bond_rows)),
+            int(min(c[2], fail_rows)),
+        )
+    return shortest, bond_rows, fail_rows
 
 
 # ----------------------------------------------------------------------------- schedules
@@ -448,6 +492,11 @@ class H5mdWriter:
         self._pool = None
         self._pending = None
         self._closed = False
+        self._failed: Optional[BaseException] = None  # the write error that stopped this output
+        self._in_flight: Optional[tuple] = None  # (frame, step, time) being written
+        self._on_disk: tuple = (0, None, None)  # complete frames, and the last one's step, time
+        self._rows = [0, 0]  # bond rows, failure rows in the file
+        self._commit_ds = None
         _OPEN_WRITERS.add(self)
 
     # ---- events
@@ -547,16 +596,29 @@ class H5mdWriter:
                     "simulation); close that one first (sim.close_outputs()), or restore with "
                     "Simulation.restore(path, outputs=False)"
                 )
-        if self.append and self.path.exists():
-            self._open_append(sim)
-        else:
-            self._create(sim)
-        self.f.swmr_mode = True
-        self.f.flush()
+        created = not (self.append and self.path.exists())
+        # A new output is made under a temporary name and renamed once its header, fixed
+        # properties, tables and commit record are on disk: a kill at any instant leaves either
+        # no file or one that floes.load reads.
+        tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp") if created else None
+        try:
+            if created:
+                self._create(sim, tmp)
+            else:
+                self._open_append(sim)
+            self.f.swmr_mode = True
+            self.f.flush()
+            if created:
+                os.replace(tmp, self.path)
+        except OSError as e:
+            self._fail(e, None)
+            if created and tmp.exists():
+                tmp.unlink()  # it held nothing yet: leave no half-made file behind
+            raise self._failed from e
 
-    def _create(self, sim) -> None:
+    def _create(self, sim, tmp: Path) -> None:
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        f = self.f = h5py.File(self.path, "w", libver=LIBVER)
+        f = self.f = h5py.File(tmp, "w", libver=LIBVER)
         write_h5md_header(f)
         f.attrs["floes_kind"] = "output"
         f.attrs["floes_format"] = FORMAT_VERSION
@@ -628,7 +690,21 @@ class H5mdWriter:
         self._n_bonds = 0
         self._n_failures = 0
         self._prev = None
+        self._rows = [0, 0]
         self._sync_bonds(sim, force=True)
+        self._make_commit_record(0)
+
+    def _make_commit_record(self, frames: int) -> None:
+        if COMMIT_PATH in self.f:
+            self._commit_ds = self.f[COMMIT_PATH]
+        else:
+            self._commit_ds = self.f.create_dataset(COMMIT_PATH, shape=(3,), dtype=np.int64)
+            self._commit_ds.attrs["columns"] = np.array(COMMIT_COLUMNS, dtype=h5py.string_dtype())
+        self._commit(frames)
+
+    def _commit(self, frames: int) -> None:
+        """Records `frames` complete frames (and the table rows) once they are on disk."""
+        self._commit_ds[...] = np.array([frames, *self._rows], dtype=np.int64)
 
     def _open_append(self, sim) -> None:
         f = self.f = open_for_append(self.path)
@@ -662,7 +738,8 @@ class H5mdWriter:
             )
         self._step_ds = ice["position/step"]
         self._time_ds = ice["position/time"]
-        steps = self._step_ds[()][: min(self._step_ds.shape[0], self._time_ds.shape[0])]
+        complete = committed(f)[0]  # a frame a kill cut short is dropped with the later ones
+        steps = self._step_ds[()][:complete]
         keep = int(np.searchsorted(steps, sim.step, side="right"))  # frames with step <= now
         for ds in self._all_series_values():
             ds.resize(keep, axis=0)
@@ -670,6 +747,7 @@ class H5mdWriter:
         self._time_ds.resize(keep, axis=0)
         self.frames_written = keep
         self._last_step = int(steps[keep - 1]) if keep else None
+        self._on_disk = (keep, self._last_step, float(self._time_ds[keep - 1]) if keep else None)
         if "observables" in f and keep:
             obs = f["observables"]
             self._prev = (float(self._time_ds[keep - 1]), int(obs["failure_count/value"][keep - 1]))
@@ -688,7 +766,9 @@ class H5mdWriter:
             con["failures"][name].resize(0, axis=0)
         self._n_bonds = 0
         self._n_failures = 0
+        self._rows = [0, 0]
         self._sync_bonds(sim, force=True)
+        self._make_commit_record(keep)
         if self._groups and "observables" in f:
             have = (
                 set(f["observables/reaction_force"])
@@ -778,12 +858,14 @@ class H5mdWriter:
             for name, values in cols.items():
                 con[name].resize(hi, axis=0)
                 con[name][lo:hi] = values
+            self._rows[0] = hi
         if "failures" in job:
             lo, hi, rows, uniq, times, modes = job["failures"]
             g = con["failures"]
             for name, values in rows.items():
                 g[name].resize(hi, axis=0)
                 g[name][lo:hi] = values
+            self._rows[1] = hi
             if len(uniq):
                 con["bond_failure_time"][uniq] = times
                 con["bond_failure_mode"][uniq] = modes
@@ -854,19 +936,71 @@ class H5mdWriter:
             obs = self.f["observables"]
             for name, value in job["observables"].items():
                 self._append(obs[name]["value"], k, value)
-        # the frame's step and time go last: their length is the number of complete frames
         self._append(self._step_ds, k, job["step"])
         self._append(self._time_ds, k, job["time"])
+        # The frame is complete only once all of it is on disk: flush, then count it, flush again.
+        # HDF5 may write any dirty metadata at any moment, so no order of the writes above would
+        # do; the commit record changes only after the flush.
         self.f.flush()
+        self._commit(k + 1)
+        self.f.flush()
+        self._on_disk = (k + 1, job["step"], job["time"])
 
     def _wait(self) -> None:
-        """Waits for the frame in flight; re-raises what went wrong writing it."""
+        """Waits for the frame in flight; raises OutputError if writing it (or an earlier frame)
+        failed."""
         fut, self._pending = self._pending, None
         if fut is not None:
             try:
                 fut.result()
             except Exception as e:
-                raise OSError(f"{self.path}: writing a frame failed: {e}") from e
+                self._fail(e, self._in_flight)
+        if self._failed is not None:
+            raise self._failed
+
+    def holds(self) -> str:
+        """What the file holds complete, in words (for messages)."""
+        k, step, time = self._on_disk
+        if k == 0:
+            return f"{self.path} holds no complete frame"
+        return (
+            f"{self.path} holds frames 0..{k - 1} (the last at step {step}, t = {time:g} s), "
+            "readable with floes.load"
+        )
+
+    def _fail(self, error: BaseException, job: Optional[tuple]) -> None:
+        """Stops this output after a write error: one OutputError, raised now and by every later
+        use; the file is closed without further writes (what is on disk stays readable)."""
+        from ..errors import OutputError
+
+        what = f"frame {job[0]} (step {job[1]}, t = {job[2]:g} s)" if job else "the file"
+        reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
+        self._failed = OutputError(
+            f"{self.path}: writing {what} failed: {reason}. The output stopped there: "
+            f"{self.holds()}"
+        )
+        self._failed.__cause__ = error
+        self._abandon()
+
+    def _abandon(self) -> None:
+        """Closes the file after a failed write without raising (HDF5 may fail to write its last
+        metadata; the commit record on disk still names only complete frames)."""
+        f, self.f = self.f, None
+        if f is None:
+            return
+        import gc
+        import sys
+
+        hook = sys.unraisablehook
+        sys.unraisablehook = lambda *a: None  # h5py reports failed closes of its objects there
+        try:
+            try:
+                f.close()
+            except Exception:
+                pass
+            gc.collect()
+        finally:
+            sys.unraisablehook = hook
 
     def write(self, sim) -> None:
         """Writes the current state as one frame (flushed to the file once written)."""
@@ -883,6 +1017,7 @@ class H5mdWriter:
             from concurrent.futures import ThreadPoolExecutor
 
             self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="floes-h5md")
+        self._in_flight = (job["k"], job["step"], job["time"])
         self._pending = self._pool.submit(self._apply, job)
         self.frames_written = job["k"] + 1
         self._last_step = job["step"]
@@ -894,20 +1029,31 @@ class H5mdWriter:
             self.f.flush()
 
     def close(self) -> None:
-        """Writes the frame in flight and closes the file (a later run does not reopen it)."""
+        """Writes the frame in flight and closes the file (a later run does not reopen it).
+
+        Raises:
+            floes.OutputError: writing the last frame or closing failed (not raised again if
+                this output's failure was already raised by ``run``)."""
         self._closed = True
+        reported = self._failed is not None
         try:
-            self._wait()
-        finally:
-            if self._pool is not None:
-                self._pool.shutdown(wait=True)
-                self._pool = None
+            try:
+                self._wait()
+            finally:
+                if self._pool is not None:
+                    self._pool.shutdown(wait=True)
+                    self._pool = None
             if self.f is not None:
                 try:
                     self.f.flush()
-                finally:
                     self.f.close()
                     self.f = None
+                except Exception as e:
+                    self._fail(e, None)
+                    raise self._failed from e
+        except Exception:
+            if not reported:
+                raise
 
     @property
     def closed(self) -> bool:
@@ -996,8 +1142,8 @@ class Trajectory:
             if "particles/ice" not in f or "h5md" not in f:
                 raise ParameterError(f"{self.path}: not an H5MD output of floes (no particles/ice)")
             ice = f["particles/ice"]
-            # a frame is complete once both its step and time are there (written last)
-            n = min(ice["position/step"].shape[0], ice["position/time"].shape[0])
+            # only the complete frames and table rows (a killed writer may have left a part)
+            n, n_bond_rows, n_failure_rows = committed(f)
             self.step = ice["position/step"][()][:n]
             self.time = ice["position/time"][()][:n]
             self.n_frames = n
@@ -1030,17 +1176,29 @@ class Trajectory:
                 f["observables"].visititems(visit)
             con = f["connectivity"] if "connectivity" in f else None
             if con is not None:
-                ij = con["bonds"][()]
+                nb, nf = n_bond_rows, n_failure_rows
+                ij = con["bonds"][:nb]
+                failure_time = con["bond_failure_time"][:nb]
+                failure_mode = con["bond_failure_mode"][:nb]
+                dt = float(_plain(f["parameters"].attrs["dt"])) if "parameters" in f else np.nan
+                if np.isfinite(dt):
+                    # a failure recorded for a frame that did not complete has not happened yet
+                    last = int(self.step[-1]) if n else -1
+                    later = np.isfinite(failure_time) & (
+                        np.rint(np.nan_to_num(failure_time) / dt) > last
+                    )
+                    failure_time = np.where(later, np.nan, failure_time)
+                    failure_mode = np.where(later, 0, failure_mode).astype(failure_mode.dtype)
                 self.bonds = Table(
                     i=ij[:, 0],
                     j=ij[:, 1],
-                    type=con["bond_type"][()],
-                    thickness=con["bond_thickness"][()],
-                    created=con["bond_created"][()],
-                    failure_time=con["bond_failure_time"][()],
-                    failure_mode=con["bond_failure_mode"][()],
+                    type=con["bond_type"][:nb],
+                    thickness=con["bond_thickness"][:nb],
+                    created=con["bond_created"][:nb],
+                    failure_time=failure_time,
+                    failure_mode=failure_mode,
                 )
-                self.failures = Table({k: con["failures"][k][()] for k in FAILURE_COLUMNS})
+                self.failures = Table({k: con["failures"][k][:nf] for k in FAILURE_COLUMNS})
             else:
                 self.bonds = Table(i=np.zeros(0, np.int64), j=np.zeros(0, np.int64))
                 self.failures = Table()
