@@ -1,0 +1,386 @@
+"""Studies (docs/studies.md): a 2x2 sweep of a small bonded sample on a LocalCluster, its points
+reproduced bit for bit by `floes run`, a second sweep that runs nothing, a bad value that fails
+only its point, an external Dask cluster (scheduler and worker processes started here), and a
+worker killed during a point (Dask reschedules it; it resumes from its checkpoint)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+pytest.importorskip("distributed")
+pytest.importorskip("pandas")
+xr = pytest.importorskip("xarray")
+
+import floes  # noqa: E402
+from floes.study import Study, StudyError, set_key_path, split_key_path  # noqa: E402
+
+# ~70 grains bonded in 300 m x 150 m, the top band pulled up: bonds break within 200 steps
+TINY = """
+[simulation]
+dt = 5e-4
+seed = 7
+[materials.ice]
+[[grains]]
+material = "ice"
+thickness = 1.5
+[grains.dense_packing]
+size = [300.0, 150.0]
+radius = [6.0, 18.0]
+seed = 3
+[bond_types.ice]
+tensile_strength = 1e5
+compressive_strength = 1e6
+shear_strength = 1e6
+thickness_spread = 0.2
+retention = 0.995
+[[bond_neighbours]]
+max_gap = 1.0
+bond_type = "ice"
+[[prescribe_motion]]
+name = "bottom"
+band = {axis = "y", below = 20.0}
+[[prescribe_motion]]
+name = "top"
+band = {axis = "y", above = 130.0}
+velocity = {start = [0.0, 0.0], end = [0.0, 0.4], t0 = 0.0, t1 = 0.2}
+[run]
+steps = 200
+[output]
+every = 50
+"""
+
+STAGE = str(Path(floes.__file__).absolute().parent.parent)  # the package as imported here
+ENV = dict(
+    os.environ,
+    OMP_NUM_THREADS="1",
+    PYTHONPATH=os.pathsep.join([STAGE, *filter(None, [os.environ.get("PYTHONPATH")])]),
+)
+
+
+def floes_cmd(*args, timeout=120, **kw) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "floes.cli", *map(str, args)],
+        capture_output=True, text=True, env=ENV, timeout=timeout, **kw,
+    )  # fmt: skip
+
+
+def write_study(folder: Path, parameters: str, combine: str = "grid") -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "tiny.toml").write_text(TINY)
+    p = folder / "study.toml"
+    p.write_text(
+        f'[study]\nbase = "tiny.toml"\ncombine = "{combine}"\n[study.parameters]\n{parameters}\n'
+    )
+    return p
+
+
+def read_csv(out: Path):
+    from floes.study import read_results
+
+    return read_results(out)
+
+
+def same_bits(x, y) -> bool:
+    x, y = np.asarray(x), np.asarray(y)
+    return x.dtype == y.dtype and x.shape == y.shape and x.tobytes() == y.tobytes()
+
+
+def same_run(a: Path, b: Path) -> None:
+    """Every frame, bond record, failure and observable of two outputs, and the state in their
+    final checkpoints, bit for bit."""
+    ta, tb = floes.load(a), floes.load(b)
+    assert same_bits(ta.step, tb.step) and same_bits(ta.time, tb.time)
+    assert ta.fields == tb.fields
+    for name in ta.fields:
+        assert same_bits(getattr(ta, name)[:], getattr(tb, name)[:]), name
+    for name in ta.bonds:
+        assert same_bits(ta.bonds[name], tb.bonds[name]), name
+    for name in ta.failures:
+        assert same_bits(ta.failures[name], tb.failures[name]), name
+    assert ta.observables.keys() == tb.observables.keys()
+    for name in ta.observables:
+        assert same_bits(ta.observables[name], tb.observables[name]), name
+    ca, cb = a.with_name(a.stem + ".ckpt.h5"), b.with_name(b.stem + ".ckpt.h5")
+    with h5py.File(ca, "r") as fa, h5py.File(cb, "r") as fb:
+        assert fa.attrs["step"] == fb.attrs["step"] == ta.step[-1]
+        names = []
+        fa["state"].visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+        assert names
+        for n in names:
+            assert same_bits(fa["state"][n][()], fb["state"][n][()]), n
+
+
+def snapshot(folder: Path) -> dict:
+    return {
+        str(p.relative_to(folder)): (p.stat().st_mtime_ns, hashlib.sha256(p.read_bytes()).hexdigest())
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
+
+
+# ----------------------------------------------------------------------------- the study file
+def test_key_paths():
+    assert split_key_path("bond_types.ice.thickness") == ["bond_types", "ice", "thickness"]
+    assert split_key_path("grains[0].thickness") == ["grains", 0, "thickness"]
+    assert split_key_path("grains.1.dense_packing.seed") == ["grains", 1, "dense_packing", "seed"]
+    d = {"grains": [{"thickness": 1.0}], "simulation": {"dt": 1e-3}}
+    set_key_path(d, "grains[0].thickness", 2.0)
+    set_key_path(d, "simulation.seed", 4)
+    set_key_path(d, "checkpoint.every", 10)  # a missing table is created
+    assert d == {"grains": [{"thickness": 2.0}], "simulation": {"dt": 1e-3, "seed": 4},
+                 "checkpoint": {"every": 10}}  # fmt: skip
+    with pytest.raises(StudyError, match=r"grains\[3\].*out of range"):
+        set_key_path(d, "grains[3].thickness", 1.0)
+    with pytest.raises(StudyError, match="give an index"):
+        set_key_path(d, "grains.thickness", 1.0)
+
+
+def test_study_file_errors(tmp_path):
+    p = write_study(tmp_path, '"simulation.seed" = [1, 2]\n"run.steps" = [10]', combine="zip")
+    with pytest.raises(StudyError, match=r"zip.*simulation.seed: 2, run.steps: 1"):
+        Study.from_toml(p)
+    p.write_text('[study]\nbase = "tiny.toml"\ncombine = "all"\n')
+    with pytest.raises(StudyError, match=r"study.combine = 'all'"):
+        Study.from_toml(p)
+    p.write_text('[study]\nbase = "missing.toml"\n')
+    with pytest.raises(StudyError, match=r"study.base = 'missing.toml': no such file"):
+        Study.from_toml(p)
+    p.write_text('[study]\nbase = "tiny.toml"\nworkers = 3\n')
+    with pytest.raises(StudyError, match=r"unknown key.*workers"):
+        Study.from_toml(p)
+    # nested tables are key paths too; arrays of tables by index
+    p.write_text('[study]\nbase = "tiny.toml"\n[study.parameters]\nsimulation.seed = [1, 2]\n'
+                 '"grains[0].thickness" = [1.0, 2.0]\n')  # fmt: skip
+    s = Study.from_toml(p)
+    assert s.parameters == {"simulation.seed": [1, 2], "grains[0].thickness": [1.0, 2.0]}
+    pts = s.points(tmp_path / "out")
+    assert [pt.values for pt in pts] == [
+        {"simulation.seed": a, "grains[0].thickness": b} for a in (1, 2) for b in (1.0, 2.0)
+    ]
+    assert len({pt.key for pt in pts}) == 4
+    # the key is the resolved case's: the same values give the same key, written out differently
+    again = Study.from_toml(p).points(tmp_path / "out")
+    assert [pt.key for pt in again] == [pt.key for pt in pts]
+    case = floes.Case.from_toml_string(pts[3].case_toml)
+    assert case.simulation.seed == 2 and case.grains[0].thickness == 2.0
+    assert case.output.path == "out.h5" and case.checkpoint.at_end
+
+
+# ----------------------------------------------------------------------------- a 2 x 2 study
+@pytest.fixture(scope="module")
+def grid_study(tmp_path_factory):
+    d = tmp_path_factory.mktemp("grid")
+    p = write_study(d, '"bond_types.ice.thickness" = [0.8, 1.2]\n"simulation.seed" = [1, 2]')
+    table = floes.Study.from_toml(p).run(out=d / "out", workers=2, progress=False)
+    return p, d / "out", table
+
+
+def test_grid_study(grid_study):
+    study, out, table = grid_study
+    assert len(table) == 4 and list(table["status"]) == ["done"] * 4, table["error"].tolist()
+    combos = list(zip(table["bond_types.ice.thickness"], table["simulation.seed"]))
+    assert combos == [(0.8, 1), (0.8, 2), (1.2, 1), (1.2, 2)]
+    assert read_csv(out)["key"].tolist() == table["key"].tolist()
+    assert all(w.startswith("tcp://") for w in table["worker"])
+    assert (table["wall_s"] > 0).all()
+    for row in table.itertuples():
+        run = out / "runs" / row.key
+        case = floes.Case.from_toml(run / "case.toml")
+        assert case.bond_types["ice"].thickness == row[1] and case.simulation.seed == row[2]
+        traj = floes.load(run / "out.h5")
+        # the metrics against the trajectory, computed here independently
+        assert row.steps == 200 and row.time == pytest.approx(200 * 5e-4, rel=1e-12)
+        intact = np.isnan(traj.bonds["failure_time"])
+        assert row.bonds_made == len(traj.bonds) and row.bonds_intact == intact.sum()
+        assert row.broken_fraction == (len(intact) - intact.sum()) / len(intact)
+        assert row.failures_tension + row.failures_compression + row.failures_shear == len(
+            traj.failures
+        )
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+
+        idx = {g: k for k, g in enumerate(traj.id)}
+        i = [idx[g] for g in traj.bonds["i"][intact]]
+        j = [idx[g] for g in traj.bonds["j"][intact]]
+        n = traj.n_grains
+        _, labels = connected_components(coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)))
+        sizes = np.bincount(labels)
+        assert (row.floe_count, row.largest_floe, row.floes_over_10) == (
+            len(sizes), sizes.max(), (sizes > 10).sum()
+        )
+        f = np.linalg.norm(traj.observables["reaction_force/top"], axis=1)
+        assert row.reaction_force_top_peak == f.max()
+        assert row.reaction_force_top_peak_time == traj.time[np.argmax(f)]
+        syy = np.abs(traj.observables["stress"][:, 1, 1])
+        assert row.stress_yy_peak == syy.max()
+    # the grid as a Dataset: the parameters are its dimensions
+    ds = xr.load_dataset(out / "results.nc")
+    assert ds["broken_fraction"].dims == ("bond_types.ice.thickness", "simulation.seed")
+    for row in table.itertuples():
+        sel = {"bond_types.ice.thickness": row[1], "simulation.seed": row[2]}
+        assert ds["broken_fraction"].sel(sel).item() == row.broken_fraction
+        assert ds["key"].sel(sel).item() == row.key
+
+
+def test_point_is_floes_run_bit_for_bit(grid_study, tmp_path):
+    _, out, table = grid_study
+    run = out / "runs" / table["key"][2]
+    r = floes_cmd("run", run / "case.toml", "-o", tmp_path / "again.h5", "--quiet")
+    assert r.returncode == 0, r.stderr
+    same_run(run / "out.h5", tmp_path / "again.h5")
+
+
+def test_second_sweep_runs_nothing(grid_study):
+    study, out, table = grid_study
+    before = snapshot(out)
+    r = floes_cmd("sweep", study, "-o", out, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert "4 done, 0 failed (0 run now, 4 finished before)" in r.stdout
+    assert snapshot(out) == before
+
+
+def test_bad_value_fails_only_its_point(tmp_path):
+    # point 1 has a negative bond thickness (refused by the case's validation), point 2 a time
+    # step far above the stable one (refused when the run starts); point 0 runs
+    p = write_study(
+        tmp_path,
+        '"bond_types.ice.thickness" = [1.0, -1.0, 1.0]\n"simulation.dt" = [5e-4, 5e-4, 0.05]',
+        combine="zip",
+    )
+    r = floes_cmd("sweep", p, "-o", tmp_path / "out", "--workers", "1", "--quiet", timeout=90)
+    assert r.returncode == 1, r.stderr
+    t = read_csv(tmp_path / "out")
+    assert list(t["status"]) == ["done", "failed", "failed"]
+    assert "bond_types.ice.thickness = -1" in t["error"][1] and "point 1" in t["error"][1]
+    assert "simulation.dt = 0.05 s exceeds the stable time step" in t["error"][2]
+    assert not (tmp_path / "out" / "runs" / t["key"][1] / "out.h5").exists()
+    assert not (tmp_path / "out" / "results.nc").exists()  # zip studies have no grid
+    assert t["error"].isna()[0] and t["broken_fraction"].notna()[0]
+    assert t["broken_fraction"].isna()[1:].all()
+
+
+# ----------------------------------------------------------------------------- a running cluster
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """A Dask scheduler and one worker (with its nanny, one thread) as separate processes."""
+    from distributed import Client
+
+    d = tmp_path_factory.mktemp("cluster")
+    sf = d / "scheduler.json"
+    procs = []
+    try:
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+             "--port", "0", "--no-dashboard", "--scheduler-file", str(sf)],
+            env=ENV, cwd=d, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        ))  # fmt: skip
+        t0 = time.monotonic()
+        while not sf.exists() and time.monotonic() - t0 < 60:
+            time.sleep(0.1)
+        address = json.loads(sf.read_text())["address"]
+        procs.append(subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+             "--nworkers", "1", "--no-dashboard", "--name", "floes-test-worker"],
+            env=ENV, cwd=d, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        ))  # fmt: skip
+        with Client(address, timeout="60s") as c:
+            c.wait_for_workers(1, timeout=60)
+        yield address
+    finally:
+        for p in reversed(procs):
+            p.send_signal(signal.SIGTERM)
+        for p in reversed(procs):
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+
+
+def _workers(address) -> dict:
+    """address -> pid of the cluster's workers."""
+    from distributed import Client
+
+    with Client(address, timeout="30s") as c:
+        return c.run(os.getpid)
+
+
+def test_external_cluster(cluster, tmp_path):
+    p = write_study(tmp_path, '"simulation.seed" = [1, 2]')
+    r = floes_cmd("sweep", p, "-o", tmp_path / "out", "--scheduler", cluster, "--quiet", timeout=90)
+    assert r.returncode == 0, r.stderr
+    t = read_csv(tmp_path / "out")
+    (worker,) = _workers(cluster)
+    assert list(t["status"]) == ["done", "done"] and list(t["worker"]) == [worker, worker]
+
+
+def test_worker_killed_during_a_point(cluster, tmp_path):
+    from distributed import Client
+
+    # a longer run, with a checkpoint every 100 steps: the worker is killed once one is written
+    p = write_study(tmp_path, '"simulation.seed" = [1, 2]\n"run.steps" = [3000]')
+    out = tmp_path / "out"
+    result: dict = {}
+
+    def sweep():
+        try:
+            with Client(cluster, timeout="30s") as c:
+                result["table"] = Study.from_toml(p).run(out=out, client=c, progress=False)
+        except BaseException as e:  # reported by the test
+            result["error"] = e
+
+    th = threading.Thread(target=sweep)
+    th.start()
+    killed = None
+    t0 = time.monotonic()
+    while killed is None and th.is_alive() and time.monotonic() - t0 < 90:
+        for run in (out / "runs").glob("*") if (out / "runs").exists() else []:
+            if (run / "out.ckpt.h5").exists() and not (run / "status.json").exists():
+                (pid,) = _workers(cluster).values()
+                os.kill(pid, signal.SIGKILL)
+                killed = run
+                break
+        time.sleep(0.02)
+    th.join(timeout=150)
+    assert not th.is_alive()
+    assert "error" not in result, result.get("error")
+    assert killed is not None, "no point was caught running"
+    t = result["table"]
+    assert list(t["status"]) == ["done", "done"], t["error"].tolist()
+    # the killed point ran again on the restarted worker, from its checkpoint ...
+    log = (killed / "run.txt").read_text()
+    assert log.count("=== ") == 2 and "--restart" in log.split("=== ")[2], log
+    # ... and its output is bitwise that of an uninterrupted floes run
+    r = floes_cmd("run", killed / "case.toml", "-o", tmp_path / "fresh.h5", "--quiet")
+    assert r.returncode == 0, r.stderr
+    same_run(killed / "out.h5", tmp_path / "fresh.h5")
+
+
+# ----------------------------------------------------------------------------- plots
+def test_plot_study(grid_study, tmp_path):
+    import matplotlib.image
+
+    _, out, _ = grid_study
+    fig = tmp_path / "fig.png"
+    r = floes_cmd("plot", out, "--x", "bond_types.ice.thickness", "--y", "stress_yy_peak",
+                  "--hue", "simulation.seed", "-o", fig)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert matplotlib.image.imread(fig).shape[0] > 100
+    r = floes_cmd("plot", out, "--x", "bond_types.ice.thickness", "--y", "pressure", "-o", fig)
+    assert r.returncode == 2 and "--y 'pressure' is not a metric" in r.stderr
+    r = floes_cmd("plot", out, "--x", "simulation.dt", "--y", "time", "-o", fig)
+    assert r.returncode == 2 and "--x 'simulation.dt' is not a parameter" in r.stderr
+    ax = floes.study.plot_study(out, x="simulation.seed", y="broken_fraction")
+    assert len(ax.lines) == 2  # one line per thickness, the other parameter
