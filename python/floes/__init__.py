@@ -39,6 +39,7 @@ def set_num_threads(n: int) -> None:
 
 
 def get_num_threads() -> int:
+    """The number of OpenMP threads the core uses."""
     return _core.get_num_threads()
 
 
