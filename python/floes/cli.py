@@ -131,6 +131,47 @@ def _same_physics(a, b) -> bool:
     return da == db
 
 
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.exists() and b.exists() and a.samefile(b)
+    except OSError:
+        return False
+
+
+def check_outputs(writes: list, inputs: list, allowed: tuple = ()) -> None:
+    """Refuses, before anything is made, an output path that is an input (it would destroy it),
+    a folder, or under a file. `writes` and `inputs` are (label, path) pairs; `allowed` lists
+    (write label, input label) pairs that may be the same file."""
+    from floes.errors import ParameterError
+    from floes.io.h5md import check_file_path
+
+    for label, path in writes:
+        check_file_path(path, label)
+        for what, src in inputs:
+            if src is None or (label, what) in allowed:
+                continue
+            if _same_file(path, src) or path.resolve() == src.resolve():
+                raise ParameterError(
+                    f"{label} = {str(path)!r} is {what}; writing it would destroy it: choose "
+                    "another path"
+                )
+    for k, (la, pa) in enumerate(writes):
+        for lb, pb in writes[k + 1 :]:
+            if pa.resolve() == pb.resolve():
+                raise ParameterError(f"{la} and {lb} are the same file {str(pa)!r}")
+
+
+def _restart_paths(ck, case, output_arg, restart: Path) -> tuple:
+    """The output and checkpoint of a restart: those the checkpoint remembers (so that the run
+    continues its own files), unless -o names another output."""
+    if output_arg is not None:
+        out = Path(output_arg)
+        return out, case.checkpoint_path(out)
+    out = Path(ck.outputs[0]["path"]) if ck.outputs else case.output_path(None)
+    ckpt = Path(ck.checkpoints[0]["path"]) if ck.checkpoints else restart
+    return out, ckpt
+
+
 def cmd_run(args) -> int:
     import floes
     from floes.io.checkpoint import Checkpoint
@@ -154,32 +195,59 @@ def cmd_run(args) -> int:
             )
     else:
         raise floes.ParameterError("floes run: give a case file (or --restart ckpt.h5)")
+    if ck is not None:
+        out, ckpt_path = _restart_paths(ck, case, args.output, Path(args.restart))
+    else:
+        out = case.output_path(args.output)
+        ckpt_path = case.checkpoint_path(out)
+    log_path = out.with_suffix(".log")
+    check_outputs(
+        [("output (-o or output.path)", out), ("checkpoint.path", ckpt_path), ("log", log_path)],
+        [
+            ("the case file", Path(args.case) if args.case else None),
+            ("the checkpoint to restart from", Path(args.restart) if args.restart else None),
+        ],
+        # a restart checkpoints to the file it started from (each checkpoint replaces the last)
+        allowed=(("checkpoint.path", "the checkpoint to restart from"),),
+    )
+    if ck is None and out.exists() and not args.overwrite:
+        raise floes.ParameterError(
+            f"the output {out} exists; give --overwrite to replace it, or continue it with "
+            f"--restart CKPT (output (-o or output.path))"
+        )
     threads = args.threads if args.threads is not None else case.run.threads
     if threads is not None:
         floes.set_num_threads(threads)
-    out = case.output_path(args.output)
-    log_path = out.with_suffix(".log")
+    total = case.steps()
+    # everything is built and checked before any file is made (a failed start leaves nothing)
+    if ck is not None:
+        sim = floes.Simulation.restore(args.restart, outputs=False)
+        sim.__dict__["_case"] = case
+        if sim.step > total:
+            raise floes.ParameterError(
+                f"the checkpoint is at step {sim.step}, past the case's run length of {total} "
+                "steps ([run] steps or time)"
+            )
+        check_run = getattr(case, "check_run", None)
+        if check_run is not None:
+            check_run(sim)
+    else:
+        sim = case.build()
+    from floes.output import check_run as check_startable
+
+    check_startable(sim, total - sim.step)
     log = _logger(log_path)
     progress: Optional[_Progress] = None
-    sim = None
     try:
         log.info(
             f"floes {floes.__version__} run: case {case.source or '(from checkpoint)'}; output {out}; "
             f"threads {floes.get_num_threads()}; build {floes.build_info()}"
         )
         if ck is not None:
-            sim = floes.Simulation.restore(args.restart, outputs=False)
-            sim.__dict__["_case"] = case
             log.info(f"restarted from {args.restart} at step {sim.step} (t = {sim.time:g} s)")
-        else:
-            sim = case.build()
-        case.attach_outputs(sim, out, append=ck is not None)
-        ckpt_path = case.checkpoint_path(out)
-        total = case.steps()
-        if sim.step > total:
-            raise floes.ParameterError(
-                f"the checkpoint is at step {sim.step}, past the case's run length of {total} steps"
-            )
+        case.attach_outputs(
+            sim, out, append=ck is not None, overwrite=bool(args.overwrite), checkpoint=ckpt_path
+        )
         n = sim.n_grains
         start = sim.step
         log.info(
@@ -212,13 +280,13 @@ def cmd_run(args) -> int:
             progress.close()
         wall = _time.perf_counter() - t_start
         outputs = [w for w in sim.outputs if w.kind == "output"]
+        resume = _resume_command(args, ckpt_path)
         if interrupted:
             sim.checkpoint(ckpt_path)
             sim.close_outputs()
             msg = (
                 f"floes run: interrupted at step {sim.step} (t = {sim.time:g} s); checkpoint written "
-                f"to {ckpt_path}; output {out} closed. Resume with: floes run "
-                f"{args.case or ''} --restart {ckpt_path}".replace("  ", " ")
+                f"to {ckpt_path}; output {out} closed. Resume with: {resume}"
             )
             log.info(msg)
             print(msg, file=sys.stderr, flush=True)
@@ -250,21 +318,41 @@ def cmd_run(args) -> int:
     except BaseException as e:
         if progress is not None:
             progress.close()
+        if isinstance(e, floes.OutputError) and ckpt_path.exists():
+            e = floes.OutputError(
+                f"{e}. Resume, once there is room, with: {_resume_command(args, ckpt_path)}"
+            )
         log.error(f"{type(e).__name__}: {e}")
-        if sim is not None:
-            try:  # keep what was written: the frames before the failure stay readable
-                sim.close_outputs()
-            except Exception as close_error:  # pragma: no cover - reported, the first error wins
-                log.error(f"closing the output failed: {close_error}")
+        try:  # keep what was written: the frames before the failure stay readable
+            sim.close_outputs()
+        except Exception as close_error:  # pragma: no cover - reported, the first error wins
+            log.error(f"closing the output failed: {close_error}")
+        if isinstance(e, floes.OutputError):
+            raise e from None
         raise
     finally:
         _close_logger(log)
+
+
+def _resume_command(args, ckpt_path: Path) -> str:
+    """The command that continues this run: the checkpoint remembers its output and its own path,
+    so the restart appends to the same output and checkpoints to the same file."""
+    import shlex
+
+    parts = ["floes", "run"]
+    if args.case:
+        parts.append(str(args.case))
+    parts += ["--restart", str(ckpt_path)]
+    if args.threads:
+        parts += ["--threads", str(args.threads)]
+    return " ".join(shlex.quote(x) for x in parts)
 
 
 def cmd_prepare(args) -> int:
     import floes
     from floes.io.prepared import write_prepared
 
+    check_outputs([("-o", Path(args.output))], [("the case file", Path(args.case))])
     case = floes.Case.from_toml(args.case)
     if args.threads:
         floes.set_num_threads(args.threads)
@@ -299,6 +387,15 @@ def cmd_plot(args) -> int:
 def cmd_export(args) -> int:
     from floes.io.vtk import export_vtk
 
+    if _same_file(Path(args.vtk), Path(args.path)) or Path(args.vtk).resolve() == Path(
+        args.path
+    ).resolve():
+        from floes.errors import ParameterError
+
+        raise ParameterError(
+            f"--vtk {args.vtk!r} is the output to export; writing there would destroy it: give a "
+            "folder for the .vtp frames"
+        )
     pvd = export_vtk(args.path, args.vtk)
     print(f"floes export: wrote {pvd} and its .vtp frames")
     return EXIT_OK
@@ -355,6 +452,11 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--quiet", action="store_true", help="no progress or summary (the log file has them)"
     )
+    r.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace an existing output file (refused otherwise; --restart appends instead)",
+    )
     r.set_defaults(handler=cmd_run)
     q = sub.add_parser("prepare", help="write the prepared case for floes-sim")
     q.add_argument("case", help="the case file (.toml)")
@@ -362,15 +464,35 @@ def parser() -> argparse.ArgumentParser:
     q.add_argument("--threads", type=_positive_int, help="OpenMP threads for building the case")
     q.set_defaults(handler=cmd_prepare)
     i = sub.add_parser("info", help="say what an output, checkpoint or prepared case holds")
-    i.add_argument("path")
+    i.add_argument("path", help="an output, checkpoint or prepared case (.h5)")
     i.set_defaults(handler=cmd_info)
-    pl = sub.add_parser("plot", help="plot an output (matplotlib, Agg)")
-    pl.add_argument("path")
-    pl.add_argument("--what", choices=("snapshot", "stress", "broken", "fsd"), default="snapshot")
-    pl.add_argument(
-        "--time", type=_number, help="simulated time of the frame [s] (default: the last)"
+    pl = sub.add_parser(
+        "plot",
+        help="plot an output (matplotlib, Agg)",
+        description="Draws one figure of a floes output (docs/cli.md).",
     )
-    pl.add_argument("-o", "--output", required=True, help="the figure (.png, .pdf, .svg)")
+    pl.add_argument("path", help="the output (.h5 written by floes run, floes-sim or add_output)")
+    pl.add_argument(
+        "--what",
+        choices=("snapshot", "stress", "broken", "fsd"),
+        default="snapshot",
+        help="snapshot: grains coloured by floe size, with bonds; stress: volume-averaged stress "
+        "and reaction forces against time; broken: broken fraction and breaking rate; fsd: "
+        "floe-size distribution (default: snapshot)",
+    )
+    pl.add_argument(
+        "--time",
+        type=_number,
+        help="simulated time [s] of the frame for snapshot and fsd: the nearest frame; a time "
+        "outside the frames is refused (default: the last frame)",
+    )
+    pl.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="the figure; its suffix names the format (.png, .pdf, .svg, ...); without one: "
+        "PNG, with .png added",
+    )
     pl.add_argument("--x", metavar="KEY", help="a study folder: the parameter on the x axis")
     pl.add_argument("--y", metavar="METRIC", help="a study folder: the metric on the y axis")
     pl.add_argument("--hue", metavar="KEY", help="a study folder: a line per value of KEY")
@@ -401,12 +523,15 @@ def main(argv=None) -> int:
     if args.command is None:
         parser().print_help()
         return EXIT_INPUT
-    from floes.errors import NonFiniteError, ParameterError, StabilityError
+    from floes.errors import NonFiniteError, OutputError, ParameterError, StabilityError
 
     try:
         return args.handler(args)
     except (NonFiniteError, StabilityError) as e:
         print(f"floes {args.command}: the run failed: {e}", file=sys.stderr)
+        return EXIT_FAILED
+    except OutputError as e:
+        print(f"floes {args.command}: writing failed: {e}", file=sys.stderr)
         return EXIT_FAILED
     except (ParameterError, FileNotFoundError, IsADirectoryError, PermissionError) as e:
         print(f"floes {args.command}: error: {e}", file=sys.stderr)

@@ -15,6 +15,7 @@ lie in (0, inf) Pa``.
 
 from __future__ import annotations
 
+import datetime
 import difflib
 import typing
 from pathlib import Path
@@ -103,6 +104,25 @@ class SimulationTable(_Model):
         doc="vertical bond shear variant (docs/model.md §4)",
         range='"planar", "design", "heave"',
     )
+    time_origin: Optional[Union[datetime.datetime, datetime.date, str]] = opt(
+        None,
+        unit="UTC",
+        doc="the instant of t = 0; dated forcing grids are placed relative to it (needed by them)",
+        range='a TOML date-time (2024-03-01T00:00:00Z) or a string "2024-03-01T00:00:00"',
+    )
+
+    @field_validator("time_origin", mode="after")
+    @classmethod
+    def _origin(cls, value):
+        if value is None:
+            return value
+        from .fields import as_time_origin, origin_text
+
+        try:
+            origin = as_time_origin(value)
+        except ParameterError as e:
+            raise ValueError(str(e).split("is not allowed; ", 1)[-1]) from None
+        return origin_text(origin)  # one form (ISO 8601, UTC) for the output and to_toml
 
     @field_validator("contact", mode="before")
     @classmethod
@@ -228,6 +248,10 @@ class GrainsTable(_Model):
         None, doc="a generated lattice", range="a table"
     )
     file: Optional[SampleFile] = opt(None, doc="positions and radii from a file", range="a table")
+    allow_overlap: bool = opt(
+        False,
+        doc="accept grains overlapping another by more than 1e-6 of the smaller radius",
+    )
 
 
 class BondTypeTable(_Model):
@@ -465,16 +489,22 @@ class ForcingTable(_Model):
 
     drag: Optional[DragTable] = opt(None, doc="air and water drag")
     wind: Optional[Union[Vec2, GridFile]] = opt(
-        None, unit="m/s", doc="wind u_a → sim.set_wind", range="[u, v] or {grid = FILE, ...}"
+        None,
+        unit="m/s",
+        doc="wind u_a → sim.set_wind",
+        range="two components [u, v] or {grid = FILE, ...}",
     )
     current: Optional[Union[Vec2, GridFile]] = opt(
-        None, unit="m/s", doc="current ū_w → sim.set_current", range="[u, v] or {grid = FILE, ...}"
+        None,
+        unit="m/s",
+        doc="current ū_w → sim.set_current",
+        range="two components [u, v] or {grid = FILE, ...}",
     )
     latitude: Optional[Union[Annotated[float, Field(ge=-90, le=90)], GridFile]] = opt(
         None,
         unit="degrees",
         doc="Coriolis latitude, in [-90, 90] → sim.set_coriolis",
-        range="[-90, 90] or {grid = FILE, value = ...}",
+        range="a number in [-90, 90] or {grid = FILE, value = ...}",
     )
     waves: Optional[WavesTable] = opt(None, doc="surface waves")
 
@@ -574,10 +604,12 @@ class Case(_Model):
         return _strip_none(self.model_dump(mode="python", exclude_unset=True))
 
     def to_toml(self) -> str:
-        """The case as TOML text; ``Case.from_toml_string(case.to_toml()) == case``."""
-        import tomli_w
-
-        return tomli_w.dumps(self.to_dict())
+        """The case as TOML text that reads like a hand-written case: the tables in the case's
+        order ([simulation], [box], [materials.NAME], [[walls]], [[grains]], ... [run], [output],
+        [checkpoint]), arrays and small tables inline (``position = [[0.0, 0.0], [3.0, 0.0]]``,
+        ``contact = {law = "linear", stiffness = 1e6}``); keys left unset keep their defaults.
+        ``Case.from_toml_string(case.to_toml()) == case``."""
+        return _toml_document(self.to_dict())
 
     def full_dict(self) -> dict:
         """Every key with its value, defaults included (for the output's parameters/ group)."""
@@ -776,6 +808,26 @@ class Case(_Model):
             )
         if self.forcing is not None:
             errors.extend(_check_forcing(self.forcing))
+            drag = self.forcing.drag
+            if drag is not None:
+                used = sorted({g.material for g in self.grains if g.material in self.materials})
+                for name in used:
+                    rho = self.materials[name].density
+                    if not rho <= drag.water_density * (1.0 + 1e-12):
+                        errors.append(
+                            f"materials.{name}.density = {rho:g} kg/m^3 is not allowed with "
+                            f"forcing.drag.water_density = {drag.water_density:g} kg/m^3: the "
+                            "grains would not float (negative freeboard in Eq. 28); it must lie "
+                            f"in (0, {drag.water_density:g}] kg/m^3"
+                        )
+            for key in ("wind", "current"):
+                if getattr(self.forcing, key) is not None and drag is None:
+                    errors.append(
+                        f"forcing.{key} is set but there is no [forcing.drag] table to transmit "
+                        "it: add [forcing.drag] with skin_air, skin_water, form_air and "
+                        f"form_water (they have no default, docs/model.md §5), or remove "
+                        f"forcing.{key}"
+                    )
         if errors:
             raise CaseError(_header(self._source) + "\n".join(errors))
 
@@ -817,8 +869,12 @@ class Case(_Model):
                 sort_every=s.sort_every,
                 seed=s.seed,
                 quasi3d=s.quasi3d,
+                time_origin=s.time_origin,
             )
-        mats = {name: Material(**m.model_dump()) for name, m in self.materials.items()}
+        mats = {}
+        for name, m in self.materials.items():
+            with _context(f"materials.{name}"):
+                mats[name] = Material(**m.model_dump())
         for k, w in enumerate(self.walls):
             with _context(f"walls[{k}]"):
                 sim.add_wall(
@@ -829,10 +885,24 @@ class Case(_Model):
                     infinite=w.infinite,
                 )
         for k, g in enumerate(self.grains):
-            with _context(f"grains[{k}]"):
+            with _context(
+                f"grains[{k}]",
+                {
+                    "add_grains: ": "",
+                    "pass allow_overlap=True": f"set grains[{k}].allow_overlap = true",
+                },
+            ):
                 sim.add_grains(
-                    material=mats[g.material], **_grain_arrays(g, self._base_dir, f"grains[{k}]")
+                    material=mats[g.material],
+                    allow_overlap=g.allow_overlap,
+                    **_grain_arrays(g, self._base_dir, f"grains[{k}]"),
                 )
+        if sim.n_grains == 0:
+            raise CaseError(
+                _header(self._source)
+                + "grains: the case has no grains; add a [[grains]] table with position and "
+                "radius, dense_packing, triangular_lattice or file"
+            )
         bts = {}
         for name, b in self.bond_types.items():
             with _context(f"bond_types.{name}"):
@@ -888,11 +958,78 @@ class Case(_Model):
         sim.__dict__["_group_labels"] = labels
         if self.forcing is not None:
             _apply_forcing(sim, self.forcing, self._base_dir)
+        self.check_run(sim)
         sim.__dict__["_case"] = self
         return sim
 
-    def attach_outputs(self, sim, output: str | Path | None = None, append: bool = False):
-        """Adds the case's output (and periodic checkpoint) to `sim`; returns the output's path."""
+    def check_run(self, sim, start_time: float | None = None) -> None:
+        """Refuses, before anything runs or any file is made, a run the case cannot complete:
+        a forcing grid whose records end before (or begin after) the run's times
+        [sim.time, steps × dt] (CaseError naming forcing.KEY and [run]); a time step above the
+        stable estimate when simulation.check_dt is on (floes.StabilityError naming
+        simulation.dt). ``build`` calls it; a restart from a checkpoint should too."""
+        from .errors import StabilityError
+        from .fields import Grid
+
+        t0 = sim.time if start_time is None else float(start_time)
+        t1 = self.steps() * sim.dt
+        run_key = (
+            f"run.steps = {self.run.steps}"
+            if self.run.steps is not None
+            else f"run.time = {self.run.time:g} s"
+        )
+        cfg = getattr(sim, "forcing", None) or {}
+        for key in ("wind", "current", "latitude"):
+            g = cfg.get(key)
+            if not isinstance(g, Grid) or g.shape[0] < 2:
+                continue
+            ts = g.times(sim.time_origin, what=f"forcing.{key}")
+            lo = ts[0] - 1e-9 * (ts[1] - ts[0])
+            hi = ts[-1] + 1e-9 * (ts[-1] - ts[-2])
+            if not (t0 >= lo and t1 <= hi):
+                src = self.forcing and getattr(self.forcing, key, None)
+                where = (
+                    f"forcing.{key}.grid = {src.grid!r}"
+                    if isinstance(src, GridFile)
+                    else f"forcing.{key}"
+                )
+                dated = (
+                    f" ({g.t[0].astype('datetime64[s]')} .. {g.t[-1].astype('datetime64[s]')} "
+                    f"with simulation.time_origin = {sim.time_origin.astype('datetime64[s]')})"
+                    if g.dated
+                    else ""
+                )
+                raise CaseError(
+                    _header(self._source)
+                    + f"{where} does not cover the run: its records span t in "
+                    f"[{ts[0]:g}, {ts[-1]:g}] s{dated}, the run needs t in [{t0:g}, {t1:g}] s "
+                    f"({run_key}); no extrapolation (docs/model.md §9.10): extend the grid or "
+                    "shorten the run"
+                )
+        with _context("forcing"):
+            sim._cpp.forcing_check_run(t1)
+        s = self.simulation
+        if s.check_dt and sim.n_grains:
+            sdt = sim.stable_dt()
+            if sim.dt > sdt:
+                raise StabilityError(
+                    _header(self._source)
+                    + f"simulation.dt = {sim.dt:g} s exceeds the stable time step {sdt:.4g} s "
+                    f"(docs/model.md §8, simulation.dt_safety = {s.dt_safety:g}); reduce "
+                    "simulation.dt, or set simulation.check_dt = false to run anyway"
+                )
+
+    def attach_outputs(
+        self,
+        sim,
+        output: str | Path | None = None,
+        append: bool = False,
+        overwrite: bool = False,
+        checkpoint: str | Path | None = None,
+    ):
+        """Adds the case's output (and periodic checkpoint, at `checkpoint` or the case's path) to
+        `sim`; returns the output's path. An existing output is refused unless `append` or
+        `overwrite`."""
         path = self.output_path(output)
         o = self.output or OutputTable()
         every = o.every if (o.every is not None or o.interval is not None) else 100
@@ -903,10 +1040,15 @@ class Case(_Model):
             fields=tuple(o.fields),
             stress=o.stress,
             append=append,
+            overwrite=overwrite,
         )
         c = self.checkpoint
         if c is not None and (c.every is not None or c.interval is not None):
-            sim.add_checkpoint(self.checkpoint_path(path), every=c.every, interval=c.interval)
+            sim.add_checkpoint(
+                checkpoint if checkpoint is not None else self.checkpoint_path(path),
+                every=c.every,
+                interval=c.interval,
+            )
         return path
 
 
@@ -914,15 +1056,19 @@ class Case(_Model):
 class _context:
     """Prefixes API errors raised while building with the case's key path."""
 
-    def __init__(self, path: str):
+    def __init__(self, path: str, replace: dict | None = None):
         self.path = path
+        self.replace = replace or {}  # API wording -> the case file's keys
 
     def __enter__(self):
         return self
 
     def __exit__(self, tp, value, tb):
         if tp is not None and issubclass(tp, ParameterError) and not isinstance(value, CaseError):
-            raise CaseError(f"{self.path}: {value}") from None
+            text = str(value)
+            for old, new in self.replace.items():
+                text = text.replace(old, new)
+            raise CaseError(f"{self.path}: {text}") from None
         return False
 
 
@@ -1081,6 +1227,76 @@ def _band(sim, band: Band, path: str) -> np.ndarray:
             else f"{path}.band selects no grain: the case has no grains"
         )
     return np.asarray(g.id[keep], dtype=np.int64)
+
+
+# ----------------------------------------------------------------------------- TOML text
+# tables written as [headers]; every other table value is written inline ({k = v})
+_SUBTABLES = {"dense_packing", "triangular_lattice", "file", "drag", "waves", "jonswap"}
+_NAMED_TABLES = {"materials", "bond_types"}  # [materials.NAME]
+
+
+def _toml_document(d: dict) -> str:
+    out: list[str] = []
+    for key, value in d.items():
+        if key in _NAMED_TABLES:
+            for name, table in value.items():
+                _toml_table([key, name], table, out, array=False)
+        elif isinstance(value, list):
+            for item in value:
+                _toml_table([key], item, out, array=True)
+        else:
+            _toml_table([key], value, out, array=False)
+    return "\n".join(out).lstrip("\n") + "\n"
+
+
+def _toml_table(path: list, d: dict, out: list, array: bool) -> None:
+    head = ".".join(_toml_key(k) for k in path)
+    out.append("")
+    out.append(f"[[{head}]]" if array else f"[{head}]")
+    subs = []
+    for key, value in d.items():
+        if key in _SUBTABLES and isinstance(value, dict):
+            subs.append((key, value))
+        else:
+            out.append(f"{_toml_key(key)} = {_toml_inline(value)}")
+    for key, value in subs:
+        _toml_table(path + [key], value, out, array=False)
+
+
+def _toml_key(key) -> str:
+    k = str(key)
+    if k and all(c.isascii() and (c.isalnum() or c in "_-") for c in k):
+        return k
+    return _toml_string(k)
+
+
+def _toml_string(text: str) -> str:
+    import json
+
+    return json.dumps(text, ensure_ascii=False)
+
+
+def _toml_inline(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        f = float(v)
+        if f != f:
+            return "nan"
+        if f in (float("inf"), float("-inf")):
+            return "inf" if f > 0 else "-inf"
+        return repr(f)
+    if isinstance(v, str):
+        return _toml_string(v)
+    if isinstance(v, (datetime.datetime, datetime.date)):
+        return v.isoformat()
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_inline(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_inline(x) for x in v) + "]"
+    raise CaseError(f"to_toml: {v!r} ({type(v).__name__}) has no TOML form")
 
 
 def _strip_none(d):
@@ -1319,10 +1535,11 @@ def _merge_union_lines(lines: list[str]) -> list[str]:
         if len(group) == 1:
             out.append(group[0])
             continue
-        # one path with several messages: a union; say what the key accepts
+        # one path with several messages: a union; say what the key accepts (its allowed
+        # values, not the API call it maps to)
         info, _ = _field_info(tuple(_split_path(p)))
         extra = (info.json_schema_extra or {}) if info is not None else {}
-        desc = info.description if info is not None else ""
+        desc = extra.get("range") or extra.get("allowed") or (info.description if info else "")
         unit = extra.get("unit", "")
         value = (
             group[0].split(" = ", 1)[1].split(" is not allowed", 1)[0] if " = " in group[0] else ""
@@ -1330,8 +1547,9 @@ def _merge_union_lines(lines: list[str]) -> list[str]:
         if any("unknown key" in g for g in group) or any("missing" in g for g in group):
             out.extend(group)
             continue
+        shown_unit = unit and not value.endswith(f" {unit}")
         out.append(
-            f"{p} = {value} is not allowed; it must be {desc}" + (f" [{unit}]" if unit else "")
+            f"{p} = {value} is not allowed; it must be {desc}" + (f" [{unit}]" if shown_unit else "")
         )
     return out
 
@@ -1553,7 +1771,16 @@ def _apply_forcing(sim, f: ForcingTable, base_dir: Path) -> None:
         if value is None:
             continue
         if isinstance(value, GridFile):
+            src = value
             value = _grid(value, key, base_dir, scalar)
+            if value.dated and sim.time_origin is None:
+                raise CaseError(
+                    f"forcing.{key}.grid = {src.grid!r} has dated records "
+                    f"({value.t[0].astype('datetime64[s]')} .. "
+                    f"{value.t[-1].astype('datetime64[s]')}) but the case has no time origin: "
+                    "give simulation.time_origin, the instant of t = 0, e.g. "
+                    f"time_origin = {value.t[0].astype('datetime64[s]')}Z in [simulation]"
+                )
         elif isinstance(value, list):
             value = tuple(value)
         with _context(f"forcing.{key}"):

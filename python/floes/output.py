@@ -100,7 +100,8 @@ def _with_outputs(run):
         events = self.__dict__.get("_events")
         if not events:
             return run(self, steps=steps, time=time)
-        n = _steps(self, steps, time)
+        n = run_length(self.dt, steps, time)
+        check_run(self, n)
         target = self.step + n
         try:
             for w in events:
@@ -138,7 +139,12 @@ def _checkpoint_note(events) -> str:
     return "; ".join(notes) if notes else "no periodic checkpoint is attached"
 
 
-def _steps(sim, steps, time) -> int:
+MAX_STEPS = 2**63 - 1
+
+
+def run_length(dt: float, steps=None, time=None) -> int:
+    """The number of steps of ``run(steps=...)`` or ``run(time=...)``: `steps`, or round(time / dt)
+    (docs/model.md §9.2). A time shorter than half a step, which would run no step, is refused."""
     from . import _validate as v
 
     if (steps is None) == (time is None):
@@ -146,9 +152,31 @@ def _steps(sim, steps, time) -> int:
     if steps is not None:
         if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
             raise ParameterError(f"steps = {steps!r} is not allowed; it must be an integer >= 0")
+        if steps > MAX_STEPS:
+            raise ParameterError(f"steps = {steps} is not allowed; it must be <= 2**63 - 1")
         return int(steps)
     t = v.number("time", time, "s", lo=0.0)
-    return int(round(t / sim.dt))
+    n = round(t / dt)
+    if t > 0 and n == 0:
+        raise ParameterError(
+            f"time = {t:g} s is not allowed: it is shorter than half a time step (dt = {dt:g} s) "
+            f"and would run no step; the run length is round(time / dt) steps, so give time >= "
+            f"{0.5 * dt:g} s, or steps"
+        )
+    if n > MAX_STEPS:
+        raise ParameterError(
+            f"time = {t:g} s is too long: {n} steps of dt = {dt:g} s exceed the step counter "
+            "(at most 2**63 - 1 steps)"
+        )
+    return int(n)
+
+
+def check_run(sim, n: int) -> None:
+    """Refuses a run of `n` steps that cannot start or complete (the time step above the stable
+    estimate, a forcing that does not cover the grains or the run's times, wind without drag ...)
+    before any output file is made or written."""
+    sim._cpp.run(0)  # the checks of a run's start, without a step
+    sim._cpp.forcing_check_run((sim.step + n) * sim.dt)
 
 
 def _instrument(cls) -> None:
@@ -229,13 +257,15 @@ class OutputMixin:
         observables: bool = True,
         compression: Optional[str] = "gzip",
         append: bool = False,
+        overwrite: bool = False,
     ):
         """Writes an H5MD output (docs/output.md) during ``run``: a frame every `every` steps (at
         the steps that are multiples of it) or every `interval` seconds [s]. The first frame is
         the state at the start of the next run if that step is due.
 
         Args:
-            path (str | Path): the file; replaced unless `append`.
+            path (str | Path): the file. An existing file is refused unless `overwrite` (replace
+                it) or `append` (continue it).
             every (int | None): steps between frames, >= 1.
             interval (float | None): simulated time between frames [s], > 0.
             fields (sequence of str): per-grain series: position, velocity, omega, tilt, angle,
@@ -246,6 +276,8 @@ class OutputMixin:
             compression (str | None): "gzip" or None.
             append (bool): continue an existing output (a restart): frames after the current step
                 are dropped, later frames appended.
+            overwrite (bool): replace an existing file (it is replaced when the first frame is
+                written, not before).
 
         Returns:
             floes.io.H5mdWriter: the writer (``.close()`` ends it early).
@@ -261,6 +293,7 @@ class OutputMixin:
             observables=observables,
             compression=compression,
             append=append,
+            overwrite=overwrite,
         )
         self._add_event(w)
         return w
@@ -268,6 +301,9 @@ class OutputMixin:
     def add_checkpoint(self, path, every: Optional[int] = None, interval: Optional[float] = None):
         """Writes a checkpoint to `path` every `every` steps or `interval` seconds during ``run``
         (each replaces the previous one atomically)."""
+        from .io.h5md import check_file_path
+
+        check_file_path(path, "add_checkpoint: path")
         c = CheckpointSchedule(path, every=every, interval=interval)
         self._add_event(c)
         return c

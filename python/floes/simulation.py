@@ -13,7 +13,7 @@ from .errors import ParameterError
 from .bonds import BondsMixin
 from .forcing import ForcingMixin
 from .materials import Material
-from .output import OutputMixin
+from .output import OutputMixin, run_length
 
 CONTACT_LAWS = ("hertz-disk", "hertz", "linear")
 
@@ -68,6 +68,14 @@ class Linear:
 
     def __post_init__(self):
         object.__setattr__(self, "stiffness", v.positive("stiffness", self.stiffness, "N/m"))
+
+
+def _per_grain(name: str, value: Any, n: int, width: int, unit: str) -> np.ndarray:
+    """An (n, width) array of per-grain vectors; one vector (width,) is given to every grain."""
+    if np.ndim(value) == 1 and not isinstance(value, (str, bytes)):
+        a = v.array(name, value, (width,), unit)
+        return np.tile(a, (n, 1))
+    return v.array(name, value, (n, width), unit)
 
 
 def _pair(name: str, value: Any) -> tuple:
@@ -132,6 +140,10 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
         quasi3d (str): vertical bond shear variant (docs/model.md §4): ``"planar"`` (default, the
             paper as printed: f_z ≡ 0), ``"design"`` (DESIgn's code: f_z of co-tilting
             neighbours acts) or ``"heave"`` (centres heave with the surface).
+        time_origin (str | numpy.datetime64 | datetime.datetime | None): the instant of
+            simulation time 0 (UTC), e.g. ``"2024-03-01T00:00:00"``. Forcing grids with dated
+            records (``floes.fields.Grid`` with datetime ``t``, NetCDF time coordinates) are
+            placed relative to it; a dated grid needs it (docs/forcing.md).
 
     Examples:
         >>> import floes
@@ -147,8 +159,11 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
     def __init__(self, dt: float, contact: str | Linear = "hertz-disk", box: Box | None = None, *,
                  check_dt: bool = True, dt_safety: float = 0.2, limit_force: bool = False,
                  skin: float | None = None, sort_every: int = 20, seed: int = 0,
-                 quasi3d: str = "planar"):
+                 quasi3d: str = "planar", time_origin=None):
+        from .fields import as_time_origin
+
         dt = v.positive("dt", dt, "s")
+        origin = as_time_origin(time_origin)
         if isinstance(contact, Linear):
             law, k = "linear", contact.stiffness
         elif contact == "linear":
@@ -159,14 +174,18 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
             raise ParameterError(f"box = {box!r} is not allowed; give a floes.Box or None")
         dt_safety = v.number("dt_safety", dt_safety, lo=0.0, hi=1.0, lo_open=True)
         skin_value = -1.0 if skin is None else v.positive("skin", skin, "m")
-        if not isinstance(sort_every, (int, np.integer)) or sort_every < 1:
+        if isinstance(sort_every, bool) or not isinstance(sort_every, (int, np.integer)) or sort_every < 1:
             raise ParameterError(f"sort_every = {sort_every!r} is not allowed; it must be an integer >= 1")
-        if not isinstance(seed, (int, np.integer)) or seed < 0:
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ParameterError(f"seed = {seed!r} is not allowed; it must be an integer >= 0")
         self.box = box
         self.contact = contact
         self.seed = int(seed)
         self.quasi3d = v.choice("quasi3d", quasi3d, ("planar", "design", "heave"))
+        for name, flag in (("check_dt", check_dt), ("limit_force", limit_force)):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise ParameterError(f"{name} = {flag!r} is not allowed; it must be True or False")
+        self.time_origin = origin  # numpy.datetime64[ns] | None: the instant of t = 0
         self._materials: dict[Material, int] = {}
         self._material_list: list[Material] = []
         kw: dict[str, Any] = dict(dt=dt, contact=law, linear_stiffness=k, limit_force=bool(limit_force),
@@ -194,36 +213,54 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
         return list(self._material_list)
 
     def add_grains(self, position, radius, thickness, material: Material | Sequence[Material],
-                   velocity=None, omega=None) -> np.ndarray:
+                   velocity=None, omega=None, *, allow_overlap: bool = False) -> np.ndarray:
         """Adds N grains; returns their ids (consecutive integers, stable for the run).
 
         Args:
             position (array (N, 2)): centres x_i [m].
-            radius (array (N,)): radii r_i [m], > 0.
+            radius (float | array (N,)): radii r_i [m], > 0 (one value: every grain).
             thickness (float | array (N,)): thicknesses h_i [m], > 0.
             material (Material | sequence of N Material): the grains' material.
-            velocity (array (N, 2) | None): initial velocities u_i [m/s] (default 0).
-            omega (array (N, 3) | None): initial angular velocities (ω1, ω2, ωz) [rad/s] (default 0).
+            velocity (array (N, 2) | (2,) | None): initial velocities u_i [m/s] (default 0; one
+                vector: every grain).
+            omega (array (N, 3) | (3,) | None): initial angular velocities (ω1, ω2, ωz) [rad/s]
+                (default 0; one vector: every grain).
+            allow_overlap (bool): accept new grains that overlap a grain (new or already there)
+                by more than the tolerance, 1e-6 of the smaller radius (a sample's contacts
+                touch within round-off). Off by default: an overlap of a few percent of a radius
+                stores a large elastic energy that the first step releases.
 
         Returns:
             numpy.ndarray: the new grains' ids, int64 (N,).
         """
         pos = v.array("position", position, (None, 2), "m")
         n = pos.shape[0]
-        rad = v.array("radius", radius, (n,), "m", positive_values=True)
-        if np.ndim(thickness) == 0:
+        if np.ndim(radius) == 0 and not isinstance(radius, (str, bytes)):
+            rad = np.full(n, v.positive("radius", radius, "m"))
+        else:
+            rad = v.array("radius", radius, (n,), "m", positive_values=True)
+        if np.ndim(thickness) == 0 and not isinstance(thickness, (str, bytes)):
             thk = np.full(n, v.positive("thickness", thickness, "m"))
         else:
             thk = v.array("thickness", thickness, (n,), "m", positive_values=True)
         if isinstance(material, Material):
             mat = np.full(n, self._material_index(material), dtype=np.int32)
+        elif isinstance(material, (str, bytes)) or not isinstance(material, (list, tuple)):
+            raise ParameterError(
+                f"material = {material!r} is not allowed; give a floes.Material or a list of "
+                f"{n} floes.Material (one per grain)")
         else:
             mats = list(material)
             if len(mats) != n:
-                raise ParameterError(f"material: {len(mats)} materials given for {n} grains")
-            mat = np.array([self._material_index(m) for m in mats], dtype=np.int32)
-        vel = np.zeros((n, 2)) if velocity is None else v.array("velocity", velocity, (n, 2), "m/s")
-        om = np.zeros((n, 3)) if omega is None else v.array("omega", omega, (n, 3), "rad/s")
+                raise ParameterError(
+                    f"material: {len(mats)} materials given for {n} grain{'s' if n != 1 else ''}; "
+                    "give one floes.Material or one per grain")
+            mat = np.array([self._material_index(m, f"material[{k}]") for k, m in enumerate(mats)],
+                           dtype=np.int32)
+        vel = np.zeros((n, 2)) if velocity is None else _per_grain("velocity", velocity, n, 2, "m/s")
+        om = np.zeros((n, 3)) if omega is None else _per_grain("omega", omega, n, 3, "rad/s")
+        if not isinstance(allow_overlap, (bool, np.bool_)):
+            raise ParameterError(f"allow_overlap = {allow_overlap!r} is not allowed; it must be True or False")
         if self.box is not None:
             for k in range(2):
                 if self.box.periodic[k]:
@@ -233,9 +270,73 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
                         raise ParameterError(
                             f"position[{q}, {k}] = {pos[q, k]:g} m lies outside the periodic box "
                             f"[{self.box.lo[k]:g}, {self.box.hi[k]:g}) m")
+        if not allow_overlap:
+            self._refuse_overlaps(pos, rad)
         ids = self._cpp.add_grains(pos, rad, thk, mat, vel, om)
         self._invalidate()
         return ids
+
+    #: Overlap tolerated between grains by add_grains, as a fraction of the smaller radius.
+    OVERLAP_TOLERANCE = 1e-6
+
+    def _refuse_overlaps(self, pos: np.ndarray, rad: np.ndarray) -> None:
+        """ParameterError if a new grain overlaps another (new or existing) by more than
+        OVERLAP_TOLERANCE of the smaller radius; the distance is periodic in a periodic box."""
+        from scipy.spatial import cKDTree
+
+        if len(rad) == 0:
+            return
+        n_old = self.n_grains
+        if n_old:
+            g = self._cpp.grains()  # positions by id; no force evaluation needed
+            all_pos = np.concatenate([np.asarray(g["position"]), pos])
+            all_rad = np.concatenate([np.asarray(g["radius"]), rad])
+            all_id = np.concatenate([np.asarray(g["id"]), -1 - np.arange(len(rad))])
+        else:
+            all_pos, all_rad, all_id = pos, rad, -1 - np.arange(len(rad))
+        box = None
+        shift = np.zeros(2)
+        if self.box is not None and any(self.box.periodic):
+            length = np.array(self.box.length)
+            shift = np.array(self.box.lo)
+            box = np.where(self.box.periodic, length, 0.0)
+            if not all(self.box.periodic):  # cKDTree needs every axis periodic: pad the other
+                span = np.ptp(all_pos, axis=0) + 4 * all_rad.max() + 1.0
+                box = np.where(self.box.periodic, length, span)
+                shift = np.where(self.box.periodic, shift, all_pos.min(axis=0) - 2 * all_rad.max())
+        q = all_pos - shift
+        if box is not None:
+            q = np.mod(q, box)
+            q = np.where(q >= box, 0.0, q)  # mod of a tiny negative can round up to the length
+        tree = cKDTree(q, boxsize=box)
+        pairs = tree.query_pairs(2.0 * float(all_rad.max()), output_type="ndarray")
+        if not len(pairs):
+            return
+        i, j = pairs[:, 0], pairs[:, 1]
+        new = (all_id[i] < 0) | (all_id[j] < 0)
+        i, j = i[new], j[new]
+        d = q[i] - q[j]
+        if box is not None:
+            d = d - box * np.round(d / box)
+        dist = np.hypot(d[:, 0], d[:, 1])
+        overlap = all_rad[i] + all_rad[j] - dist
+        tol = self.OVERLAP_TOLERANCE * np.minimum(all_rad[i], all_rad[j])
+        bad = np.flatnonzero(overlap > tol)
+        if len(bad):
+            k = bad[np.argmax(overlap[bad] / np.minimum(all_rad[i], all_rad[j])[bad])]
+            a, b = sorted((int(i[k]), int(j[k])), key=lambda x: all_id[x] < 0)
+
+            def name(x):
+                return (f"existing grain id {int(all_id[x])}" if all_id[x] >= 0
+                        else f"new grain {int(-1 - all_id[x])} (position[{int(-1 - all_id[x])}])")
+
+            raise ParameterError(
+                f"add_grains: {name(a)} at ({all_pos[a, 0]:g}, {all_pos[a, 1]:g}) m, r = "
+                f"{all_rad[a]:g} m, and {name(b)} at ({all_pos[b, 0]:g}, {all_pos[b, 1]:g}) m, r = "
+                f"{all_rad[b]:g} m overlap by {overlap[k]:g} m; overlaps above "
+                f"{self.OVERLAP_TOLERANCE:g} of the smaller radius are refused ({len(bad)} "
+                f"pair{'s' if len(bad) != 1 else ''} in all): move the grains apart, or pass "
+                "allow_overlap=True")
 
     def add_wall(self, start, end, material: Material, velocity=(0.0, 0.0),
                  infinite: bool = False) -> int:
@@ -271,20 +372,7 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
             StabilityError: dt > stable_dt() and the simulation was made with check_dt=True.
             NonFiniteError: a non-finite value appeared (names the grain id, step, quantity).
         """
-        if (steps is None) == (time is None):
-            raise ParameterError("run: give exactly one of steps (integer >= 0) or time [s]")
-        if steps is not None:
-            if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
-                raise ParameterError(f"steps = {steps!r} is not allowed; it must be an integer >= 0")
-            n = int(steps)
-        else:
-            t = v.number("time", time, "s", lo=0.0)
-            n = int(round(t / self.dt))
-            if n > 2**63 - 1:
-                raise ParameterError(f"time = {t:g} s is too long: {n} steps of dt = {self.dt:g} s "
-                                     f"exceed the step counter (at most 2**63 - 1 steps)")
-        if n > 2**63 - 1:
-            raise ParameterError(f"steps = {n} is not allowed; it must be <= 2**63 - 1")
+        n = run_length(self.dt, steps, time)
         self._cache = None
         self._cpp.run(n)
 

@@ -257,11 +257,13 @@ def write_checkpoint(sim, path) -> Path:
                 {str(k): v for k, v in sim.__dict__.get("_group_labels", {}).items()}
             )
         os.replace(tmp, path)
-    except OSError as e:
+    except (OSError, RuntimeError) as e:  # h5py raises both for failed writes
         from ..errors import OutputError
 
         _discard(tmp)
-        reason = e.strerror if e.strerror else str(e)
+        from .h5md import io_reason
+
+        reason = io_reason(e)
         before = "the previous checkpoint there is intact" if path.exists() else "none was there"
         raise OutputError(
             f"checkpoint {path}: writing the state at step {sim.step} (t = {sim.time:g} s) "
@@ -296,12 +298,17 @@ class Checkpoint:
 
     def __init__(self, path):
         self.path = Path(path)
-        with open_for_reading(self.path) as f:
+        with open_for_reading(self.path, "a floes checkpoint") as f:
             kind = f.attrs.get("floes_kind")
             kind = kind.decode() if isinstance(kind, bytes) else kind
             if kind != "checkpoint":
+                what = {
+                    "output": "an output of floes (H5MD), not a checkpoint",
+                    "prepared-case": "a prepared case for floes-sim, not a checkpoint",
+                }.get(kind, "an HDF5 file but not a floes checkpoint")
                 raise CheckpointError(
-                    f"{self.path}: not a floes checkpoint (floes_kind = {kind!r})"
+                    f"{self.path} is {what}; checkpoints are written by sim.checkpoint, "
+                    "sim.add_checkpoint and `floes run` ([checkpoint], Ctrl-C)"
                 )
             fmt = int(f.attrs.get("floes_format", 0))
             if fmt > CHECKPOINT_FORMAT:

@@ -228,28 +228,128 @@ def clear_status_flags(path: str | Path) -> bool:
     return True
 
 
-def open_for_reading(path: str | Path) -> h5py.File:
-    """Opens an output read-only, also one whose writer was killed (SWMR read)."""
+_TRUNCATED_MESSAGE = "truncated file"
+
+
+def check_file_path(path, what: str) -> None:
+    """Refuses a path that cannot be a file to write: a folder, or one under a file."""
     path = Path(path)
+    if path.is_dir():
+        raise ParameterError(f"{what} = {str(path)!r} is a folder; give a file name (.h5)")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ParameterError(
+                    f"{what} = {str(path)!r} is not allowed: {str(parent)!r} is a file, not a folder"
+                )
+            break
+
+
+def _require_hdf5(path: Path, expected: str) -> None:
     if not path.exists():
-        raise FileNotFoundError(f"{path}: no such file")
+        raise FileNotFoundError(f"{path}: no such file (expected {expected})")
+    if path.is_dir():
+        raise IsADirectoryError(f"{path} is a folder, not a file (expected {expected})")
+    if not h5py.is_hdf5(path):
+        with open(path, "rb") as fh:
+            head = fh.read(512)
+        if path.suffix.lower() == ".toml":
+            what = "a case file (TOML text), not an HDF5 file: run it with `floes run` first"
+        elif not head:
+            what = "empty, not an HDF5 file"
+        elif b"\0" not in head:
+            what = "a text file, not an HDF5 file"
+        else:
+            what = "not an HDF5 file"
+        raise ParameterError(f"{path} is {what}; expected {expected}")
+
+
+def open_for_reading(path: str | Path, expected: str = "an HDF5 file of floes") -> h5py.File:
+    """Opens a floes file read-only, also one whose writer was killed (SWMR read) or stopped by a
+    full disk (its last metadata missing at the end: the complete frames are before it)."""
+    path = Path(path)
+    _require_hdf5(path, expected)
     try:
         return h5py.File(path, "r")
     except OSError as e:
-        if _FLAG_MESSAGE in str(e):
+        if _FLAG_MESSAGE in str(e) or _TRUNCATED_MESSAGE in str(e):
             return h5py.File(path, "r", swmr=True)
         raise
 
 
+def _stored_eof(message: str) -> Optional[int]:
+    import re
+
+    m = re.search(r"stored_eof = (\d+)", message)
+    return int(m.group(1)) if m else None
+
+
 def open_for_append(path: str | Path) -> h5py.File:
-    """Opens an output read-write, clearing the flags a killed writer left (its frames stay)."""
-    try:
-        return h5py.File(path, "a", libver=LIBVER)
-    except OSError as e:
-        if _FLAG_MESSAGE not in str(e):
-            raise
-    clear_status_flags(path)
+    """Opens an output read-write: clears the flags a killed writer left (as `h5clear -s`) and
+    restores the length of a file whose writer hit a full disk (as `h5clear --increment`, the
+    missing end read as zeros); its complete frames stay."""
+    path = Path(path)
+    _require_hdf5(path, "an H5MD output of floes to append to")
+    for _ in range(3):
+        try:
+            return h5py.File(path, "a", libver=LIBVER)
+        except OSError as e:
+            text = str(e)
+            if _FLAG_MESSAGE in text:
+                clear_status_flags(path)
+            elif _TRUNCATED_MESSAGE in text and _stored_eof(text):
+                os.truncate(path, _stored_eof(text))
+            else:
+                raise
     return h5py.File(path, "a", libver=LIBVER)
+
+
+def io_reason(error: BaseException) -> str:
+    """The system's reason for a failed write, short ("No space left on device [Errno 28]")
+    rather than HDF5's error stack."""
+    import re
+
+    text = str(error)
+    m = re.search(r"errno = (\d+)", text)
+    code = int(m.group(1)) if m else getattr(error, "errno", None)
+    if code:
+        return f"{os.strerror(code)} [Errno {code}]"
+    return text
+
+
+def detach_hdf5(f: Optional[h5py.File]) -> None:
+    """Points the descriptor of an open h5py file at /dev/null: HDF5 goes on as if it wrote, the
+    real file keeps what it holds (see ``H5mdWriter._abandon``)."""
+    if f is None:
+        return
+    try:
+        fd = f.id.get_vfd_handle()
+        null = os.open(os.devnull, os.O_RDWR)
+        try:
+            os.dup2(null, fd)
+        finally:
+            os.close(null)
+    except Exception:
+        pass
+
+
+def abandon_hdf5(f: h5py.File) -> None:
+    """Closes an h5py file whose writes failed, without writing anything more to the real file
+    (see ``H5mdWriter._abandon``)."""
+    import gc
+    import sys
+
+    hook = sys.unraisablehook
+    sys.unraisablehook = lambda *a: None  # h5py reports failed releases of its objects there
+    try:
+        detach_hdf5(f)
+        try:
+            f.close()
+        except Exception:
+            pass
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
 
 
 def _series_lengths(f: h5py.File) -> list:
@@ -449,6 +549,7 @@ class H5mdWriter:
         compression (str | None): "gzip" (default, level 1 with shuffle) or None.
         append (bool): continue an existing output: frames after the simulation's step are dropped
             and the bond tables are made to match the simulation (a restart).
+        overwrite (bool): replace an existing file (refused otherwise, unless `append`).
     """
 
     kind = "output"
@@ -464,8 +565,15 @@ class H5mdWriter:
         observables: bool = True,
         compression: Optional[str] = "gzip",
         append: bool = False,
+        overwrite: bool = False,
     ):
         self.path = Path(path)
+        check_file_path(self.path, "add_output: path")
+        if self.path.exists() and not append and not overwrite:
+            raise ParameterError(
+                f"add_output: {self.path} exists; give overwrite=True to replace it or "
+                "append=True to continue it (floes run: --overwrite, --restart)"
+            )
         self.schedule = Schedule(every, interval, "add_output")
         self.fields = _check_fields(fields)
         if stress is not None and stress not in STRESS_SOURCES:
@@ -497,6 +605,7 @@ class H5mdWriter:
         self._on_disk: tuple = (0, None, None)  # complete frames, and the last one's step, time
         self._rows = [0, 0]  # bond rows, failure rows in the file
         self._commit_ds = None
+        self._open_ds: dict = {}  # datasets kept open while writing (see _ds)
         _OPEN_WRITERS.add(self)
 
     # ---- events
@@ -610,7 +719,7 @@ class H5mdWriter:
             self.f.flush()
             if created:
                 os.replace(tmp, self.path)
-        except OSError as e:
+        except (OSError, RuntimeError) as e:  # h5py raises both for failed writes
             self._fail(e, None)
             if created and tmp.exists():
                 tmp.unlink()  # it held nothing yet: leave no half-made file behind
@@ -852,23 +961,23 @@ class H5mdWriter:
         return job
 
     def _apply_bonds(self, job: dict) -> None:
-        con = self.f["connectivity"]
         if "bonds" in job:
             lo, hi, cols = job["bonds"]
             for name, values in cols.items():
-                con[name].resize(hi, axis=0)
-                con[name][lo:hi] = values
+                d = self._ds(f"connectivity/{name}")
+                d.resize(hi, axis=0)
+                d[lo:hi] = values
             self._rows[0] = hi
         if "failures" in job:
             lo, hi, rows, uniq, times, modes = job["failures"]
-            g = con["failures"]
             for name, values in rows.items():
-                g[name].resize(hi, axis=0)
-                g[name][lo:hi] = values
+                d = self._ds(f"connectivity/failures/{name}")
+                d.resize(hi, axis=0)
+                d[lo:hi] = values
             self._rows[1] = hi
             if len(uniq):
-                con["bond_failure_time"][uniq] = times
-                con["bond_failure_mode"][uniq] = modes
+                self._ds("connectivity/bond_failure_time")[uniq] = times
+                self._ds("connectivity/bond_failure_mode")[uniq] = modes
 
     def _sync_bonds(self, sim, force: bool = False) -> None:
         self._apply_bonds(self._gather_bonds(sim, force))
@@ -925,17 +1034,32 @@ class H5mdWriter:
         return job
 
     def _apply(self, job: dict) -> None:
+        try:
+            self._apply_frame(job)
+        except BaseException:
+            # before the h5py objects of the failed frame are released (each release would
+            # retry the failed writes): nothing more reaches the real file
+            detach_hdf5(self.f)
+            raise
+
+    def _ds(self, name: str) -> h5py.Dataset:
+        """A dataset of the file, kept open while the writer is: a dataset closed while the disk
+        is full would fail to write its chunks, where nobody can catch it (h5py's destructors)."""
+        d = self._open_ds.get(name)
+        if d is None:
+            d = self._open_ds[name] = self.f[name]
+        return d
+
+    def _apply_frame(self, job: dict) -> None:
         k = job["k"]
-        ice = self.f["particles/ice"]
         for name, a in job["fields"].items():
-            self._append(ice[name]["value"], k, a)
+            self._append(self._ds(f"particles/ice/{name}/value"), k, a)
         if "stress" in job:
-            self._append(ice["stress/value"], k, job["stress"])
+            self._append(self._ds("particles/ice/stress/value"), k, job["stress"])
         self._apply_bonds(job["connectivity"])
         if "observables" in job:
-            obs = self.f["observables"]
             for name, value in job["observables"].items():
-                self._append(obs[name]["value"], k, value)
+                self._append(self._ds(f"observables/{name}/value"), k, value)
         self._append(self._step_ds, k, job["step"])
         self._append(self._time_ds, k, job["time"])
         # The frame is complete only once all of it is on disk: flush, then count it, flush again.
@@ -974,7 +1098,7 @@ class H5mdWriter:
         from ..errors import OutputError
 
         what = f"frame {job[0]} (step {job[1]}, t = {job[2]:g} s)" if job else "the file"
-        reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
+        reason = io_reason(error)
         self._failed = OutputError(
             f"{self.path}: writing {what} failed: {reason}. The output stopped there: "
             f"{self.holds()}"
@@ -983,24 +1107,20 @@ class H5mdWriter:
         self._abandon()
 
     def _abandon(self) -> None:
-        """Closes the file after a failed write without raising (HDF5 may fail to write its last
-        metadata; the commit record on disk still names only complete frames)."""
+        """Lets go of the file after a failed write, writing nothing more to it.
+
+        HDF5 cannot close a file whose writes fail: it retries them at every later call, at the
+        destruction of each h5py object and at exit (a flood of errors, then a crash). So its
+        descriptor is pointed at /dev/null first: what HDF5 still writes goes nowhere, the close
+        succeeds, and the file keeps what was on disk, whose commit record names only complete
+        frames."""
         f, self.f = self.f, None
         if f is None:
             return
-        import gc
-        import sys
-
-        hook = sys.unraisablehook
-        sys.unraisablehook = lambda *a: None  # h5py reports failed closes of its objects there
-        try:
-            try:
-                f.close()
-            except Exception:
-                pass
-            gc.collect()
-        finally:
-            sys.unraisablehook = hook
+        detach_hdf5(f)
+        self._step_ds = self._time_ds = self._commit_ds = None
+        self._open_ds = {}
+        abandon_hdf5(f)
 
     def write(self, sim) -> None:
         """Writes the current state as one frame (flushed to the file once written)."""
@@ -1048,6 +1168,7 @@ class H5mdWriter:
                     self.f.flush()
                     self.f.close()
                     self.f = None
+                    self._open_ds = {}
                 except Exception as e:
                     self._fail(e, None)
                     raise self._failed from e
@@ -1138,9 +1259,23 @@ class Trajectory:
         for w in list(_OPEN_WRITERS):  # a writer of this process: its frame in flight first
             if w.f is not None and w.path.resolve() == self.path.resolve():
                 w.flush()
-        with open_for_reading(self.path) as f:
+        with open_for_reading(self.path, "an H5MD output of floes") as f:
+            kind = _plain(f.attrs.get("floes_kind", ""))
+            if kind == "checkpoint":
+                raise ParameterError(
+                    f"{self.path} is a floes checkpoint, not an output; continue it with "
+                    "floes.Simulation.restore(path) or `floes run --restart`"
+                )
+            if kind == "prepared-case":
+                raise ParameterError(
+                    f"{self.path} is a prepared case (floes prepare), not an output; run it with "
+                    "`floes-sim`"
+                )
             if "particles/ice" not in f or "h5md" not in f:
-                raise ParameterError(f"{self.path}: not an H5MD output of floes (no particles/ice)")
+                raise ParameterError(
+                    f"{self.path} is an HDF5 file but not an H5MD output of floes (it has no "
+                    "particles/ice group)"
+                )
             ice = f["particles/ice"]
             # only the complete frames and table rows (a killed writer may have left a part)
             n, n_bond_rows, n_failure_rows = committed(f)
