@@ -263,3 +263,41 @@ def test_a_run_time_shorter_than_half_a_step_is_refused(tmp_path):
     sim.run(time=0.0)  # nothing to do, said exactly
     sim.run(time=0.0006)  # round(0.6) = 1 step
     assert sim.step == 1
+
+
+def test_an_interval_between_steps_is_refused_and_a_whole_one_is_regular(tmp_path):
+    sim = floes.Simulation(dt=1e-3)
+    sim.add_grains(position=[[0.0, 0.0]], radius=10.0, thickness=1.0, material=floes.Material())
+    with pytest.raises(floes.ParameterError, match=r"interval = 0.0015 s .* 0.001 or 0.002 s"):
+        sim.add_output(tmp_path / "a.h5", interval=0.0015)
+    w = sim.add_output(tmp_path / "b.h5", interval=0.003)
+    sim.run(steps=20)
+    sim.close_outputs()
+    assert w.frames_written == 7
+    assert list(floes.load(tmp_path / "b.h5").step) == list(range(0, 19, 3))
+
+
+def test_a_failed_checkpoint_write_keeps_the_previous_checkpoint(tmp_path, monkeypatch):
+    import floes.io.checkpoint as ckmod
+
+    sim = floes.Case.from_toml(tension_case(tmp_path)).build()
+    path = tmp_path / "c.h5"
+    sim.run(steps=10)
+    sim.checkpoint(path)
+    before = path.read_bytes()
+    sim.run(steps=10)
+    real = ckmod.h5py.File
+
+    def full_disk(name, mode="r", **kw):
+        f = real(name, mode, **kw)
+        if mode == "w":
+            f.close()
+            raise OSError(28, "No space left on device")
+        return f
+
+    monkeypatch.setattr(ckmod.h5py, "File", full_disk)
+    with pytest.raises(floes.OutputError, match=r"c.h5: writing the state at step 20 .* No space"):
+        sim.checkpoint(path)
+    monkeypatch.undo()
+    assert path.read_bytes() == before and not list(tmp_path.glob(".c.h5.*.tmp"))
+    assert floes.Simulation.restore(path).step == 10

@@ -394,7 +394,8 @@ def committed(f: h5py.File) -> tuple:
 # ----------------------------------------------------------------------------- schedules
 class Schedule:
     """Which steps an event happens at: every `every` steps (the multiples of every), or every
-    `interval` seconds (the steps round(k · interval / dt), k = 0, 1, ...)."""
+    `interval` seconds, which must be a whole number m of time steps (then the multiples of m:
+    frames stay evenly spaced; an interval between steps is refused, see docs/output.md)."""
 
     def __init__(
         self, every: Optional[int] = None, interval: Optional[float] = None, what: str = "output"
@@ -410,28 +411,34 @@ class Schedule:
         else:
             interval = number("interval", interval, "s", lo=0.0, lo_open=True)
         self.every, self.interval = every, interval
+        self.what = what
         self.dt: Optional[float] = None
+        self.period: Optional[int] = every  # steps between events (set by bind for an interval)
 
     def bind(self, dt: float) -> None:
         self.dt = float(dt)
-
-    def _step_of(self, k: int) -> int:
-        return int(round(k * self.interval / self.dt))
+        self.period = self.every
+        if self.interval is not None:
+            m = self.interval / self.dt
+            q = round(m)
+            if q < 1 or abs(m - q) > 1e-9 * max(1.0, m):
+                lo, hi = max(1, math.floor(m)), max(1, math.ceil(m))
+                options = sorted({lo * self.dt, hi * self.dt})
+                raise ParameterError(
+                    f"{self.what}: interval = {self.interval:g} s is not allowed: it is {m:.6g} time "
+                    f"steps of dt = {self.dt:g} s, and frames must fall on steps at even spacing; "
+                    f"give a whole number of steps, e.g. interval = "
+                    + " or ".join(f"{x:g}" for x in options)
+                    + " s, or every = N steps"
+                )
+            self.period = int(q)
 
     def due(self, step: int) -> bool:
-        if self.every is not None:
-            return step % self.every == 0
-        k = int(round(step * self.dt / self.interval))
-        return any(self._step_of(q) == step for q in (k - 1, k, k + 1) if q >= 0)
+        return step % self.period == 0
 
     def next_after(self, step: int) -> int:
         """The first step > `step` at which the event is due."""
-        if self.every is not None:
-            return (step // self.every + 1) * self.every
-        k = max(0, int(math.floor(step * self.dt / self.interval)) - 1)
-        while self._step_of(k) <= step:
-            k += 1
-        return self._step_of(k)
+        return (step // self.period + 1) * self.period
 
     def describe(self) -> dict:
         return {"every": self.every, "interval": self.interval}
