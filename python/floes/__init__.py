@@ -11,6 +11,7 @@ from . import _core, analysis, sample
 from .errors import NonFiniteError, OutputError, ParameterError, StabilityError
 from .bonds import BondType, Ramp
 from .materials import Material
+from .table import Table
 from .simulation import Box, Grains, Linear, Simulation
 from . import fields
 from .waves import Waves
@@ -48,7 +49,7 @@ __all__ = [
     "StabilityError", "build_info", "get_num_threads", "set_num_threads", "__version__",
 ]
 __all__ += ["Case", "CaseError", "CheckpointError", "OutputError", "Trajectory", "load"]
-__all__ += ["Waves", "fields"]
+__all__ += ["Table", "Waves", "fields"]
 from .study import Study  # noqa: E402  parameter studies on Dask (docs/studies.md)
 
 __all__ += ["Study"]

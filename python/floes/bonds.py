@@ -12,6 +12,7 @@ import numpy as np
 
 from . import _validate as v
 from .errors import ParameterError
+from .table import Table
 
 FAILURE_MODES = {1: "tension", 2: "compression", 3: "shear"}
 
@@ -103,18 +104,6 @@ class Ramp:
         v.number("t1", self.t1, "s")
         if not self.t1 > self.t0:
             raise ParameterError(f"Ramp: t1 = {self.t1:g} s is not allowed; it must be > t0 = {self.t0:g} s")
-
-
-class Table(dict):
-    """A table by column (a dict of equal-length NumPy arrays)."""
-
-    def __len__(self):
-        for col in self.values():
-            return len(col)
-        return 0
-
-    def __repr__(self):
-        return f"<floes table: {len(self)} rows; columns {', '.join(self.keys())}>"
 
 
 def _vec3(name: str, value, n: int, unit: str) -> tuple:

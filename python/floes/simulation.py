@@ -14,6 +14,7 @@ from .bonds import BondsMixin
 from .forcing import ForcingMixin
 from .materials import Material
 from .output import OutputMixin, run_length
+from .table import Table
 
 CONTACT_LAWS = ("hertz-disk", "hertz", "linear")
 
@@ -426,10 +427,10 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
         """Number of touching grain pairs in the latest force evaluation."""
         return int(self._cpp.contact_count())
 
-    def contacts(self) -> dict:
+    def contacts(self) -> Table:
         """Touching grain pairs by id: i, j, force on i (fx, fy) [N], spring history xi [m]."""
         self._cpp.ensure_forces()
-        return dict(self._cpp.contact_pairs())
+        return Table(self._cpp.contact_pairs())
 
     def __repr__(self):
         return f"<floes.Simulation: {self.n_grains} grains, step {self.step}, t = {self.time:g} s>"

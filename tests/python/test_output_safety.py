@@ -301,3 +301,26 @@ def test_a_failed_checkpoint_write_keeps_the_previous_checkpoint(tmp_path, monke
     monkeypatch.undo()
     assert path.read_bytes() == before and not list(tmp_path.glob(".c.h5.*.tmp"))
     assert floes.Simulation.restore(path).step == 10
+
+
+def test_tables_read_by_attribute_and_key_one_class_everywhere(tmp_path):
+    from test_io import bonded_sim
+
+    sim = bonded_sim()
+    sim.add_output(tmp_path / "o.h5", every=50)
+    sim.run(steps=200)
+    sim.close_outputs()
+    assert len(sim.failures) > 0
+    traj = floes.load(tmp_path / "o.h5")
+    tables = [sim.bonds, sim.failures, sim.contacts(), traj.bonds, traj.failures, traj.bonds_at(-1)]
+    assert all(type(t) is floes.Table for t in tables)
+    b = sim.bonds
+    assert b.normal_force is b["normal_force"] and len(b.normal_force) == len(b)
+    assert np.array_equal(sim.failures.time, traj.failures.time)
+    assert np.array_equal(traj.bonds.failure_mode, traj.bonds["failure_mode"])
+    with pytest.raises(AttributeError, match="no column 'nonsense'; its columns are i, j"):
+        b.nonsense
+    pd = pytest.importorskip("pandas")
+    df = sim.failures.to_pandas()
+    assert isinstance(df, pd.DataFrame) and list(df.columns) == sim.failures.columns
+    assert np.array_equal(df["time"].to_numpy(), sim.failures.time)

@@ -37,6 +37,7 @@ import numpy as np
 
 from .._validate import number
 from ..errors import ParameterError
+from ..table import Table
 
 H5MD_VERSION = (1, 1)
 LIBVER = ("v110", "v110")  # SWMR needs >= v110; readable by HDF5 1.10 tools and floes-sim
@@ -1198,24 +1199,6 @@ class H5mdWriter:
 
 
 # ----------------------------------------------------------------------------- the reader
-class Table(dict):
-    """Columns of equal length (a dict of NumPy arrays)."""
-
-    def __len__(self):
-        for col in self.values():
-            return len(col)
-        return 0
-
-    def __getattr__(self, name):
-        try:
-            return self[name]
-        except KeyError:
-            raise AttributeError(name) from None
-
-    def __repr__(self):
-        return f"<floes table: {len(self)} rows; columns {', '.join(self.keys())}>"
-
-
 class Series:
     """A per-grain time series read lazily: ``series[k]`` is frame k (by grain id), ``series[:]``
     all frames; ``len(series)`` the number of frames."""
