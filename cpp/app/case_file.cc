@@ -58,10 +58,14 @@ void restore_state(Simulation& s, hid_t f) {
   apply_state(s, st);
 }
 
+// A grid axis: the attribute [start, step, n], and for a non-uniform axis (format 2) the dataset
+// NAME_nodes with its n values.
 Axis axis(hid_t g, const std::string& name) {
   const auto a = read_attr_vector<double>(g, name);
   if (a.size() != 3) throw ParameterError("prepared case: a grid axis needs [start, step, n]");
-  return Axis{a[0], a[1], static_cast<int>(a[2])};
+  Axis out{a[0], a[1], static_cast<int>(a[2])};
+  if (exists(g, name + "_nodes")) out.nodes = read_vector<double>(g, name + "_nodes");
+  return out;
 }
 
 // config/forcing/ (python/floes/io/prepared.py) through the C++ Forcing API, as the Python binding
@@ -143,8 +147,10 @@ PreparedCase load_prepared_case(const std::string& path) {
     throw ParameterError(path + ": not a prepared case of floes (make one with: floes prepare case.toml -o " +
                          path + ")");
   const auto format = read_attr<std::int64_t>(f, "floes_format");
-  if (format != 1)
-    throw ParameterError(cat(path, ": prepared-case format ", format, " is not supported (this floes-sim reads 1)"));
+  // 1: uniform grid axes only; 2: also non-uniform axes (NAME_nodes datasets)
+  if (format != 1 && format != 2)
+    throw ParameterError(cat(path, ": prepared-case format ", format,
+                             " is not supported (this floes-sim reads 1 and 2)"));
   Handle c = open_group(f, "config");
   SimulationOptions o;
   o.dt = read_attr<double>(c, "dt");
@@ -241,6 +247,10 @@ PreparedCase load_prepared_case(const std::string& path) {
   rs.interval = read_attr<double>(run, "interval");
   rs.fields = split(read_attr_string(run, "fields"), ',');
   rs.stress = read_attr_string(run, "stress");
+  // the forcing must hold for the whole run: refused now, before any output is made (as floes
+  // prepare and floes run do), not at the step where a grid's records end
+  s.forcing().validate_for_run(s.grains(), s.time(),
+                               static_cast<double>(s.step() + rs.steps) * o.dt);
   {
     Handle groups = open_group(run, "groups");
     hsize_t count = 0;

@@ -87,11 +87,19 @@ void export_forcing(py::module_& m) {
            })
       .def("forcing_set_grid",
            [](Simulation& s, const std::string& which, double x0, double dx, int nx, double y0,
-              double dy, int ny, double t0, double dt, int nt, Arr data) {
-             Axis ax{x0, dx, nx}, ay{y0, dy, ny}, at{t0, dt, nt};
+              double dy, int ny, double t0, double dt, int nt, Arr data,
+              std::vector<double> x_nodes, std::vector<double> y_nodes,
+              std::vector<double> t_nodes) {
+             // an axis with nodes is non-uniform (located by search); without: start + k step
+             Axis ax{x0, dx, nx, std::move(x_nodes)}, ay{y0, dy, ny, std::move(y_nodes)},
+                 at{t0, dt, nt, std::move(t_nodes)};
              set_field(s, which,
                        Field::grid(which, components_of(which), ax, ay, at, to_vec(data)));
-           })
+           },
+           py::arg("which"), py::arg("x0"), py::arg("dx"), py::arg("nx"), py::arg("y0"),
+           py::arg("dy"), py::arg("ny"), py::arg("t0"), py::arg("dt"), py::arg("nt"),
+           py::arg("data"), py::arg("x_nodes") = std::vector<double>{},
+           py::arg("y_nodes") = std::vector<double>{}, py::arg("t_nodes") = std::vector<double>{})
       .def("forcing_set_function",
            [](Simulation& s, const std::string& which, py::function fn) {
              const int nc = components_of(which);

@@ -3,10 +3,12 @@ given as a regular grid in x, y and time, or as a Python function of (x, y, t).
 
 A constant needs no class: ``sim.set_wind((10.0, 0.0))``, ``sim.set_coriolis(latitude=75.0)``.
 
-* :class:`Grid` — uniform axes x, y [m] and t [s]; bilinear in space, linear in time, never
-  extrapolated: a grain outside the grid, or a time outside its records, stops the run with an
-  error that names the grain, its position and the grid's extent. One time record (or ``t=None``)
-  is constant in time. Sampling is index arithmetic (no search), cheap in the force loop.
+* :class:`Grid` — monotonic axes x, y [m] and t [s] (or dated records, placed by the
+  simulation's ``time_origin``); bilinear in space, linear in time, never extrapolated: a grain
+  outside the grid, or a time outside its records, stops the run with an error that names the
+  grain, its position and the grid's extent. One time record (or ``t=None``) is constant in time.
+  Uniform axes are sampled by index arithmetic (no search, cheap in the force loop), non-uniform
+  ones by a binary search.
 * :class:`Function` — ``fn(x, y, t)`` evaluated on arrays of all grain positions once per force
   evaluation, from C++ with the GIL held: the slow path (one Python call per step).
 """
@@ -20,7 +22,12 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["Function", "Grid"]
+__all__ = ["Function", "Grid", "MissingDependencyError", "as_time_origin"]
+
+
+class MissingDependencyError(ParameterError, ImportError):
+    """An optional dependency is not installed (the message says what to install); a
+    ParameterError, so the command line reports it in one line with exit status 2."""
 
 # x/y units accepted by from_xarray, as factors to metres
 _LENGTH_UNITS = {
@@ -77,11 +84,17 @@ _DEGREE_UNITS = {
 }
 
 
-def _axis(name: str, values: Any, unit: str, *, min_len: int) -> np.ndarray:
-    """A strictly increasing, uniform 1-D axis (uniform to 1e-5 of its spacing, plus the
-    round-off of its stored precision)."""
+def _axis(name: str, values: Any, unit: str, *, min_len: int) -> tuple:
+    """A strictly monotonic 1-D axis: (its values increasing, float64; whether it was given
+    decreasing; its nodes if it is not uniform, else None).
+
+    An axis counts as uniform when every node lies within 1e-5 of the spacing (plus 4 ulp of its
+    stored precision) of the uniform axis from its first to its last value: it is then sampled by
+    index arithmetic (the fast path); otherwise by a binary search on its nodes."""
     try:
         raw = np.asarray(values)
+        if raw.dtype.kind in "USO" or raw.dtype == bool:
+            raise TypeError
         a = raw.astype(np.float64)
     except (TypeError, ValueError):
         raise ParameterError(
@@ -94,39 +107,119 @@ def _axis(name: str, values: Any, unit: str, *, min_len: int) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         k = int(np.flatnonzero(~np.isfinite(a))[0])
         raise ParameterError(f"grid {name}[{k}] = {a[k]} {unit} is not allowed; it must be finite")
+    flipped = False
     if a.size >= 2:
         d = np.diff(a)
+        if np.all(d < 0):  # a decreasing axis (e.g. y from north to south): taken reversed
+            a, d, flipped = a[::-1].copy(), -d[::-1], True
         if not np.all(d > 0):
             k = int(np.flatnonzero(d <= 0)[0])
             raise ParameterError(
-                f"grid {name} is not strictly increasing: {name}[{k}] = {a[k]:g} {unit}, "
-                f"{name}[{k + 1}] = {a[k + 1]:g} {unit}; sort the axis (and the data with it)"
+                f"grid {name} is not strictly monotonic: {name}[{k}] = {a[k]:g} {unit}, "
+                f"{name}[{k + 1}] = {a[k + 1]:g} {unit}; give an increasing (or decreasing) axis "
+                f"without repeated values"
             )
-        step = (a[-1] - a[0]) / (a.size - 1)
-        eps = np.finfo(raw.dtype).eps if raw.dtype.kind == "f" else np.finfo(np.float64).eps
-        tol = 1e-5 * step + 4.0 * eps * float(np.max(np.abs(a)))
-        dev = np.abs(a - (a[0] + step * np.arange(a.size)))
-        if dev.max() > tol:
-            k = int(np.argmax(dev))
+    eps = np.finfo(raw.dtype).eps if raw.dtype.kind == "f" else np.finfo(np.float64).eps
+    return a, flipped, _irregular_nodes(a, eps)
+
+
+def _irregular_nodes(a: np.ndarray, eps: float):
+    """None for a uniform axis (to 1e-5 of its spacing plus 4 ulp of precision `eps`), else a."""
+    if a.size < 3:
+        return None
+    step = (a[-1] - a[0]) / (a.size - 1)
+    tol = 1e-5 * step + 4.0 * eps * float(np.max(np.abs(a)))
+    dev = np.abs(a - (a[0] + step * np.arange(a.size)))
+    return None if dev.max() <= tol else a.copy()
+
+
+def _datetimes(values) -> np.ndarray | None:
+    """Datetime records as int64 nanoseconds since 1970-01-01 (UTC), or None if `values` are not
+    datetimes (numpy datetime64, datetime.datetime or cftime dates of a real calendar)."""
+    raw = np.asarray(values)
+    if raw.dtype.kind == "O" and raw.size and all(hasattr(v, "isoformat") for v in raw.ravel()):
+        cal = str(getattr(raw.ravel()[0], "calendar", "standard") or "standard")
+        if cal not in ("standard", "gregorian", "proleptic_gregorian", "julian", ""):
             raise ParameterError(
-                f"grid {name} is not uniform: {name}[{k}] = {a[k]:g} {unit} is {dev[k]:g} {unit} "
-                f"off the uniform spacing {step:g} {unit} (allowed: {tol:g} {unit}); floes samples "
-                f"grids by index arithmetic and needs uniform axes: regrid first"
+                f"grid t: dates of the {cal!r} calendar cannot be placed on the time axis; "
+                "convert the time coordinate to real dates (or to seconds) first"
             )
-    return a
+        raw = np.array([np.datetime64(v.isoformat()) for v in raw.ravel()]).reshape(raw.shape)
+    if raw.dtype.kind != "M":
+        return None
+    if np.any(np.isnat(raw)):
+        k = int(np.flatnonzero(np.isnat(raw).ravel())[0])
+        raise ParameterError(f"grid t[{k}] is not a date (NaT); every record needs a time")
+    return raw.astype("datetime64[ns]").view(np.int64)
+
+
+def as_time_origin(value, name: str = "time_origin") -> np.datetime64 | None:
+    """A time origin (the instant of simulation time 0) as numpy.datetime64[ns], or None.
+
+    Accepts an ISO 8601 string (``"2024-03-01T00:00"``; a trailing ``Z`` or ``+00:00`` means UTC),
+    a numpy.datetime64 or a datetime.datetime (naive: UTC; aware: converted to UTC)."""
+    if value is None:
+        return None
+    import datetime as _dt
+
+    try:
+        if isinstance(value, _dt.datetime):
+            if value.tzinfo is not None:
+                value = value.astimezone(_dt.timezone.utc).replace(tzinfo=None)
+            out = np.datetime64(value, "ns")
+        elif isinstance(value, _dt.date) and not isinstance(value, _dt.datetime):
+            out = np.datetime64(value, "ns")
+        elif isinstance(value, np.datetime64):
+            out = value.astype("datetime64[ns]")
+        elif isinstance(value, str):
+            text = value.strip()
+            if text.endswith("Z"):
+                text = text[:-1]
+            elif text.endswith("+00:00"):
+                text = text[:-6]
+            out = np.datetime64(text, "ns")
+        else:
+            raise TypeError
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"{name} = {value!r} is not allowed; give a date and time, e.g. "
+            f"'2024-03-01T00:00:00' (UTC), a numpy.datetime64 or a datetime.datetime"
+        ) from None
+    if np.isnat(out):
+        raise ParameterError(f"{name} = {value!r} is not allowed; it must be a date, not NaT")
+    return out
+
+
+def origin_text(origin) -> str | None:
+    """A time origin as ISO 8601 text (UTC): seconds when it has no fraction of a second."""
+    o = as_time_origin(origin)
+    if o is None:
+        return None
+    ns = int(o.view(np.int64))
+    return str(o.astype("datetime64[s]")) if ns % 1_000_000_000 == 0 else str(o)
+
+
+def _show_date(ns: int) -> str:
+    return str(np.datetime64(int(ns), "ns").astype("datetime64[s]"))
 
 
 class Grid:
-    """A field on a regular grid: bilinear in x, y, linear in t, no extrapolation.
+    """A field on a rectilinear grid: bilinear in x, y, linear in t, no extrapolation.
 
     Args:
-        x (array (nx,)): x coordinates [m], strictly increasing and uniform, nx >= 2.
-        y (array (ny,)): y coordinates [m], strictly increasing and uniform, ny >= 2.
+        x (array (nx,)): x coordinates [m], strictly monotonic, nx >= 2.
+        y (array (ny,)): y coordinates [m], strictly monotonic, ny >= 2.
         u, v (array (nt, ny, nx)): velocity components [m/s] (wind or current); with ``t=None``
             also (ny, nx).
-        t (array (nt,) | None): record times [s] of simulation time, strictly increasing and
-            uniform; None or one record: constant in time (docs/model.md §9.10).
+        t (array (nt,) | None): record times, strictly increasing: seconds of simulation time,
+            or dates (numpy.datetime64, datetime.datetime), which the simulation places relative
+            to its ``time_origin`` (``floes.Simulation(time_origin=...)``); None or one record:
+            constant in time (docs/model.md §9.10).
         value (array (nt, ny, nx)): a scalar field instead of u, v (latitude [degrees]).
+
+    Uniform axes (to 1e-5 of their spacing) are sampled by index arithmetic; non-uniform ones
+    (gaps in the records, stretched grids) by a binary search on their nodes. A decreasing x or y
+    axis is reversed, with the data.
 
     Examples:
         >>> import numpy as np
@@ -135,12 +228,34 @@ class Grid:
         >>> g = Grid(x=x, y=y, u=u, v=v)
         >>> g.components, g.shape
         (2, (1, 6, 11))
+        >>> Grid(x=x, y=y, t=[0.0, 0.1, 0.3], u=np.ones((3, 6, 11)), v=np.zeros((3, 6, 11))).shape
+        (3, 6, 11)
     """
 
     def __init__(self, x, y, u=None, v=None, *, t=None, value=None):
-        xs = _axis("x", x, "m", min_len=2)
-        ys = _axis("y", y, "m", min_len=2)
-        ts = np.zeros(1) if t is None else _axis("t", t, "s", min_len=1)
+        xs, xflip, xnodes = _axis("x", x, "m", min_len=2)
+        ys, yflip, ynodes = _axis("y", y, "m", min_len=2)
+        t_ns = None if t is None else _datetimes(t)
+        if t is None:
+            ts, tnodes = np.zeros(1), None
+        elif t_ns is not None:  # dated records: placed on the simulation's time axis later
+            if t_ns.ndim != 1 or t_ns.size < 1:
+                raise ParameterError(f"grid t: shape {t_ns.shape} is not allowed; it must be 1-D (n,)")
+            d = np.diff(t_ns)
+            if not np.all(d > 0):
+                k = int(np.flatnonzero(d <= 0)[0])
+                raise ParameterError(
+                    f"grid t is not strictly increasing: t[{k}] = {_show_date(t_ns[k])}, "
+                    f"t[{k + 1}] = {_show_date(t_ns[k + 1])}; sort the records"
+                )
+            ts, tnodes = (t_ns - t_ns[0]) / 1e9, None
+        else:
+            ts, tflip, tnodes = _axis("t", t, "s", min_len=1)
+            if tflip:
+                raise ParameterError(
+                    f"grid t is not strictly increasing: t[0] = {ts[-1]:g} s, t[1] = "
+                    f"{ts[-2]:g} s; sort the records (and the data with them)"
+                )
         if value is None and (u is None or v is None):
             raise ParameterError(
                 "Grid: give both u and v (a velocity field [m/s]) or value= "
@@ -154,7 +269,10 @@ class Grid:
         data = []
         for nm, arr in zip(names, arrays):
             try:
-                a = np.asarray(arr, dtype=np.float64)
+                raw = np.asarray(arr)
+                if raw.dtype.kind in "USO" or raw.dtype == bool:
+                    raise TypeError
+                a = raw.astype(np.float64)
             except (TypeError, ValueError):
                 raise ParameterError(
                     f"Grid {nm}: could not be read as an array of numbers"
@@ -173,11 +291,41 @@ class Grid:
                     f"Grid {nm}[t={it}, y={iy}, x={ix}] = {a[it, iy, ix]} is not allowed; every "
                     f"value must be finite (fill gaps, e.g. land, before use)"
                 )
+            if xflip:
+                a = a[:, :, ::-1]
+            if yflip:
+                a = a[:, ::-1, :]
             data.append(a)
-        self.x, self.y, self.t = xs, ys, (None if t is None else ts)
+        self.x, self.y = xs, ys
         self._t = ts
+        self._t_given = t is not None
+        self._t_ns = t_ns
+        self._x_nodes, self._y_nodes, self._t_nodes = xnodes, ynodes, tnodes
         self._data = np.ascontiguousarray(np.stack(data))
         self._data.setflags(write=False)
+
+    @property
+    def t(self):
+        """The record times: seconds [s] of simulation time, numpy.datetime64 dates for a dated
+        grid, or None (constant in time)."""
+        if getattr(self, "_t_ns", None) is not None:
+            return self._t_ns.view("datetime64[ns]")
+        return self._t if getattr(self, "_t_given", True) else None
+
+    @property
+    def dated(self) -> bool:
+        """Whether the records are dates (placed by the simulation's time_origin)."""
+        return getattr(self, "_t_ns", None) is not None
+
+    @property
+    def uniform(self) -> dict:
+        """{"x", "y", "t": bool}: which axes are uniform (sampled by index arithmetic)."""
+        return {
+            "x": getattr(self, "_x_nodes", None) is None,
+            "y": getattr(self, "_y_nodes", None) is None,
+            "t": getattr(self, "_t_nodes", None) is None
+            and (not self.dated or _irregular_nodes(self._t, np.finfo(float).eps) is None),
+        }
 
     @property
     def components(self) -> int:
@@ -194,20 +342,61 @@ class Grid:
         """The values, (components, nt, ny, nx), read-only."""
         return self._data
 
-    def extent(self) -> dict:
-        """The cover: {"x": (lo, hi) [m], "y": (lo, hi) [m], "t": (lo, hi) [s] or None}."""
+    def extent(self, time_origin=None) -> dict:
+        """The cover: {"x": (lo, hi) [m], "y": (lo, hi) [m], "t": (lo, hi) [s] or None}; for a
+        dated grid "t" holds the first and last dates, or with `time_origin` their simulation
+        times [s]."""
+        if self._t.size == 1:
+            tt = None
+        elif self.dated and time_origin is None:
+            tt = (self.t[0], self.t[-1])
+        else:
+            ts = self.times(time_origin)
+            tt = (float(ts[0]), float(ts[-1]))
         return {
             "x": (float(self.x[0]), float(self.x[-1])),
             "y": (float(self.y[0]), float(self.y[-1])),
-            "t": None if self._t.size == 1 else (float(self._t[0]), float(self._t[-1])),
+            "t": tt,
         }
 
-    def _axes(self) -> tuple:
-        def ax(a):
-            n = a.size
-            return float(a[0]), float((a[-1] - a[0]) / (n - 1)) if n > 1 else 1.0, int(n)
+    def times(self, time_origin=None, *, what: str = "grid") -> np.ndarray:
+        """The record times as simulation time [s]: as given, or for a dated grid the seconds
+        since `time_origin` (required then: ParameterError without it)."""
+        if not self.dated:
+            return self._t
+        origin = as_time_origin(time_origin)
+        if origin is None:
+            raise ParameterError(
+                f"{what}: the grid's records are dates ({_show_date(self._t_ns[0])} .. "
+                f"{_show_date(self._t_ns[-1])}) and the simulation has no time origin; give "
+                "floes.Simulation(..., time_origin='YYYY-MM-DDThh:mm:ss'), the instant of "
+                "simulation time 0"
+            )
+        return (self._t_ns - origin.view(np.int64)).astype(np.float64) / 1e9
 
-        return ax(self.x) + ax(self.y) + ax(self._t)
+    def _axis_spec(self, time_origin=None, what: str = "grid") -> tuple:
+        """((x0, dx, nx, y0, dy, ny, t0, dt, nt), {x_nodes, y_nodes, t_nodes}) for the core: a
+        non-uniform axis carries its nodes (start and step are then its first value and mean
+        spacing)."""
+        ts = self.times(time_origin, what=what)
+        tnodes = getattr(self, "_t_nodes", None)
+        if self.dated:
+            tnodes = _irregular_nodes(ts, np.finfo(np.float64).eps)
+        nodes = {}
+        out: tuple = ()
+        for key, a, nd in (
+            ("x", self.x, getattr(self, "_x_nodes", None)),
+            ("y", self.y, getattr(self, "_y_nodes", None)),
+            ("t", ts, tnodes),
+        ):
+            n = a.size
+            out += (float(a[0]), float((a[-1] - a[0]) / (n - 1)) if n > 1 else 1.0, int(n))
+            if nd is not None and n > 1:
+                nodes[f"{key}_nodes"] = np.asarray(nd, dtype=np.float64)
+        return out, nodes
+
+    def _axes(self, time_origin=None) -> tuple:
+        return self._axis_spec(time_origin)[0]
 
     def __repr__(self):
         return (
@@ -229,10 +418,11 @@ class Grid:
         t: str | None = None,
         time_origin=None,
     ) -> Grid:
-        """A grid from an xarray Dataset with CF-style coordinates.
+        """A grid from an xarray Dataset (or one DataArray) with CF-style coordinates.
 
         Args:
-            ds (xarray.Dataset): the data set.
+            ds (xarray.Dataset | xarray.DataArray): the data set; a DataArray is one variable
+                (a scalar field by default, ``value=`` its name).
             u, v (str): names of the velocity variables (e.g. ``"uo"``, ``"vo"``) [m/s; units
                 ``m s-1``, ``m/s`` or ``cm s-1`` if given]; or
             value (str): the name of a scalar variable (latitude [degrees]).
@@ -241,17 +431,36 @@ class Grid:
                 ``projection_y_coordinate``, ``time``), then the names ``x``, ``y``, ``time``/``t``.
                 x, y must be lengths (units ``m`` or ``km``; none given: metres): floes works on a
                 plane, so longitude/latitude grids must be projected first.
-            time_origin: the date of simulation time 0 for datetime coordinates (anything
-                ``numpy.datetime64`` accepts); default: the first record. Numeric time
-                coordinates are seconds (or their ``units``: s, min, h, days), taken as simulation
-                time.
-
-        Size-1 dimensions other than x, y, t (e.g. a depth level) are dropped.
+            time_origin: optional; the instant of simulation time 0 (anything
+                :func:`as_time_origin` accepts): dated records are then converted to seconds
+                here. Without it a dated grid keeps its dates and the simulation places it by
+                its own ``time_origin`` (``floes.Simulation(time_origin=...)``, case files:
+                ``[simulation] time_origin``); a dated grid given to a simulation without one is
+                an error. CF time units ``"<unit> since <date>"`` are honoured (as dates);
+                other numeric time coordinates are seconds (or their ``units``: s, min, h,
+                days) of simulation time.
         """
         try:
-            import xarray as xr  # noqa: F401
-        except ImportError:  # pragma: no cover
-            raise ImportError("Grid.from_xarray needs xarray (pip install floes[netcdf])") from None
+            import xarray as xr
+        except ImportError:
+            raise MissingDependencyError(
+                "Grid.from_xarray needs xarray: pip install 'floes[netcdf]'"
+            ) from None
+        if isinstance(ds, xr.DataArray):
+            name = str(ds.name) if ds.name is not None else "value"
+            if u is not None or v is not None:
+                raise ParameterError(
+                    f"from_xarray: a DataArray ({name!r}) holds one variable, but u and v were "
+                    "asked for; give the Dataset (e.g. ds[['u10', 'v10']]) with u=, v="
+                )
+            if value is None:
+                value = name
+            ds = ds.to_dataset(name=value)
+        elif not isinstance(ds, xr.Dataset):
+            raise ParameterError(
+                f"from_xarray: ds = {type(ds).__name__} is not allowed; give an xarray.Dataset "
+                "or xarray.DataArray"
+            )
         if value is None and (u is None or v is None):
             raise ParameterError("from_xarray: give u= and v= (velocity variables) or value=")
         names = (value,) if value is not None else (u, v)
@@ -268,7 +477,7 @@ class Grid:
         td = _find_dim(ds, dims, t, "T", ("time",), ("time", "t", "T"), "t", required=False)
         xs = _coord_values(ds, xd, "x", _LENGTH_UNITS, "m")
         ys = _coord_values(ds, yd, "y", _LENGTH_UNITS, "m")
-        ts = None if td is None else _time_values(ds, td, time_origin)
+        ts = None if td is None else _time_values(ds, td, as_time_origin(time_origin))
         keep = [d for d in (td, yd, xd) if d is not None]
         arrays = []
         for nm in names:
@@ -321,11 +530,28 @@ class Grid:
         """A grid from a NetCDF file (read with xarray; arguments as in :meth:`from_xarray`)."""
         try:
             import xarray as xr
-        except ImportError:  # pragma: no cover
-            raise ImportError(
-                "Grid.from_netcdf needs xarray and netCDF4 (pip install floes[netcdf])"
+        except ImportError:
+            raise MissingDependencyError(
+                f"reading the NetCDF grid {str(path)!r} needs xarray and netCDF4: "
+                "pip install 'floes[netcdf]'"
             ) from None
-        with xr.open_dataset(path) as ds:
+        try:
+            opened = xr.open_dataset(path)
+        except ImportError as e:
+            raise MissingDependencyError(
+                f"reading the NetCDF grid {str(path)!r} needs netCDF4 ({e}): "
+                "pip install 'floes[netcdf]'"
+            ) from None
+        except ValueError as e:
+            if "backend" in str(e):  # xarray found no engine able to read the file
+                raise MissingDependencyError(
+                    f"reading the NetCDF grid {str(path)!r} needs netCDF4 (xarray has no "
+                    "backend for it): pip install 'floes[netcdf]'"
+                ) from None
+            raise ParameterError(f"{str(path)!r}: cannot be read as NetCDF: {e}") from None
+        except OSError as e:
+            raise ParameterError(f"{str(path)!r}: cannot be read as NetCDF: {e}") from None
+        with opened as ds:
             ds.load()
             return cls.from_xarray(ds, u, v, value=value, x=x, y=y, t=t, time_origin=time_origin)
 
@@ -349,11 +575,34 @@ def _find_dim(ds, dims, given, axis, standard_names, names, what, required=True)
             if rule == "name" and d in names:
                 return d
     if required:
+        geo = [d for d in dims if _geographic(ds, d)]
+        if geo:
+            raise ParameterError(
+                f"from_xarray: the variable's axes {tuple(geo)} are longitude/latitude; floes "
+                f"works on a plane in metres: project the data to x, y [m] first (no {what} "
+                "dimension in metres found)"
+            )
         raise ParameterError(
             f"from_xarray: no {what} dimension found among {tuple(dims)} (by the CF "
             f"axis attribute, standard_name or name); pass {what}='...'"
         )
     return None
+
+
+_GEO_NAMES = ("lon", "lat", "longitude", "latitude", "nav_lon", "nav_lat")
+
+
+def _geographic(ds, dim) -> bool:
+    """Whether a dimension is a longitude or latitude axis (by name, standard_name or units)."""
+    if str(dim).lower() in _GEO_NAMES:
+        return True
+    if dim not in ds.variables:
+        return False
+    a = ds[dim].attrs
+    units = str(a.get("units", "")).strip().lower()
+    return a.get("standard_name") in ("longitude", "latitude") or (
+        units in _DEGREE_UNITS and units not in ("deg", "degree", "degrees")
+    )
 
 
 def _coord_values(ds, dim, what, units_table, unit):
@@ -383,23 +632,39 @@ def _coord_values(ds, dim, what, units_table, unit):
 
 
 def _time_values(ds, dim, origin):
+    """The time coordinate: dates (numpy.datetime64[ns]) for datetime or CF ``"<unit> since
+    <date>"`` coordinates, converted to seconds since `origin` when one is given; otherwise
+    seconds of simulation time (units s, min, h, days)."""
     c = ds[dim]
     raw = np.asarray(c.values)
-    if raw.dtype.kind == "M":
-        o = raw[0] if origin is None else np.datetime64(origin)
-        return (raw - o) / np.timedelta64(1, "s")
     if raw.dtype.kind == "m":
         return raw / np.timedelta64(1, "s")
-    units = str(c.attrs.get("units", "")).strip().lower()
-    word = units.split(" since ")[0].strip() if units else ""
-    if word and word not in _TIME_UNITS:
-        raise ParameterError(
-            f"from_xarray: time coordinate {dim!r} has units {units!r}; give seconds"
-        )
-    vals = raw.astype(np.float64) * _TIME_UNITS.get(word, 1.0)
-    if origin is not None:
-        vals = vals - float(origin)
-    return vals
+    ns = _datetimes(raw)
+    if ns is None:
+        units = str(c.attrs.get("units", "")).strip()
+        if raw.dtype.kind not in "fiu":
+            raise ParameterError(
+                f"from_xarray: time coordinate {dim!r} is not numeric nor dates ({raw.dtype})"
+            )
+        word, _, since = units.lower().partition(" since ")
+        word = word.strip()
+        if word and word not in _TIME_UNITS:
+            raise ParameterError(
+                f"from_xarray: time coordinate {dim!r} has units {units!r}; give seconds "
+                f"(or {', '.join(sorted(set(_TIME_UNITS)))}, optionally 'since <date>')"
+            )
+        vals = raw.astype(np.float64) * _TIME_UNITS.get(word, 1.0)
+        if not since:
+            return vals
+        date = units.partition(" since ")[2].strip()
+        for tz in (" UTC", " utc", " GMT", "Z", "+00:00", " +00:00", "+0:00", " 00:00"):
+            if date.endswith(tz) and len(date) > 10:
+                date = date[: -len(tz)].strip()
+        ref = as_time_origin(date.replace(" ", "T", 1), f"time coordinate {dim!r} units")
+        ns = ref.view(np.int64) + np.round(vals * 1e9).astype(np.int64)
+    if origin is None:
+        return ns.view("datetime64[ns]")
+    return (ns - origin.view(np.int64)).astype(np.float64) / 1e9
 
 
 class Function:

@@ -119,8 +119,8 @@ class ForcingMixin:
                 )
             if which == "latitude":
                 _check_latitude(value.data, "latitude grid")
-            x0, dx, nx, y0, dy, ny, t0, dt, nt = value._axes()
-            self._cpp.forcing_set_grid(which, x0, dx, nx, y0, dy, ny, t0, dt, nt, value.data)
+            axes, nodes = value._axis_spec(getattr(self, "time_origin", None), what=which)
+            self._cpp.forcing_set_grid(which, *axes, value.data, **nodes)
             kind = value
         elif isinstance(value, Function):
             self._cpp.forcing_set_function(which, value._wrapped(components, which))
@@ -136,6 +136,11 @@ class ForcingMixin:
                 if which == "latitude":
                     _check_latitude(np.array(vals), "latitude")
             else:
+                if np.ndim(value) == 1 and np.size(value) != 2 and not isinstance(value, str):
+                    raise ParameterError(
+                        f"{which} = {list(np.asarray(value).tolist())} is not allowed; it needs "
+                        f"two components (u, v) [{unit}], {np.size(value)} given"
+                    )
                 a = v.array(which, value, (2,), unit)
                 vals = [float(a[0]), float(a[1])]
             self._cpp.forcing_set_constant(which, vals)

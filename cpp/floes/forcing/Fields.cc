@@ -13,8 +13,64 @@ namespace grid_isa {
 #undef FLOES_SIMD_KERNELS
 }  // namespace grid_isa
 
+namespace {
+
+/// The cell k (lower node, 0 <= k <= n - 2) and the weight w of the upper node of a coordinate
+/// along one axis; false (k = 0, w = 0) outside the axis. Uniform axes (nodes == nullptr): the
+/// index arithmetic of the grid kernels; non-uniform: a binary search. The same relative slack of
+/// 1e-12 of the end cells' spacing absorbs round-off at the edges.
+inline bool axis_cell(double x, double x0, double inv, int n, const double* nodes, int& k,
+                      double& w) {
+  const double top = static_cast<double>(n - 1);
+  if (nodes == nullptr) {
+    const double u = (x - x0) * inv;
+    const bool in = (u >= -1e-12) & (u <= top + 1e-12);
+    const double uc = in ? (u < 0.0 ? 0.0 : (u > top ? top : u)) : 0.0;
+    k = std::min(static_cast<int>(uc), n - 2);
+    w = uc - k;
+    return in;
+  }
+  const double lo = nodes[0], hi = nodes[n - 1];
+  const bool in = x >= lo - 1e-12 * (nodes[1] - lo) && x <= hi + 1e-12 * (hi - nodes[n - 2]);
+  if (!in) {
+    k = 0;
+    w = 0.0;
+    return false;
+  }
+  const double xc = x < lo ? lo : (x > hi ? hi : x);
+  const int j = static_cast<int>(std::upper_bound(nodes, nodes + n, xc) - nodes) - 1;
+  k = std::max(0, std::min(j, n - 2));
+  w = (xc - nodes[k]) / (nodes[k + 1] - nodes[k]);
+  return true;
+}
+
+/// locate() for a grid with a non-uniform axis: one scalar loop for every instruction set.
+bool locate_irregular(const GridView& G, size_t n, const double* x, const double* y,
+                      std::int64_t* base, double* wx, double* wy) {
+  bool ok = true;
+  for (size_t l = 0; l < n; ++l) {
+    int kx = 0, ky = 0;
+    double ux = 0.0, uy = 0.0;
+    const bool inx = axis_cell(x[l], G.x0, G.inv_dx, G.nx, G.xs, kx, ux);
+    const bool iny = axis_cell(y[l], G.y0, G.inv_dy, G.ny, G.ys, ky, uy);
+    if (!(inx && iny)) {  // outside: placed at the first node, as the kernels do
+      ok = false;
+      kx = ky = 0;
+      ux = uy = 0.0;
+    }
+    wx[l] = ux;
+    wy[l] = uy;
+    base[l] = static_cast<std::int64_t>(ky) * G.nx + kx;
+  }
+  return ok;
+}
+
+}  // namespace
+
 bool locate_grid_block(const GridView& view, size_t n, const double* x, const double* y,
                        std::int64_t* base, double* wx, double* wy, int level) {
+  if (view.xs != nullptr || view.ys != nullptr)
+    return locate_irregular(view, n, x, y, base, wx, wy);
   using namespace grid_isa;
   return FLOES_SIMD_DISPATCH(level, locate, view, n, x, y, base, wx, wy);
 }
@@ -45,11 +101,34 @@ namespace {
 // covered (time = step * dt carries round-off).
 constexpr double kTimeSlack = 1e-9;
 
+// The slack beyond the first (last) record of a time axis: kTimeSlack of its first (last) spacing.
+double time_slack_lo(const Axis& a) {
+  return kTimeSlack * (a.uniform() ? a.step : a.nodes[1] - a.nodes[0]);
+}
+double time_slack_hi(const Axis& a) {
+  return kTimeSlack * (a.uniform() ? a.step : a.nodes[a.n - 1] - a.nodes[a.n - 2]);
+}
+
 void check_axis(const std::string& field, const char* axis, const Axis& a, bool allow_single,
                 const char* unit) {
   require(a.n >= (allow_single ? 1 : 2),
           cat(field, " grid: the ", axis, " axis has ", a.n, " nodes; it needs at least ",
               allow_single ? 1 : 2));
+  if (!a.uniform()) {
+    require(a.nodes.size() == static_cast<size_t>(a.n),
+            cat(field, " grid: the ", axis, " axis has ", a.nodes.size(), " nodes given for n = ",
+                a.n));
+    for (size_t k = 0; k < a.nodes.size(); ++k) {
+      require(std::isfinite(a.nodes[k]), cat(field, " grid: ", axis, "[", k, "] = ", a.nodes[k],
+                                             " ", unit, " is not allowed; it must be finite"));
+      if (k > 0)
+        require(a.nodes[k] > a.nodes[k - 1],
+                cat(field, " grid: ", axis, "[", k, "] = ", a.nodes[k], " ", unit,
+                    " is not allowed; the axis must be strictly increasing (", axis, "[", k - 1,
+                    "] = ", a.nodes[k - 1], " ", unit, ")"));
+    }
+    return;
+  }
   require(std::isfinite(a.start), cat(field, " grid: ", axis, " start = ", a.start, " ", unit,
                                       " is not allowed; it must be finite"));
   if (a.n >= 2)
@@ -98,9 +177,18 @@ Field Field::grid(const std::string& name, int components, const Axis& x, const 
   f.ax_[0] = x;
   f.ax_[1] = y;
   f.ax_[2] = t;
-  if (t.n == 1) f.ax_[2].step = 1.0;
-  f.inv_[0] = 1.0 / x.step;
-  f.inv_[1] = 1.0 / y.step;
+  for (Axis& a : f.ax_)
+    if (!a.uniform() && a.n >= 2) {  // first value and mean spacing, for messages
+      a.start = a.nodes.front();
+      a.step = (a.nodes.back() - a.nodes.front()) / (a.n - 1);
+    }
+  if (t.n == 1) {
+    f.ax_[2].step = 1.0;
+    if (!t.uniform()) f.ax_[2].start = t.nodes[0];
+    f.ax_[2].nodes.clear();  // one record: constant in time
+  }
+  f.inv_[0] = 1.0 / f.ax_[0].step;
+  f.inv_[1] = 1.0 / f.ax_[1].step;
   f.data_ = std::move(data);
   return f;
 }
@@ -140,8 +228,7 @@ std::string Field::extent() const {
 void Field::check_time_cover(double t0, double t1) const {
   if (kind_ != Kind::Grid || ax_[2].n == 1) return;
   const Axis& a = ax_[2];
-  const double slack = kTimeSlack * a.step;
-  const bool ok = t0 >= a.start - slack && t1 <= a.end() + slack;
+  const bool ok = t0 >= a.start - time_slack_lo(a) && t1 <= a.end() + time_slack_hi(a);
   require(ok, cat(name_, " grid does not cover the run's times [", t0, ", ", t1,
                   "] s: its records span t in [", a.start, ", ", a.end(),
                   "] s (no extrapolation, docs/model.md §9.10); extend the grid or shorten the run"));
@@ -155,6 +242,8 @@ void Field::set_view() const {
   view_.y0 = ax_[1].start;
   view_.inv_dy = inv_[1];
   view_.ny = ax_[1].n;
+  view_.xs = ax_[0].uniform() ? nullptr : ax_[0].nodes.data();
+  view_.ys = ax_[1].uniform() ? nullptr : ax_[1].nodes.data();
   if (cur_ != nullptr) {  // one record, or the plane interpolated in time
     view_.p0 = cur_;
     view_.p1 = nullptr;
@@ -179,15 +268,28 @@ void Field::prepare(const double* x, const double* y, size_t n, double t) const 
       set_view();
       return;
     }
-    const double u = (t - a.start) / a.step;
-    const double top = static_cast<double>(a.n - 1);
-    if (!(u >= -kTimeSlack && u <= top + kTimeSlack))
-      throw ParameterError(cat(name_, " grid does not cover time t = ", t,
-                               " s: its records span t in [", a.start, ", ", a.end(),
-                               "] s (no extrapolation, docs/model.md §9.10)"));
-    const double uc = std::min(std::max(u, 0.0), top);
-    int k = std::min(static_cast<int>(uc), a.n - 2);
-    tw_ = AxisWeight{k, uc - k};
+    const auto uncovered = [&] {
+      return ParameterError(cat(name_, " grid does not cover time t = ", t,
+                                " s: its records span t in [", a.start, ", ", a.end(),
+                                "] s (no extrapolation, docs/model.md §9.10)"));
+    };
+    if (a.uniform()) {
+      const double u = (t - a.start) / a.step;
+      const double top = static_cast<double>(a.n - 1);
+      if (!(u >= -kTimeSlack && u <= top + kTimeSlack)) throw uncovered();
+      const double uc = std::min(std::max(u, 0.0), top);
+      int k = std::min(static_cast<int>(uc), a.n - 2);
+      tw_ = AxisWeight{k, uc - k};
+    } else {  // irregular records: the interval by search
+      const double* T = a.nodes.data();
+      if (!(t >= T[0] - time_slack_lo(a) && t <= T[a.n - 1] + time_slack_hi(a)))
+        throw uncovered();
+      const double tc = std::min(std::max(t, T[0]), T[a.n - 1]);
+      const int j = static_cast<int>(std::upper_bound(T, T + a.n, tc) - T) - 1;
+      const int k = std::max(0, std::min(j, a.n - 2));
+      tw_ = AxisWeight{k, (tc - T[k]) / (T[k + 1] - T[k])};
+    }
+    const int k = tw_.k;
     tk1_ = k + 1;
     cur_ = nullptr;
     if (plane <= n) {  // fewer nodes than samples: interpolate the plane in time once

@@ -3,7 +3,8 @@
 // callback evaluated on arrays of positions (the slow path: the Python binding holds the GIL).
 //
 // A grid never extrapolates: a position or time outside its cover is reported (the caller names
-// the grain). Uniform axes make sampling index arithmetic, with no search.
+// the grain). Uniform axes make sampling index arithmetic, with no search; a non-uniform axis
+// (monotonic nodes) is located by binary search.
 #pragma once
 
 #include "floes/common.h"
@@ -15,16 +16,24 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace floes {
 
-/// One uniform axis: n nodes at start + k step, k = 0 .. n-1 (n = 1: a single record).
+/// One axis: n nodes at start + k step, k = 0 .. n-1 (n = 1: a single record), or, when `nodes`
+/// is given, the n strictly increasing values in it (a non-uniform axis, located by search; start
+/// and step are then its first value and mean spacing, for messages).
 struct Axis {
+  Axis() = default;
+  Axis(double start_, double step_, int n_, std::vector<double> nodes_ = {})
+      : start(start_), step(step_), n(n_), nodes(std::move(nodes_)) {}
   double start = 0.0;
   double step = 1.0;
   int n = 1;
-  double end() const { return start + (n - 1) * step; }
+  std::vector<double> nodes;  // empty: uniform
+  bool uniform() const { return nodes.empty(); }
+  double end() const { return nodes.empty() ? start + (n - 1) * step : nodes.back(); }
 };
 
 /// Where a sample falls: the lower node and the weight of the upper one.
@@ -39,6 +48,10 @@ struct AxisWeight {
 struct GridView {
   double x0 = 0.0, inv_dx = 1.0, y0 = 0.0, inv_dy = 1.0;  // first node [m] and 1/spacing [1/m]
   int nx = 2, ny = 2;
+  // the nodes of a non-uniform x or y axis (nx or ny values), or nullptr: uniform (the fast path,
+  // index arithmetic); points are then located by a binary search along that axis
+  const double* xs = nullptr;
+  const double* ys = nullptr;
   const double* p0 = nullptr;
   const double* p1 = nullptr;
   size_t cstride = 0;
@@ -48,7 +61,8 @@ struct GridView {
 /// Where n points fall in a grid (its spatial axes): the lower-left node of each as an offset
 /// into a component's plane, and the weights of the next nodes in x and y. False if one of them
 /// is outside the grid (it is then placed at the first node). Vectorised per instruction set
-/// (Simd.h, `level`); the same bits on every one.
+/// (Simd.h, `level`); the same bits on every one. Grids with a non-uniform axis are located by
+/// one scalar routine, the same for every level.
 bool locate_grid_block(const GridView& view, size_t n, const double* x, const double* y,
                        std::int64_t* base, double* wx, double* wy, int level);
 /// Component c of the grid at n located points, into out[0..n).
@@ -57,7 +71,7 @@ void interp_grid_block(const GridView& view, int c, size_t n, const std::int64_t
 /// Whether two grids have the same spatial axes (then one location serves both).
 inline bool same_axes(const GridView& a, const GridView& b) {
   return a.x0 == b.x0 && a.inv_dx == b.inv_dx && a.nx == b.nx && a.y0 == b.y0 &&
-         a.inv_dy == b.inv_dy && a.ny == b.ny;
+         a.inv_dy == b.inv_dy && a.ny == b.ny && a.xs == b.xs && a.ys == b.ys;
 }
 
 class Field {

@@ -21,7 +21,10 @@ API, and the initial state exactly as ``floes run`` would start from it:
                  schedules/0, 1, ...: attributes max_gap, type, every; dataset at
                  forcing/ (when set): drag/ (attributes air_density ... form_water);
                      wind/, current/, latitude/ (attribute kind = "constant" with values, or
-                     "grid" with x, y, t = [start, step, n], components and dataset data);
+                     "grid" with x, y, t = [start, step, n], components and dataset data;
+                     a non-uniform axis also has the dataset x_nodes, y_nodes or t_nodes with
+                     its n values, start and step are then its first value and mean spacing,
+                     and the file's floes_format is 2);
                      waves/ (datasets amplitude, omega, direction, phase; attributes depth
                      (inf: deep water), gravity, average, ramp, lattice, lattice_k)
     run/         attributes steps (the run length), every, interval (0 = unused), fields, stress
@@ -42,6 +45,7 @@ from ..errors import ParameterError
 from .checkpoint import CheckpointError
 from .h5md import _sanitize, group_list, write_h5md_header, write_parameters
 
+# 1: every grid axis uniform; 2 (written only when needed): non-uniform axes as NAME_nodes
 PREPARED_FORMAT = 1
 
 
@@ -276,11 +280,15 @@ def _write_forcing(c: h5py.Group, sim) -> None:
                 "floes-sim runs without Python: give a constant or a grid"
             )
         if isinstance(value, Grid):
-            x0, dx, nx, y0, dy, ny, t0, dt, nt = value._axes()
+            axes, nodes = value._axis_spec(getattr(sim, "time_origin", None), what=which)
+            x0, dx, nx, y0, dy, ny, t0, dt, nt = axes
             g.attrs["kind"] = "grid"
             g.attrs["x"] = np.array([x0, dx, nx], dtype=float)
             g.attrs["y"] = np.array([y0, dy, ny], dtype=float)
             g.attrs["t"] = np.array([t0, dt, nt], dtype=float)
+            for key, arr in nodes.items():  # a non-uniform axis: its nodes (format 2)
+                g.create_dataset(key, data=np.asarray(arr, dtype=float))
+                c.file.attrs["floes_format"] = max(int(c.file.attrs["floes_format"]), 2)
             g.attrs["components"] = int(value.components)
             g.create_dataset("data", data=np.ascontiguousarray(value.data, dtype=float).reshape(-1))
         else:
