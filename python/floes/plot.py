@@ -62,15 +62,32 @@ def snapshot(ax, traj, k: int) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title(f"t = {traj.time[k]:g} s: {fl.n_floes} floes, {len(b)} bonds")
-    ax.figure.colorbar(coll, ax=ax, label="floe size [grains]", shrink=0.8)
+    ax.set_title(f"t = {traj.time[k]:g} s: {_count(fl.n_floes, 'floe')}, {_count(len(b), 'bond')}")
+    if int(np.max(size)) > 1:
+        ax.figure.colorbar(coll, ax=ax, label="floe size [grains]", shrink=0.8)
+    else:  # every grain is its own floe: one colour, no scale to read
+        coll.set_array(None)
+        coll.set_facecolor(plt_colour())
+        ax.text(0.01, 0.99, "every grain is a floe of its own (size 1)", transform=ax.transAxes,
+                va="top", ha="left", fontsize=8)
+
+
+def plt_colour():
+    import matplotlib
+
+    return matplotlib.colormaps["viridis"](0.0)
+
+
+def _count(n: int, word: str) -> str:
+    """'1 floe', '3 floes'."""
+    return f"{n} {word}" + ("" if n == 1 else "s")
 
 
 def _lognorm(values):
     from matplotlib.colors import LogNorm, Normalize
 
     hi = max(1, int(np.max(values))) if len(values) else 1
-    return LogNorm(vmin=1, vmax=hi) if hi > 1 else Normalize(vmin=0, vmax=1)
+    return LogNorm(vmin=1, vmax=hi) if hi > 1 else Normalize(vmin=0.5, vmax=1.5)
 
 
 def _need(traj, names):
@@ -82,20 +99,58 @@ def _need(traj, names):
             )
 
 
-def plot_file(path, what: str = "snapshot", time: Optional[float] = None, output=None) -> Path:
-    """Draws one figure of an output and saves it to `output` (.png, .pdf, .svg)."""
+def _figure_path(output) -> Path:
+    """The figure's file: its suffix names the format (png, pdf, svg, ... as matplotlib writes);
+    without one, PNG and ``.png`` is added."""
+    if output is None:
+        raise ParameterError("plot: give the figure's file (-o fig.png)")
+    out = Path(output)
+    if out.is_dir():
+        raise ParameterError(f"output = {str(out)!r} is a folder; give a file such as fig.png")
+    if out.suffix == "":
+        return out.with_name(out.name + ".png")
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    kinds = FigureCanvasAgg(Figure()).get_supported_filetypes()
+    if out.suffix.lower().lstrip(".") not in kinds:
+        raise ParameterError(
+            f"output = {str(out)!r}: the format {out.suffix!r} is not allowed; give one of "
+            f"{', '.join('.' + k for k in sorted(kinds))}"
+        )
+    return out
+
+
+def figure(path, what: str = "snapshot", time: Optional[float] = None):
+    """The figure of one kind (KINDS) of an output, at the frame nearest to `time` [s] (default:
+    the last), as a matplotlib Figure."""
     from .io.h5md import load
+    from .io.info import check_floes_file
 
     if what not in KINDS:
         raise ParameterError(
             f"what = {what!r} is not allowed; choose one of {', '.join(map(repr, KINDS))}"
         )
-    if output is None:
-        raise ParameterError("plot: give the figure's file (-o fig.png)")
+    check_floes_file(path, "floes plot", want=("output",))
     traj = load(path)
     if traj.n_frames == 0:
         raise ParameterError(f"{path}: the output holds no frame")
-    k = traj.index(time) if time is not None else traj.n_frames - 1
+    k = traj.n_frames - 1
+    if time is not None:
+        from ._validate import number
+
+        t = number("time", time, "s")
+        t0, t1 = float(traj.time[0]), float(traj.time[-1])
+        half = 0.5 * (float(np.min(np.diff(traj.time))) if traj.n_frames > 1 else traj.dt)
+        if not (t0 - half <= t <= t1 + half):
+            raise ParameterError(
+                f"time = {t:g} s is not allowed; the output's frames span t in [{t0:g}, {t1:g}] s "
+                f"({traj.n_frames} frames): give a time within them"
+            )
+        k = traj.index(t)
     plt = _figure()
     if what == "snapshot":
         if "position" not in traj.fields:
@@ -109,17 +164,17 @@ def plot_file(path, what: str = "snapshot", time: Optional[float] = None, output
         _need(traj, ("stress", "stress_bonds", "stress_contacts"))
         rf = sorted(n for n in traj.observables if n.startswith("reaction_force/"))
         fig, axes = plt.subplots(
-            2 if rf else 1, 1, figsize=(7, 7 if rf else 4), sharex=True, squeeze=False
+            2 if rf else 1, 1, figsize=(7, 7 if rf else 4.5), sharex=True, squeeze=False
         )
         ax = axes[0, 0]
         t = traj.time
-        s, sb, sc = (traj.observables[n] for n in ("stress", "stress_bonds", "stress_contacts"))
+        s, sc = (traj.observables[n] for n in ("stress", "stress_contacts"))
         for (i, j), name in (((0, 0), "xx"), ((1, 1), "yy"), ((0, 1), "xy")):
             (line,) = ax.plot(t, s[:, i, j] / 1e3, label=f"σ_{name}")
             ax.plot(
                 t, sc[:, i, j] / 1e3, ls=":", color=line.get_color(), label=f"σ_{name} contacts"
             )
-        ax.set_ylabel("volume-averaged stress [kPa] (compression > 0)")
+        ax.set_ylabel("stress [kPa]\n(volume average, compression > 0)")
         ax.legend(fontsize=8)
         if rf:
             ax2 = axes[1, 0]
@@ -130,7 +185,6 @@ def plot_file(path, what: str = "snapshot", time: Optional[float] = None, output
             ax2.set_ylabel("reaction force [kN]")
             ax2.legend(fontsize=8)
         axes[-1, 0].set_xlabel("t [s]")
-        del sb
     elif what == "broken":
         _need(traj, ("broken_fraction", "breaking_rate"))
         fig, ax = plt.subplots(figsize=(7, 4))
@@ -151,13 +205,24 @@ def plot_file(path, what: str = "snapshot", time: Optional[float] = None, output
         ax.loglog(values, rank, "o", ms=3)
         ax.set_xlabel("floe area [m²]")
         ax.set_ylabel("rank [-]")
-        ax.set_title(f"t = {traj.time[k]:g} s: {fl.n_floes} floes")
-    out = Path(output)
-    out.parent.mkdir(parents=True, exist_ok=True)
+        ax.set_title(f"t = {traj.time[k]:g} s: {_count(fl.n_floes, 'floe')}")
     fig.tight_layout()
+    return fig
+
+
+def plot_file(path, what: str = "snapshot", time: Optional[float] = None, output=None) -> Path:
+    """Draws one figure of an output and saves it to `output`; returns the file written.
+
+    The suffix of `output` names the format (.png, .pdf, .svg, ...); without a suffix the figure
+    is PNG and ``.png`` is added. `time` [s] picks the frame nearest to it (default: the last);
+    a time outside the output's frames is refused."""
+    out = _figure_path(output)
+    fig = figure(path, what=what, time=time)
+    plt = _figure()
+    out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=120)
     plt.close(fig)
     return out
 
 
-__all__ = ["KINDS", "plot_file", "snapshot"]
+__all__ = ["KINDS", "figure", "plot_file", "snapshot"]

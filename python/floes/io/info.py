@@ -8,7 +8,107 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from ..errors import ParameterError
 from .h5md import file_kind, load, open_for_reading
+
+_HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+_EXPECTED = "a floes output, checkpoint or prepared case (HDF5, .h5)"
+
+
+def _is_hdf5(path: Path) -> bool:
+    """Whether the file carries the HDF5 signature (at byte 0, 512, 1024, ... as the format
+    allows a user block before it)."""
+    try:
+        with open(path, "rb") as fh:
+            off = 0
+            size = path.stat().st_size
+            while off + 8 <= size:
+                fh.seek(off)
+                if fh.read(8) == _HDF5_SIGNATURE:
+                    return True
+                off = 512 if off == 0 else 2 * off
+    except OSError:
+        return False
+    return False
+
+
+def what_is(path) -> str:
+    """What a file that is not HDF5 looks like, in a few words (from its name and first bytes)."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(512)
+    except OSError as e:
+        return f"unreadable ({e.strerror})"
+    suffix = path.suffix.lower()
+    if head.startswith(b"CDF\x01") or head.startswith(b"CDF\x02"):
+        return "a NetCDF-3 file"
+    if suffix == ".toml" or (b"[simulation]" in head):
+        return "a TOML case file (text)"
+    if suffix == ".py":
+        return "a Python script (text)"
+    if suffix in (".npz", ".zip") or head.startswith(b"PK\x03\x04"):
+        return "a NumPy .npz / zip archive"
+    if suffix == ".csv":
+        return "a CSV table (text)"
+    if suffix in (".png", ".pdf", ".svg") or head.startswith((b"\x89PNG", b"%PDF")):
+        return "a figure"
+    if not head:
+        return "an empty file"
+    try:
+        head.decode("utf-8")
+        return "a text file"
+    except UnicodeDecodeError:
+        return "a binary file that is not HDF5"
+
+
+def check_floes_file(path, command: str, want: tuple = ("output", "checkpoint", "prepared-case")):
+    """The kind of a floes file ('output', 'checkpoint', 'prepared-case'), or a ParameterError
+    saying what the file is and what `command` expected (a folder, a text file, a foreign HDF5
+    file, a checkpoint where an output is needed ...)."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such file")
+    if path.is_dir():
+        raise ParameterError(f"{path} is a folder; {command} reads {_expected(want)}")
+    if not _is_hdf5(path):
+        hint = ""
+        if what_is(path).startswith("a TOML"):
+            hint = f"; run the case first: floes run {path} -o out.h5"
+        raise ParameterError(
+            f"{path} is {what_is(path)}, not an HDF5 file; {command} reads {_expected(want)}{hint}"
+        )
+    kind = file_kind(path)
+    if kind not in want:
+        raise ParameterError(f"{path} is {_kind_text(path, kind)}; {command} reads {_expected(want)}")
+    return kind
+
+
+def _expected(want) -> str:
+    if tuple(want) == ("output",):
+        return "a floes output (the .h5 written by floes run, floes-sim or add_output)"
+    return _EXPECTED
+
+
+def _kind_text(path, kind: str) -> str:
+    if kind == "checkpoint":
+        return (
+            "a floes checkpoint (the state of one step, for restarts: floes run CASE --restart "
+            f"{path}), not an output"
+        )
+    if kind == "prepared-case":
+        return f"a floes prepared case (run it with: floes-sim {path} -o out.h5), not an output"
+    if kind == "output":
+        return "a floes output"
+    return "an HDF5 file not written by floes (no floes_kind attribute, no h5md/ and particles/)"
+
+
+def _matrix(a) -> str:
+    """A small array on one line: [[1, 2], [3, 4]]."""
+    a = np.asarray(a)
+    if a.ndim == 0:
+        return f"{float(a):.4g}"
+    return "[" + ", ".join(_matrix(x) for x in a) + "]"
 
 
 def _creator(f: h5py.File) -> str:
@@ -22,7 +122,19 @@ def _creator(f: h5py.File) -> str:
 def describe(path) -> str:
     """A few lines saying what the file holds."""
     path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such file")
+    if path.is_dir() or not _is_hdf5(path):
+        check_floes_file(path, "floes info")  # raises, saying what the file is
     kind = file_kind(path)
+    if kind not in ("output", "checkpoint", "prepared-case"):
+        with open_for_reading(path) as f:
+            groups = ", ".join(f.keys()) or "none"
+        return (
+            f"{path}: not a floes file: {_kind_text(path, kind)}\n"
+            f"  top-level groups: {groups}\n"
+            f"  floes info describes {_EXPECTED}"
+        )
     lines = [f"{path}: floes {kind}"]
     if kind == "output":
         t = load(path)
@@ -58,15 +170,7 @@ def describe(path) -> str:
             obs = []
             for name, v in sorted(t.observables.items()):
                 last = v[-1] if len(v) else None
-                shown = (
-                    (
-                        f"{last:.4g}"
-                        if np.ndim(last) == 0
-                        else np.array2string(np.asarray(last), precision=3)
-                    )
-                    if last is not None
-                    else "-"
-                )
+                shown = _matrix(last) if last is not None else "-"
                 unit = t.units.get(name, "")
                 obs.append(f"    {name} [{unit}]: last {shown}")
             lines.append("  observables:")
@@ -112,7 +216,4 @@ def describe(path) -> str:
                 lines.append(
                     f"  forcing: {', '.join(x['method'] for x in json.loads(c.attrs['forcing']))}"
                 )
-    else:
-        with open_for_reading(path) as f:
-            lines.append(f"  not written by floes; top-level groups: {', '.join(f.keys())}")
     return "\n".join(lines)
