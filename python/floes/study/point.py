@@ -66,6 +66,8 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int)
     a = ap.parse_args(argv)
     run_dir = Path(a.run_dir).resolve()
+    # Ctrl-C acts as on floes run, also where the worker that started us ignores it
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     _watch_parent(os.getppid())
     lock = _lock(run_dir)
     try:

@@ -11,6 +11,7 @@ submits the ones not finished, and writes the results as they come in.
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import threading
 import time as _time
@@ -157,9 +158,17 @@ class Study:
         if self.spec.cluster is not None:
             return self._jobqueue(threads_per_run)
         n, k = self._threads(workers, threads_per_run)
-        cluster = LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
-        )
+        # the workers are started ignoring Ctrl-C: this process closes them; the runs (which
+        # reset it) write their checkpoints
+        main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            cluster = LocalCluster(
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, previous)
         c = Client(cluster)
         return c, [c, cluster], k
 

@@ -132,7 +132,7 @@ def run_point(task: dict) -> dict:
             status.update(status="done", metrics=_metrics(run_dir, task))
         except Exception as e:
             status.update(status="failed", error=f"metrics: {type(e).__name__}: {e}")
-    elif code == 130:
+    elif code in (130, -signal.SIGINT):  # Ctrl-C: during the run (130) or before it started
         status.update(status="pending", error="interrupted; a rerun resumes it")
         return status  # not recorded: a rerun resumes it from its checkpoint
     else:
