@@ -2,21 +2,31 @@
 configuration, the reference forces and torques on every grain, and a tolerance.
 
 The reference values are derived here by hand from docs/model.md §3 and §9.3–9.4, independently of the
-C++ core (plain Python floats, no floes import). The forces are those of a first force evaluation
-(docs/model.md §9.1: no history increments), so the tangential spring history is zero and the trial
-tangential force is the damping term c_t (v·t), capped by Coulomb.
+C++ core (plain Python floats, no floes import). Two evaluations per case:
 
-    python tests/golden/make_golden.py        # rewrites tests/golden/{linear,hertz-disk,hertz}.json
+- `expected`: the first force evaluation (docs/model.md §9.1: no history increments), so the
+  tangential spring history is zero and the trial tangential force is the damping term c_t (v·t),
+  capped by Coulomb;
+- `after_one_step`: the evaluation at the end of one velocity-Verlet step of `second_dt` (half kick
+  with the first forces, drift, forces): the spring history ξ = (v·t) Δt of the half-step
+  velocities at the drifted positions enters as k_t ξ, or is reset by the Coulomb cap so that
+  |k_t ξ| = μ|F_n| (docs/model.md §3, §2).
+
+    python tests/golden/make_golden.py [DIR]  # rewrites DIR/{linear,hertz-disk,hertz}.json
+                                              # (DIR: default tests/golden)
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import math
+import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 REL_TOL = 1e-9  # relative to the case's force (or moment) scale
+SECOND_DT = 1e-3  # [s] the step before the second evaluation: k_t ξ is a few % of the shear force
 
 
 # ---------------------------------------------------------------------------- materials
@@ -63,15 +73,30 @@ def mass(g: dict, mats: list) -> float:
 
 
 # ---------------------------------------------------------------------------- forces
-def pair_forces(law, k, gi, gj, mats, limit_force):
-    """(F_i, M_i, F_j, M_j) of the pair i, j (no history: xi = 0)."""
+def tangential(c, vt, fn, mu, dt):
+    """F_t on i along t and the new history: ξ = 0 before the first step (dt None: no
+    increment), ξ = (v·t) Δt after it; Coulomb (Eq. 10) caps |F_t| at μ|F_n| and resets ξ so that
+    k_t ξ = F_t."""
+    xi = 0.0 if dt is None else vt * dt
+    ft = c["kt"] * xi + c["ct"] * vt
+    cap = mu * abs(fn)
+    if abs(ft) > cap:
+        ft = math.copysign(cap, ft)
+        if dt is not None:
+            xi = ft / c["kt"]
+    return ft, xi
+
+
+def pair_forces(law, k, gi, gj, mats, limit_force, dt=None):
+    """(F_i, M_i, F_j, M_j, ξ) of the pair i, j; dt None: the first evaluation (ξ = 0), else the
+    evaluation after a step of dt from ξ = 0."""
     dx = gj["position"][0] - gi["position"][0]
     dy = gj["position"][1] - gi["position"][1]
     d = math.hypot(dx, dy)
     ri, rj = gi["radius"], gj["radius"]
     delta = ri + rj - d
     if delta <= 0:
-        return (0.0, 0.0), 0.0, (0.0, 0.0), 0.0
+        return (0.0, 0.0), 0.0, (0.0, 0.0), 0.0, None
     n = (dx / d, dy / d)
     t = (-n[1], n[0])  # z x n
     li, lj = d * ri / (ri + rj), d * rj / (ri + rj)  # lever arms (docs/model.md §2)
@@ -86,17 +111,14 @@ def pair_forces(law, k, gi, gj, mats, limit_force):
     fn = c["kn"] * delta - c["cn"] * vn  # repulsive > 0, on i along -n
     if limit_force:
         fn = max(fn, 0.0)
-    ft = c["ct"] * vt  # k_t xi = 0 before the first step
-    cap = pm["mu"] * abs(fn)
-    if abs(ft) > cap:
-        ft = math.copysign(cap, ft)
+    ft, xi = tangential(c, vt, fn, pm["mu"], dt)
     Fi = (-fn * n[0] + ft * t[0], -fn * n[1] + ft * t[1])
-    return Fi, li * ft, (-Fi[0], -Fi[1]), lj * ft
+    return Fi, li * ft, (-Fi[0], -Fi[1]), lj * ft, xi
 
 
-def closest_point(w, p):
-    ax, ay = w["start"]
-    bx, by = w["end"]
+def closest_point(w, p, time=0.0):
+    ax, ay = (w["start"][c] + time * w["velocity"][c] for c in range(2))
+    bx, by = (w["end"][c] + time * w["velocity"][c] for c in range(2))
     ex, ey = bx - ax, by - ay
     s = ((p[0] - ax) * ex + (p[1] - ay) * ey) / (ex * ex + ey * ey)
     if not w["infinite"]:
@@ -104,14 +126,15 @@ def closest_point(w, p):
     return (ax + s * ex, ay + s * ey)
 
 
-def wall_forces(law, k, g, w, mats, limit_force):
-    """(F, M) on grain g from wall w at t = 0 (docs/model.md §9.4)."""
-    q = closest_point(w, g["position"])
+def wall_forces(law, k, g, w, mats, limit_force, dt=None):
+    """(F, M, ξ) on grain g from wall w (docs/model.md §9.4), at t = 0 (dt None) or after a step
+    of dt (the wall moved by its velocity × dt)."""
+    q = closest_point(w, g["position"], 0.0 if dt is None else dt)
     dx, dy = q[0] - g["position"][0], q[1] - g["position"][1]
     d = math.hypot(dx, dy)
     r = g["radius"]
     if d >= r:
-        return (0.0, 0.0), 0.0
+        return (0.0, 0.0), 0.0, None
     n = (dx / d, dy / d)
     t = (-n[1], n[0])
     v = [w["velocity"][c] - g["velocity"][c] - d * g["omega"][2] * t[c] for c in range(2)]
@@ -122,36 +145,61 @@ def wall_forces(law, k, g, w, mats, limit_force):
     fn = c["kn"] * (r - d) - c["cn"] * vn
     if limit_force:
         fn = max(fn, 0.0)
-    ft = c["ct"] * vt
-    cap = pm["mu"] * abs(fn)
-    if abs(ft) > cap:
-        ft = math.copysign(cap, ft)
-    return (-fn * n[0] + ft * t[0], -fn * n[1] + ft * t[1]), d * ft
+    ft, xi = tangential(c, vt, fn, pm["mu"], dt)
+    return (-fn * n[0] + ft * t[0], -fn * n[1] + ft * t[1]), d * ft, xi
 
 
-def expected(law, k, case, mats):
-    gs = case["grains"]
+def evaluate(law, k, gs, walls, mats, lf, dt=None):
+    """Forces, z-moments and histories of grains gs (and walls) in one evaluation."""
     F = [[0.0, 0.0] for _ in gs]
     M = [0.0 for _ in gs]
-    lf = case.get("limit_force", False)
+    hist = []
     for i in range(len(gs)):
         for j in range(i + 1, len(gs)):
-            Fi, Mi, Fj, Mj = pair_forces(law, k, gs[i], gs[j], mats, lf)
+            Fi, Mi, Fj, Mj, xi = pair_forces(law, k, gs[i], gs[j], mats, lf, dt)
             for c in range(2):
                 F[i][c] += Fi[c]
                 F[j][c] += Fj[c]
             M[i] += Mi
             M[j] += Mj
-    for w in case.get("walls", []):
+            if xi is not None:
+                hist.append({"i": i, "j": j, "xi": xi})
+    for wi, w in enumerate(walls):
         for i, g in enumerate(gs):
-            Fw, Mw = wall_forces(law, k, g, w, mats, lf)
+            Fw, Mw, xi = wall_forces(law, k, g, w, mats, lf, dt)
             F[i][0] += Fw[0]
             F[i][1] += Fw[1]
             M[i] += Mw
+            if xi is not None:
+                hist.append({"i": i, "wall": wi, "xi": xi})
     fscale = max(max(abs(f) for f in F[i]) for i in range(len(gs)))
     rmax = max(g["radius"] for g in gs)
     return ([{"force": F[i], "moment_z": M[i]} for i in range(len(gs))],
-            {"force": fscale, "moment_z": fscale * rmax})
+            {"force": fscale, "moment_z": fscale * rmax}, hist)
+
+
+def expected(law, k, case, mats):
+    exp, scale, _ = evaluate(law, k, case["grains"], case.get("walls", []), mats,
+                             case.get("limit_force", False))
+    return exp, scale
+
+
+def after_one_step(law, k, case, mats, dt):
+    """The evaluation at the end of one step of dt from the case's state (docs/model.md §2:
+    half kick with the first forces, drift, forces with the half-step velocities)."""
+    gs = copy.deepcopy(case["grains"])
+    first, _ = expected(law, k, case, mats)
+    for g, e in zip(gs, first):
+        m = mass(g, mats)
+        iz = m * g["radius"] ** 2 / 2  # Eq. 9
+        for c in range(2):
+            g["velocity"][c] += 0.5 * dt * e["force"][c] / m
+        g["omega"][2] += 0.5 * dt * e["moment_z"] / iz
+        for c in range(2):
+            g["position"][c] += dt * g["velocity"][c]
+    exp, scale, hist = evaluate(law, k, gs, case.get("walls", []), mats,
+                                case.get("limit_force", False), dt)
+    return {"expected": exp, "scale": scale, "xi": hist}
 
 
 # ---------------------------------------------------------------------------- cases
@@ -222,7 +270,7 @@ COEFF_GEOMETRY = [
 ]
 
 
-def main() -> None:
+def main(out_dir: Path = HERE) -> None:
     stiffness = {"linear": 2.0e8, "hertz-disk": 0.0, "hertz": 0.0}
     for law in ("linear", "hertz-disk", "hertz"):
         k = stiffness[law]
@@ -232,6 +280,7 @@ def main() -> None:
             c = dict(c)
             c["expected"] = exp
             c["scale"] = scale
+            c["after_one_step"] = after_one_step(law, k, c, MATERIALS, SECOND_DT)
             cases.append(c)
         coeffs = []
         for g in COEFF_GEOMETRY:
@@ -243,17 +292,19 @@ def main() -> None:
             "law": law,
             "description": f"Golden forces of the '{law}' contact law (docs/model.md §3): first force "
                            "evaluation (no history increments), forces [N] and z-moments [N m] "
-                           "on each grain by id; written by make_golden.py",
-            "options": {"contact": law, "linear_stiffness": k, "dt": 1e-5},
+                           "on each grain by id; and (after_one_step) the evaluation after one "
+                           "step of second_dt, with the spring history xi [m] of each contact "
+                           "(i, j by id; or i and a wall index); written by make_golden.py",
+            "options": {"contact": law, "linear_stiffness": k, "dt": 1e-5, "second_dt": SECOND_DT},
             "tolerance": {"rel": REL_TOL,
                           "note": "|got - expected| <= rel * scale, scale per case and quantity"},
             "materials": MATERIALS,
             "cases": cases,
             "coefficients": coeffs,
         }
-        (HERE / f"{law}.json").write_text(json.dumps(doc, indent=1) + "\n")
-        print("wrote", HERE / f"{law}.json")
+        (Path(out_dir) / f"{law}.json").write_text(json.dumps(doc, indent=1) + "\n")
+        print("wrote", Path(out_dir) / f"{law}.json")
 
 
 if __name__ == "__main__":
-    main()
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else HERE)

@@ -1,6 +1,10 @@
 """Shared helpers of the physics tests: the golden files and an independent implementation of the
-contact laws of docs/model.md §3 (tests/golden/make_golden.py, no floes import), and a fixture that
-restores the OpenMP thread count."""
+contact laws of docs/model.md §3 (tests/golden/make_golden.py, no floes import); the one fixture
+for thread settings (`threads`); and FLOES_NO_SKIP=1, which turns every skip into a failure
+(CI installs every optional dependency, so a skip there is a hole in the run, not a choice).
+
+Skips whose reason starts with "hardware:" (an instruction set this CPU lacks) stay skips under
+FLOES_NO_SKIP=1: no installation can remove them; they are listed by `-rs` all the same."""
 
 from __future__ import annotations
 
@@ -41,10 +45,96 @@ def material_dict(m) -> dict:
             "restitution": m.restitution}
 
 
+def _allow_overlap() -> dict:
+    import inspect
+
+    import floes
+
+    params = inspect.signature(floes.Simulation.add_grains).parameters
+    return {"allow_overlap": True} if "allow_overlap" in params else {}
+
+
+# keyword for add_grains where a test overlaps grains on purpose (refused by default where the
+# installed floes refuses overlaps)
+ALLOW_OVERLAP = _allow_overlap()
+
+# the core's default parallel threshold (docs/design.md, "Small loops run serially")
+DEFAULT_PARALLEL_THRESHOLD = 2048
+HARDWARE_SKIP = "hardware:"
+
+
+class ThreadSettings:
+    """Thread settings of one test; the `threads` fixture restores them afterwards."""
+
+    def set(self, n: int) -> None:
+        """Runs the core's loops on n OpenMP threads."""
+        import floes
+
+        floes.set_num_threads(n)
+
+    def parallel(self) -> None:
+        """Makes every loop parallel, however small (the parallel threshold lowered to 0), so that
+        a comparison between thread counts compares threaded loops; skips the test (with the
+        reason) in a build without OpenMP, where there is nothing to compare."""
+        import floes
+
+        if not floes.build_info()["openmp"]:
+            pytest.skip("built without OpenMP: one thread only, nothing to compare")
+        floes._core.set_parallel_threshold(0)
+
+
 @pytest.fixture
-def restore_threads():
+def threads():
+    """The one fixture for thread settings: `threads.set(n)`, `threads.parallel()`; the thread
+    count and the parallel threshold are restored when the test ends, however it ends."""
     import floes
 
     n = floes.get_num_threads()
-    yield
-    floes.set_num_threads(n)
+    try:
+        yield ThreadSettings()
+    finally:
+        floes.set_num_threads(n)
+        floes._core.set_parallel_threshold(DEFAULT_PARALLEL_THRESHOLD)
+
+
+@pytest.fixture
+def restore_threads(threads):
+    """The `threads` fixture under its former name."""
+    return threads
+
+
+# ---------------------------------------------------------------------------- FLOES_NO_SKIP
+def _no_skip() -> bool:
+    return os.environ.get("FLOES_NO_SKIP", "") not in ("", "0")
+
+
+def _skip_reason(report) -> str:
+    lr = report.longrepr
+    if isinstance(lr, tuple) and len(lr) == 3:
+        return str(lr[2])
+    return str(lr)
+
+
+def _fail_skip(report, where: str) -> None:
+    reason = _skip_reason(report)
+    if HARDWARE_SKIP in reason:
+        return
+    report.outcome = "failed"
+    report.longrepr = (f"FLOES_NO_SKIP=1: {where} was skipped ({reason}); install what it needs "
+                       f"(pip install .[test]) or fix the skip")
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    report = outcome.get_result()
+    if _no_skip() and report.skipped and not hasattr(report, "wasxfail"):
+        _fail_skip(report, item.nodeid)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    outcome = yield
+    report = outcome.get_result()
+    if _no_skip() and report.skipped:
+        _fail_skip(report, f"module {collector.nodeid}")

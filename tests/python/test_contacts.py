@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import floes
-from conftest import LAWS, golden, material_dict, reference
+from conftest import ALLOW_OVERLAP, GOLDEN_DIR, LAWS, golden, material_dict, reference
 
 
 # ---------------------------------------------------------------------------- golden forces
@@ -34,7 +34,8 @@ def test_golden_forces(law, k):
     ids = sim.add_grains(position=[g["position"] for g in gs], radius=[g["radius"] for g in gs],
                          thickness=[g["thickness"] for g in gs],
                          material=[mats[g["material"]] for g in gs],
-                         velocity=[g["velocity"] for g in gs], omega=[g["omega"] for g in gs])
+                         velocity=[g["velocity"] for g in gs], omega=[g["omega"] for g in gs],
+                         **ALLOW_OVERLAP)
     assert list(ids) == list(range(len(gs)))
     for w in case.get("walls", []):
         sim.add_wall(w["start"], w["end"], mats[w["material"]], velocity=w["velocity"],
@@ -46,6 +47,54 @@ def test_golden_forces(law, k):
     np.testing.assert_allclose(g.force, want_f, rtol=0, atol=rel * case["scale"]["force"])
     np.testing.assert_allclose(g.moment[:, 2], want_m, rtol=0, atol=rel * case["scale"]["moment_z"])
     assert np.all(g.moment[:, :2] == 0.0)
+
+
+@pytest.mark.parametrize("law,k", list(_golden_cases()))
+def test_golden_forces_after_one_step(law, k):
+    """The second evaluation, after one step: the spring history ξ = (v·t) Δt (or its Coulomb
+    reset) and k_t ξ in the forces and moments (tests/golden/make_golden.py, by hand)."""
+    doc = golden(law)
+    case = doc["cases"][k]
+    opt = doc["options"]
+    contact = floes.Linear(stiffness=opt["linear_stiffness"]) if law == "linear" else law
+    sim = floes.Simulation(dt=opt["second_dt"], contact=contact, check_dt=False,
+                           limit_force=case.get("limit_force", False))
+    mats = [floes.Material(**m) for m in doc["materials"]]
+    gs = case["grains"]
+    sim.add_grains(position=[g["position"] for g in gs], radius=[g["radius"] for g in gs],
+                   thickness=[g["thickness"] for g in gs],
+                   material=[mats[g["material"]] for g in gs],
+                   velocity=[g["velocity"] for g in gs], omega=[g["omega"] for g in gs],
+                   **ALLOW_OVERLAP)  # the golden cases overlap by design (a dense pack's)
+    for w in case.get("walls", []):
+        sim.add_wall(w["start"], w["end"], mats[w["material"]], velocity=w["velocity"],
+                     infinite=w["infinite"])
+    sim.run(steps=1)
+    after = case["after_one_step"]
+    rel = doc["tolerance"]["rel"]
+    g = sim.grains
+    want_f = np.array([e["force"] for e in after["expected"]])
+    want_m = np.array([e["moment_z"] for e in after["expected"]])
+    np.testing.assert_allclose(g.force, want_f, rtol=0, atol=rel * after["scale"]["force"])
+    np.testing.assert_allclose(g.moment[:, 2], want_m, rtol=0,
+                               atol=rel * after["scale"]["moment_z"])
+    c = sim.contacts()
+    got = {(int(i), int(j)): xi for i, j, xi in zip(c["i"], c["j"], c["xi"])}
+    want = {(h["i"], h["j"]): h["xi"] for h in after["xi"] if "j" in h}
+    assert got.keys() == want.keys()
+    for key, xi in want.items():
+        assert got[key] == pytest.approx(xi, rel=1e-9), key
+    if not case.get("limit_force", False):  # (there F_n = 0 caps F_t and ξ at 0)
+        assert any(h["xi"] != 0.0 for h in after["xi"])  # the history is loaded
+
+
+def test_regenerating_the_golden_files_reproduces_them(tmp_path):
+    """tests/golden/make_golden.py writes exactly the committed files (no hand edits, no stale
+    files)."""
+    reference.main(tmp_path)
+    for law in LAWS:
+        name = f"{law}.json"
+        assert (tmp_path / name).read_text() == (GOLDEN_DIR / name).read_text(), name
 
 
 # ---------------------------------------------------------------------------- binary collisions
@@ -148,12 +197,28 @@ def test_hertz_restitution_against_ode(law, e):
     assert abs(duration - t_ode) <= 2 * dt
 
 
-def test_hertz_disk_restitution_depends_on_speed():
+@pytest.mark.parametrize("law", ["hertz-disk", "hertz"])
+def test_hertz_disk_restitution_depends_on_speed(law):
+    """floes' collisions at two speeds: with `hertz-disk` the measured restitution changes with
+    the speed as the contact ODE's does (its damping does not scale out); with `hertz` it does
+    not. Both against the ODE of the same law (docs/model.md §3)."""
     mat = floes.Material(restitution=0.5)
-    slow, fast = (ode_collision("hertz-disk", mat, speed=v)[0] for v in (0.1, 30.0))
-    assert slow < 0.5 and fast < 0.5 and abs(fast - slow) > 1e-3
-    slow, fast = (ode_collision("hertz", mat, speed=v)[0] for v in (0.1, 30.0))
-    assert fast == pytest.approx(slow, abs=1e-8)
+    h = math.pi / 1500
+    beta = math.log(0.5) / math.sqrt(math.log(0.5) ** 2 + math.pi**2)
+    measured, ode = [], []
+    for v in (0.1, 60.0):
+        e_ode, t_ode = ode_collision(law, mat, speed=v)
+        e_meas, _ = collide(law, mat, t_ode / 1500, speed=v)
+        assert abs(e_meas - e_ode) <= abs(beta) * h + 2 * h**2
+        measured.append(e_meas)
+        ode.append(e_ode)
+    if law == "hertz-disk":
+        assert ode[0] < 0.5 and ode[1] < 0.5 and ode[1] - ode[0] > 3e-3
+        # floes reproduces the change (the integration errors at equal ω Δt nearly cancel)
+        assert measured[1] - measured[0] == pytest.approx(ode[1] - ode[0], rel=0.2)
+    else:
+        assert ode[1] == pytest.approx(ode[0], abs=1e-8)
+        assert measured[1] == pytest.approx(measured[0], abs=2 * (abs(beta) * h + 2 * h**2))
 
 
 @pytest.mark.parametrize("law", ["hertz-disk", "hertz"])
@@ -162,8 +227,10 @@ def test_hertz_elastic_collision(law):
     mat = floes.Material(restitution=1.0)
     e_ode, t_ode = ode_collision(law, mat)
     assert e_ode == pytest.approx(1.0, abs=1e-9)
-    e_meas, duration = collide(law, mat, t_ode / 1500)
+    dt = t_ode / 1500
+    e_meas, duration = collide(law, mat, dt)
     assert e_meas == pytest.approx(1.0, abs=1e-5)
+    assert duration == pytest.approx(t_ode, abs=2 * dt)  # the ODE's contact time
 
 
 def test_hertz_contact_time_scales_with_speed():
