@@ -3,8 +3,7 @@
 
 A triangular lattice of N equal grains (r = 10 m), every neighbour pair bonded with unbreakable
 bonds, drag on, stepped with and without waves. `heave` needs the waves' heave rate before the
-bonds; the core samples the waves once per force evaluation for it (docs/forcing.md), so its
-extra cost over `planar` should be small.
+bonds, at the half-step time (docs/forcing.md): one extra pass over the waves per step.
 
 usage: python benchmarks/bench_waves_bonded.py [--side 6000] [--steps 5] [--threads 1 2]
 """

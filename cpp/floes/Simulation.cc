@@ -288,8 +288,7 @@ void Simulation::gather() {
         bmy[l] = my;
         bmz[l] = mz;
       }
-      if (forcing && !forcing_.add_block(g, i0, m, scratch.data(), bfx, bfy, bmx, bmy, bmz,
-                                         waves_pre_valid_ ? &waves_pre_ : nullptr))
+      if (forcing && !forcing_.add_block(g, i0, m, scratch.data(), bfx, bfy, bmx, bmy, bmz))
         uncovered = 1;
       std::copy(bfx, bfx + m, g.fx.data() + i0);
       std::copy(bfy, bfy + m, g.fy.data() + i0);
@@ -298,7 +297,6 @@ void Simulation::gather() {
       std::copy(bmz, bmz + m, g.mz.data() + i0);
     }
   }
-  waves_pre_valid_ = false;  // used by this evaluation only
   if (uncovered) forcing_.report_uncovered(g, time());
 }
 
@@ -316,7 +314,6 @@ void Simulation::compute_forces(bool increment) {
       },
       model_);
   if (bonds_dirty_) refresh_bonds();
-  waves_pre_valid_ = false;   // set by compute_bonds for the `heave` variant
   compute_bonds(increment);
   gather();  // the external forcing included
   forces_valid_ = true;
@@ -592,16 +589,13 @@ void Simulation::compute_bonds(bool increment) {
   if (nb == 0) return;
   const double dt = opt_.dt;
   const double* zdot = nullptr;
-  if (q3d_ == Quasi3D::Heave) {
-    if (forcing_.waves().active()) {
-      // one pass over the waves for the heave rate and, in the gather, slope and current
-      forcing_.sample_waves(grains_, time(), waves_pre_);
-      waves_pre_valid_ = true;
-      zdot = waves_pre_.zdot.data();
-    } else {
-      zdot_.assign(grains_.size(), 0.0);
-      zdot = zdot_.data();
-    }
+  if (q3d_ == Quasi3D::Heave && increment) {
+    // The increment combines the half-step velocities and tilt rates (time t + dt/2, the force
+    // time being t + dt): the heave rate is taken at that time too, so that a floe following
+    // the surface rigidly builds no vertical shear (docs/bonds.md). Zero without waves.
+    zdot_.resize(grains_.size());
+    forcing_.heave_rate(grains_, time() - 0.5 * dt, zdot_);
+    zdot = zdot_.data();
   }
   std::vector<double> gamma(bond_types_.size());
   for (size_t k = 0; k < bond_types_.size(); ++k) gamma[k] = bond_types_[k].gamma(dt);

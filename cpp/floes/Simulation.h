@@ -170,9 +170,7 @@ class Simulation {
   std::vector<Failure> failures_;
   std::vector<BondingSchedule> schedules_;
   std::vector<PrescribedGroup> groups_;
-  std::vector<double> zdot_;
-  WaveFields waves_pre_;     // the `heave` variant: the waves sampled before the bonds
-  bool waves_pre_valid_ = false;  // for the force evaluation in progress
+  std::vector<double> zdot_;  // the `heave` variant's heave rates of one evaluation
   Random rng_;
   bool bonds_dirty_ = true;
   bool any_failing_ = false;
