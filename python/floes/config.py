@@ -1616,7 +1616,7 @@ def reference_markdown() -> str:
     ]
     out = []
     for title, model in sections:
-        doc = " ".join((model.__doc__ or "").split())
+        doc = " ".join((model.__doc__ or "").split()).replace("docs/model.md", "model.md")
         out.append(f"### `{title}`\n\n{doc}\n")
         out.append("| key | unit | allowed | default | meaning |")
         out.append("| --- | --- | --- | --- | --- |")
@@ -1630,9 +1630,11 @@ def reference_markdown() -> str:
                 else "—"
             )
             allowed = extra.get("range") or extra.get("allowed") or _kind(info)
+            # the page lives in docs/: its references to docs/*.md are relative
+            desc = (info.description or "").replace("docs/model.md", "model.md")
             out.append(
                 f"| `{name}` | {extra.get('unit', '') or '–'} | {allowed} "
-                f"| {default} | {info.description or ''} |"
+                f"| {default} | {desc} |"
             )
         out.append("")
     return "\n".join(out)

@@ -115,7 +115,7 @@ def _axis(name: str, values: Any, unit: str, *, min_len: int) -> tuple:
         if not np.all(d > 0):
             k = int(np.flatnonzero(d <= 0)[0])
             raise ParameterError(
-                f"grid {name} is not strictly monotonic: {name}[{k}] = {a[k]:g} {unit}, "
+                f"grid {name} is not strictly increasing (or decreasing): {name}[{k}] = {a[k]:g} {unit}, "
                 f"{name}[{k + 1}] = {a[k + 1]:g} {unit}; give an increasing (or decreasing) axis "
                 f"without repeated values"
             )

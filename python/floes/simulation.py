@@ -226,10 +226,12 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
                 vector: every grain).
             omega (array (N, 3) | (3,) | None): initial angular velocities (ω1, ω2, ωz) [rad/s]
                 (default 0; one vector: every grain).
-            allow_overlap (bool): accept new grains that overlap a grain (new or already there)
-                by more than the tolerance, 1e-6 of the smaller radius (a sample's contacts
-                touch within round-off). Off by default: an overlap of a few percent of a radius
-                stores a large elastic energy that the first step releases.
+            allow_overlap (bool): accept new grains that overlap a grain already in the
+                simulation by more than the tolerance, 1e-6 of the smaller radius (a sample's
+                contacts touch within round-off). Off by default: an overlap of a few percent of a
+                radius stores a large elastic energy that the first step releases. Overlaps among
+                the grains of one call are the caller's set-up (e.g. a compressed contact) and
+                are not checked.
 
         Returns:
             numpy.ndarray: the new grains' ids, int64 (N,).
@@ -281,13 +283,13 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
     OVERLAP_TOLERANCE = 1e-6
 
     def _refuse_overlaps(self, pos: np.ndarray, rad: np.ndarray) -> None:
-        """ParameterError if a new grain overlaps another (new or existing) by more than
+        """ParameterError if a new grain overlaps a grain already in the simulation by more than
         OVERLAP_TOLERANCE of the smaller radius; the distance is periodic in a periodic box."""
         from scipy.spatial import cKDTree
 
-        if len(rad) == 0:
-            return
         n_old = self.n_grains
+        if len(rad) == 0 or n_old == 0:
+            return
         if n_old:
             g = self._cpp.grains()  # positions by id; no force evaluation needed
             all_pos = np.concatenate([np.asarray(g["position"]), pos])
@@ -314,7 +316,7 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
         if not len(pairs):
             return
         i, j = pairs[:, 0], pairs[:, 1]
-        new = (all_id[i] < 0) | (all_id[j] < 0)
+        new = (all_id[i] < 0) != (all_id[j] < 0)  # one new, one existing
         i, j = i[new], j[new]
         d = q[i] - q[j]
         if box is not None:

@@ -131,7 +131,7 @@ def test_out_of_cover_errors_are_those_of_uniform_grids():
 
 
 def test_repeated_values_are_refused():
-    with pytest.raises(floes.ParameterError, match="not strictly monotonic"):
+    with pytest.raises(floes.ParameterError, match=r"not strictly increasing \(or decreasing\)"):
         Grid(x=[0.0, 1.0, 1.0, 2.0], y=[0.0, 1.0], u=np.zeros((2, 4)), v=np.zeros((2, 4)))
     with pytest.raises(floes.ParameterError, match="not strictly increasing"):
         Grid(x=[0.0, 1.0], y=[0.0, 1.0], t=[0.3, 0.1, 0.0], u=np.zeros((3, 2, 2)),

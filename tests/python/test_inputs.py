@@ -139,12 +139,13 @@ def test_case_messages_name_keys_not_api_calls():
 
 def test_build_time_errors_carry_the_key_path():
     floes.Case.from_toml_string(BASE + GRAINS + RUN).build()  # valid: builds
-    text = BASE + GRAINS.replace("[3.0, 0.0]", "[0.5, 0.0]") + RUN  # grains overlap
+    second = GRAINS.replace("[[0.0, 0.0], [3.0, 0.0]]", "[[0.5, 0.0], [10.0, 0.0]]")
+    text = BASE + GRAINS + second + RUN  # the second block overlaps the first
     m = case_error(text)
-    assert m.startswith("grains[0]: new grain 0") and "overlap" in m
-    assert "set grains[0].allow_overlap = true" in m and "allow_overlap=True" not in m
-    floes.Case.from_toml_string(text.replace("radius = [1.0, 1.0]",
-                                             "radius = [1.0, 1.0]\nallow_overlap = true")).build()
+    assert m.startswith("grains[1]: existing grain id 0") and "new grain 0" in m
+    assert "set grains[1].allow_overlap = true" in m and "allow_overlap=True" not in m
+    floes.Case.from_toml_string(BASE + GRAINS + second.replace(
+        "radius = [1.0, 1.0]", "radius = [1.0, 1.0]\nallow_overlap = true") + RUN).build()
 
 
 def test_geographic_netcdf_axes_are_refused_as_documented():
@@ -168,14 +169,16 @@ def test_overlapping_grains_are_refused_unless_allowed():
     m = str(e.value)
     assert "existing grain id 0" in m and "new grain 0" in m and "overlap by 39 m" in m
     assert "allow_overlap=True" in m and s.n_grains == 1
-    # among the new grains too
-    with pytest.raises(floes.ParameterError, match=r"new grain 0 .* new grain 1 .* overlap by 1 m"):
-        s.add_grains([[100.0, 0.0], [109.0, 0.0]], [5.0, 5.0], 1.0, ICE)
+    # among the grains of one call: the caller's set-up (a compressed contact), not checked
+    s.add_grains([[100.0, 0.0], [109.0, 0.0]], [5.0, 5.0], 1.0, ICE)
+    assert s.n_grains == 3
     s.add_grains([[1.0, 0.0]], [20.0], 1.0, ICE, allow_overlap=True)
-    assert s.n_grains == 2
+    assert s.n_grains == 4
     # touching, and within the tolerance (1e-6 of the smaller radius): accepted
-    s.add_grains([[200.0, 0.0], [210.0, 0.0], [219.999999, 0.0]], [5.0, 5.0, 5.0], 1.0, ICE)
-    assert s.n_grains == 5
+    s.add_grains([[200.0, 0.0]], [5.0], 1.0, ICE)
+    s.add_grains([[210.0, 0.0]], [5.0], 1.0, ICE)
+    s.add_grains([[219.999999, 0.0]], [5.0], 1.0, ICE)
+    assert s.n_grains == 7
     with pytest.raises(floes.ParameterError, match="overlap"):
         s.add_grains([[229.9999, 0.0]], [5.0], 1.0, ICE)
 

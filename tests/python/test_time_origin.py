@@ -190,3 +190,22 @@ def test_case_files_place_dated_grids_by_simulation_time_origin(tmp_path):
     s = case.build()
     assert s.time_origin == np.datetime64("2024-03-01T06:00")
     assert s.forcing["wind"].extent(s.time_origin)["t"] == (-21600.0, 7200.0)
+
+
+@pytest.mark.parametrize(
+    "origin",
+    ["2024-03-01T00:00", np.datetime64("2024-03-01T00:00"),
+     __import__("datetime").datetime(2024, 3, 1)],
+)
+def test_a_dated_run_restores_bitwise(tmp_path, origin):
+    s = sim(origin)
+    s.set_wind(dated("2024-03-01T00:00", [0, 1, 2, 3, 4], 10.0))
+    s.add_output(tmp_path / "out.h5", every=5)
+    s.run(steps=10)
+    s.checkpoint(tmp_path / "ck.h5")
+    r = floes.Simulation.restore(tmp_path / "ck.h5", outputs=False)
+    assert r.time_origin == np.datetime64("2024-03-01T00:00", "ns")
+    s.run(steps=10)
+    r.run(steps=10)
+    assert np.array_equal(s.grains.velocity, r.grains.velocity)
+    s.close_outputs()

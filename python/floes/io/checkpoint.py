@@ -21,6 +21,7 @@ A checkpoint file holds
 from __future__ import annotations
 
 import dataclasses
+import datetime
 import importlib
 import inspect
 import json
@@ -49,6 +50,10 @@ def _encode(value: Any, arrays: list, where: str) -> Any:
         return value
     if isinstance(value, (int, float)):
         return value
+    if isinstance(value, (np.datetime64, datetime.date)):  # a time origin: ISO text, UTC
+        from ..fields import origin_text
+
+        return origin_text(value)
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, np.ndarray):
@@ -174,6 +179,10 @@ def _summary(value: Any) -> Any:
             "__class__": type(value).__qualname__,
             **{f.name: _summary(getattr(value, f.name)) for f in dataclasses.fields(value)},
         }
+    if isinstance(value, (np.datetime64, datetime.date)):
+        from ..fields import origin_text
+
+        return origin_text(value)
     if isinstance(value, np.generic):
         return value.item()
     if value is None or isinstance(value, (bool, int, float, str)):
