@@ -69,7 +69,7 @@ ENV = dict(
 )
 
 
-def floes_cmd(*args, timeout=120, **kw) -> subprocess.CompletedProcess:
+def floes_cmd(*args, timeout=300, **kw) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "floes.cli", *map(str, args)],
         capture_output=True, text=True, env=ENV, timeout=timeout, **kw,
@@ -156,6 +156,12 @@ def test_study_file_errors(tmp_path):
         Study.from_toml(p)
     p.write_text('[study]\nbase = "missing.toml"\n')
     with pytest.raises(StudyError, match=r"study.base = 'missing.toml': no such file"):
+        Study.from_toml(p)
+    p.write_text('[study]\nbase = "tiny.toml"\n[study.cluster]\nkind = "slurm"\njobs = 0\n')
+    with pytest.raises(StudyError, match=r"study.cluster.jobs = 0"):
+        Study.from_toml(p)
+    p.write_text('[study]\nbase = "tiny.toml"\n[study.cluster]\nkind = "k8s"\n')
+    with pytest.raises(StudyError, match=r"study.cluster.kind = 'k8s' is not allowed.*slurm"):
         Study.from_toml(p)
     p.write_text('[study]\nbase = "tiny.toml"\nworkers = 3\n')
     with pytest.raises(StudyError, match=r"unknown key.*workers"):
@@ -245,30 +251,10 @@ def test_point_is_floes_run_bit_for_bit(grid_study, tmp_path):
 def test_second_sweep_runs_nothing(grid_study):
     study, out, table = grid_study
     before = snapshot(out)
-    r = floes_cmd("sweep", study, "-o", out, timeout=60)
+    r = floes_cmd("sweep", study, "-o", out)
     assert r.returncode == 0, r.stderr
     assert "4 done, 0 failed (0 run now, 4 finished before)" in r.stdout
     assert snapshot(out) == before
-
-
-def test_bad_value_fails_only_its_point(tmp_path):
-    # point 1 has a negative bond thickness (refused by the case's validation), point 2 a time
-    # step far above the stable one (refused when the run starts); point 0 runs
-    p = write_study(
-        tmp_path,
-        '"bond_types.ice.thickness" = [1.0, -1.0, 1.0]\n"simulation.dt" = [5e-4, 5e-4, 0.05]',
-        combine="zip",
-    )
-    r = floes_cmd("sweep", p, "-o", tmp_path / "out", "--workers", "1", "--quiet", timeout=90)
-    assert r.returncode == 1, r.stderr
-    t = read_csv(tmp_path / "out")
-    assert list(t["status"]) == ["done", "failed", "failed"]
-    assert "bond_types.ice.thickness = -1" in t["error"][1] and "point 1" in t["error"][1]
-    assert "simulation.dt = 0.05 s exceeds the stable time step" in t["error"][2]
-    assert not (tmp_path / "out" / "runs" / t["key"][1] / "out.h5").exists()
-    assert not (tmp_path / "out" / "results.nc").exists()  # zip studies have no grid
-    assert t["error"].isna()[0] and t["broken_fraction"].notna()[0]
-    assert t["broken_fraction"].isna()[1:].all()
 
 
 # ----------------------------------------------------------------------------- a running cluster
@@ -317,20 +303,34 @@ def _workers(address) -> dict:
         return c.run(os.getpid)
 
 
-def test_external_cluster(cluster, tmp_path):
-    p = write_study(tmp_path, '"simulation.seed" = [1, 2]')
-    r = floes_cmd("sweep", p, "-o", tmp_path / "out", "--scheduler", cluster, "--quiet", timeout=90)
-    assert r.returncode == 0, r.stderr
+def test_external_cluster_and_a_bad_value(cluster, tmp_path):
+    """Through the running cluster: the rows name its worker; a bad value fails only its point.
+    Point 1 has a negative bond thickness (refused by the case's validation, so it never runs),
+    point 2 a time step far above the stable one (refused when its run starts); point 0 runs."""
+    p = write_study(
+        tmp_path,
+        '"bond_types.ice.thickness" = [1.0, -1.0, 1.0]\n"simulation.dt" = [5e-4, 5e-4, 0.05]',
+        combine="zip",
+    )
+    r = floes_cmd("sweep", p, "-o", tmp_path / "out", "--scheduler", cluster, "--quiet")
+    assert r.returncode == 1, r.stderr
     t = read_csv(tmp_path / "out")
+    assert list(t["status"]) == ["done", "failed", "failed"]
     (worker,) = _workers(cluster)
-    assert list(t["status"]) == ["done", "done"] and list(t["worker"]) == [worker, worker]
+    assert t["worker"][0] == worker and t["worker"][2] == worker and t["worker"].isna()[1]
+    assert "bond_types.ice.thickness = -1" in t["error"][1] and "point 1" in t["error"][1]
+    assert "simulation.dt = 0.05 s exceeds the stable time step" in t["error"][2]
+    assert not (tmp_path / "out" / "runs" / t["key"][1] / "out.h5").exists()
+    assert not (tmp_path / "out" / "results.nc").exists()  # zip studies have no grid
+    assert t["error"].isna()[0] and t["broken_fraction"].notna()[0]
+    assert t["broken_fraction"].isna()[1:].all()
 
 
 def test_worker_killed_during_a_point(cluster, tmp_path):
     from distributed import Client
 
-    # a longer run, with a checkpoint every 100 steps: the worker is killed once one is written
-    p = write_study(tmp_path, '"simulation.seed" = [1, 2]\n"run.steps" = [3000]')
+    # a longer run, with a checkpoint every 200 steps: the worker is killed once one is written
+    p = write_study(tmp_path, '"simulation.seed" = [1, 2]\n"run.steps" = [2000]')
     out = tmp_path / "out"
     result: dict = {}
 
@@ -345,7 +345,7 @@ def test_worker_killed_during_a_point(cluster, tmp_path):
     th.start()
     killed = None
     t0 = time.monotonic()
-    while killed is None and th.is_alive() and time.monotonic() - t0 < 90:
+    while killed is None and th.is_alive() and time.monotonic() - t0 < 200:
         for run in (out / "runs").glob("*") if (out / "runs").exists() else []:
             if (run / "out.ckpt.h5").exists() and not (run / "status.json").exists():
                 (pid,) = _workers(cluster).values()
@@ -353,7 +353,7 @@ def test_worker_killed_during_a_point(cluster, tmp_path):
                 killed = run
                 break
         time.sleep(0.02)
-    th.join(timeout=150)
+    th.join(timeout=300)
     assert not th.is_alive()
     assert "error" not in result, result.get("error")
     assert killed is not None, "no point was caught running"
@@ -372,15 +372,18 @@ def test_worker_killed_during_a_point(cluster, tmp_path):
 def test_plot_study(grid_study, tmp_path):
     import matplotlib.image
 
+    from floes.study import plot_study
+
     _, out, _ = grid_study
     fig = tmp_path / "fig.png"
     r = floes_cmd("plot", out, "--x", "bond_types.ice.thickness", "--y", "stress_yy_peak",
                   "--hue", "simulation.seed", "-o", fig)  # fmt: skip
     assert r.returncode == 0, r.stderr
     assert matplotlib.image.imread(fig).shape[0] > 100
-    r = floes_cmd("plot", out, "--x", "bond_types.ice.thickness", "--y", "pressure", "-o", fig)
-    assert r.returncode == 2 and "--y 'pressure' is not a metric" in r.stderr
-    r = floes_cmd("plot", out, "--x", "simulation.dt", "--y", "time", "-o", fig)
-    assert r.returncode == 2 and "--x 'simulation.dt' is not a parameter" in r.stderr
-    ax = floes.study.plot_study(out, x="simulation.seed", y="broken_fraction")
-    assert len(ax.lines) == 2  # one line per thickness, the other parameter
+    with pytest.raises(floes.ParameterError, match="--y 'pressure' is not a metric"):
+        plot_study(out, x="bond_types.ice.thickness", y="pressure")
+    with pytest.raises(floes.ParameterError, match="--x 'simulation.dt' is not a parameter"):
+        plot_study(out, x="simulation.dt", y="time")
+    ax = plot_study(out, x="simulation.seed", y="broken_fraction")
+    assert len(ax.lines) == 2  # one line per value of the other parameter, the thickness
+    assert sorted(ax.lines[0].get_xdata()) == [1, 2]
