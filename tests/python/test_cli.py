@@ -4,11 +4,15 @@ export, prepare) and the standalone floes-sim (bitwise the same as `floes run`).
 from __future__ import annotations
 
 import os
+import queue
 import re
+import select
 import shutil
 import signal
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import h5py
@@ -21,8 +25,22 @@ from floes import cli
 ROOT = Path(__file__).resolve().parents[2]
 TENSION = ROOT / "examples" / "tension.toml"
 ENV = dict(os.environ, OMP_NUM_THREADS="1")
+WAIT = 120  # [s] the most any read of a child process may wait
 
-floes.set_num_threads(1)
+
+@pytest.fixture(autouse=True)
+def one_thread(threads):
+    threads.set(1)
+
+
+def readline_within(stream, timeout: float) -> str:
+    """One line from a child's pipe, or AssertionError after `timeout` seconds."""
+    box: queue.Queue = queue.Queue()
+    threading.Thread(target=lambda: box.put(stream.readline()), daemon=True).start()
+    try:
+        return box.get(timeout=timeout)
+    except queue.Empty:
+        raise AssertionError(f"no line from the child process within {timeout:g} s") from None
 
 
 def floes_cmd(*args, **kw) -> subprocess.CompletedProcess:
@@ -31,7 +49,7 @@ def floes_cmd(*args, **kw) -> subprocess.CompletedProcess:
         capture_output=True,
         text=True,
         env=ENV,
-        timeout=120,
+        timeout=WAIT,
         **kw,
     )
 
@@ -125,16 +143,27 @@ def test_run_on_a_terminal_shows_a_progress_bar(tmp_path):
     )
     os.close(slave)
     chunks = []
-    while True:
-        try:
-            data = os.read(master, 65536)
-        except OSError:  # EIO: the child closed the terminal
-            break
-        if not data:
-            break
-        chunks.append(data)
-    os.close(master)
-    assert p.wait(timeout=120) == 0
+    deadline = time.monotonic() + WAIT
+    try:
+        while True:
+            left = deadline - time.monotonic()
+            assert left > 0, f"the run did not close its terminal within {WAIT} s"
+            ready, _, _ = select.select([master], [], [], left)
+            if not ready:
+                continue
+            try:
+                data = os.read(master, 65536)
+            except OSError:  # EIO: the child closed the terminal
+                break
+            if not data:
+                break
+            chunks.append(data)
+        assert p.wait(timeout=WAIT) == 0
+    finally:
+        os.close(master)
+        if p.poll() is None:
+            p.kill()
+            p.wait(timeout=WAIT)
     text = re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", b"".join(chunks).decode("utf-8", "replace"))
     frames = [x for x in re.split(r"[\r\n]+", text) if x.startswith("floes run ")]
     assert frames, text
@@ -163,8 +192,10 @@ def test_run_reports_bad_input(tmp_path):
     assert r.returncode == 2 and "argument --threads: 0 is not allowed; it must be >= 1" in r.stderr
     unstable = tmp_path / "unstable.toml"
     unstable.write_text(TENSION.read_text().replace("dt = 5e-4", "dt = 5e-2"))
-    assert cli.main(["run", str(unstable), "-o", str(tmp_path / "u.h5"), "--quiet"]) == 1
-    assert "exceeds the stable time step" in (tmp_path / "u.log").read_text()
+    r = floes_cmd("run", unstable, "-o", tmp_path / "u.h5", "--quiet")
+    assert r.returncode == 1 and "exceeds the stable time step" in r.stderr
+    # refused before any file is made: no output, log or checkpoint of a run that never started
+    assert not any((tmp_path / f"u{x}").exists() for x in (".h5", ".log", ".ckpt.h5"))
 
 
 def test_ctrl_c_writes_a_checkpoint_and_the_run_resumes_bitwise(tmp_path):
@@ -183,13 +214,14 @@ def test_ctrl_c_writes_a_checkpoint_and_the_run_resumes_bitwise(tmp_path):
         env=ENV,
     )
     try:
-        first = p.stdout.readline()
+        first = readline_within(p.stdout, WAIT)
         assert first.startswith("progress:"), first
         p.send_signal(signal.SIGINT)
-        stdout, stderr = p.communicate(timeout=60)
+        stdout, stderr = p.communicate(timeout=WAIT)
     finally:
         if p.poll() is None:
             p.kill()
+            p.communicate(timeout=WAIT)
     assert p.returncode == 130, stderr
     m = re.search(
         r"floes run: interrupted at step (\d+) \(t = [\d.e+-]+ s\); checkpoint written to (\S+); "
@@ -262,9 +294,21 @@ def test_info(tmp_path, tension_run):
 
 
 @pytest.mark.parametrize("what", ["snapshot", "stress", "broken", "fsd"])
-def test_plot(tmp_path, tension_run, what):
+def test_plot(tmp_path, tension_run, what, monkeypatch):
+    """Each kind of figure draws the output's data of the frame asked for: the figure that
+    `floes plot` saves is caught and its artists compared with the output read back."""
+    import matplotlib.figure
     import matplotlib.image
+    from matplotlib.collections import EllipseCollection, LineCollection
 
+    saved = []
+    real_savefig = matplotlib.figure.Figure.savefig
+
+    def catch(fig, *args, **kw):
+        saved.append(fig)
+        return real_savefig(fig, *args, **kw)
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", catch)
     out, _ = tension_run
     fig = tmp_path / f"{what}.png"
     assert cli.main(["plot", str(out), "--what", what, "--time", "0.7", "-o", str(fig)]) == 0
@@ -272,6 +316,44 @@ def test_plot(tmp_path, tension_run, what):
     img = matplotlib.image.imread(fig)
     assert img.shape[0] > 200 and img.shape[1] > 200
     assert img[..., :3].std() > 0.05, "the figure is not blank"
+    assert len(saved) == 1
+    axes = saved[0].axes
+    traj = floes.load(out)
+    k = int(np.argmin(np.abs(traj.time - 0.7)))
+    assert traj.time[k] == pytest.approx(0.7, abs=0.03)  # frames every 0.05 s
+    if what == "snapshot":
+        ax = axes[0]
+        disks = [c for c in ax.collections if isinstance(c, EllipseCollection)]
+        lines = [c for c in ax.collections if isinstance(c, LineCollection)]
+        assert len(disks) == 1 and len(lines) == 1
+        np.testing.assert_allclose(disks[0].get_offsets(), traj.position[k])
+        fl = traj.floes_at(k)
+        np.testing.assert_array_equal(disks[0].get_array(), fl.sizes[fl.labels])
+        assert len(lines[0].get_segments()) == len(traj.bonds_at(k)) > 0
+        assert ax.get_title().startswith(f"t = {traj.time[k]:g} s: {fl.n_floes} floe")
+    elif what == "stress":
+        s = traj.observables["stress"]
+        curves = {ln.get_label(): ln for ln in axes[0].get_lines()}
+        for (i, j), name in (((0, 0), "xx"), ((1, 1), "yy"), ((0, 1), "xy")):
+            np.testing.assert_allclose(curves[f"σ_{name}"].get_xdata(), traj.time)
+            np.testing.assert_allclose(curves[f"σ_{name}"].get_ydata(), s[:, i, j] / 1e3)
+        assert np.abs(s[:, 1, 1]).max() > 0  # the tension test loads the sample along y
+        assert len(axes) >= 2  # the reaction force of the prescribed groups
+        rf = traj.observables["reaction_force/top"]
+        ys = [ln.get_ydata() for ln in axes[1].get_lines()]
+        assert any(np.allclose(y, rf[:, 1] / 1e3) for y in ys)
+    elif what == "broken":
+        got = [ln.get_ydata() for ax in axes for ln in ax.get_lines()]
+        bf = traj.observables["broken_fraction"]
+        assert bf[-1] > 0  # bonds broke in the run
+        assert any(np.allclose(y, bf) for y in got)
+        assert any(np.allclose(y, traj.observables["breaking_rate"]) for y in got)
+    else:  # fsd: rank-order of the floe areas at the frame
+        (ln,) = axes[0].get_lines()
+        areas = np.sort(traj.floes_at(k).areas)[::-1]
+        np.testing.assert_allclose(ln.get_xdata(), areas)
+        np.testing.assert_array_equal(ln.get_ydata(), np.arange(1, len(areas) + 1))
+        assert axes[0].get_xscale() == "log" and axes[0].get_yscale() == "log"
 
 
 def test_plot_and_export_errors(tmp_path, tension_run):
@@ -387,7 +469,7 @@ def test_floes_sim_gives_the_same_run_as_floes_run(tmp_path, name, tension_run):
         capture_output=True,
         text=True,
         env=ENV,
-        timeout=120,
+        timeout=WAIT,
     )
     if "built without the HDF5" in r.stderr:
         pytest.skip("floes-sim was built without HDF5")
@@ -410,17 +492,18 @@ def test_floes_sim_refuses_what_it_cannot_run(tmp_path):
     with h5py.File(tmp_path / "x.h5", "w") as f:
         f["a"] = 1
     r = subprocess.run(
-        [exe, str(tmp_path / "x.h5"), "-o", str(tmp_path / "o.h5")], capture_output=True, text=True
+        [exe, str(tmp_path / "x.h5"), "-o", str(tmp_path / "o.h5")], capture_output=True, text=True,
+        timeout=WAIT,
     )
     assert r.returncode == 2
     assert ("not a prepared case of floes" in r.stderr) or ("built without the HDF5" in r.stderr)
-    r = subprocess.run([exe, str(tmp_path / "x.h5")], capture_output=True, text=True)
+    r = subprocess.run([exe, str(tmp_path / "x.h5")], capture_output=True, text=True, timeout=WAIT)
     assert r.returncode == 2
     r = subprocess.run(
         [exe, "--benchmark", "--grains", "500", "--steps", "5", "--threads", "1"],
         capture_output=True,
         text=True,
-        timeout=60,
+        timeout=WAIT,
     )
     assert r.returncode == 0 and "grain-steps/s" in r.stdout
     # a case floes-sim cannot run: a Python function as the wind

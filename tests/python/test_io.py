@@ -172,7 +172,9 @@ def reference_states(steps: list) -> dict:
 def test_frames_at_the_right_steps_and_states(tmp_path):
     sim = bonded_sim()
     a = sim.add_output(tmp_path / "a.h5", every=7)
-    b = sim.add_output(tmp_path / "b.h5", interval=0.0123, fields=("position",))
+    with pytest.raises(floes.ParameterError, match="24.6 time steps"):  # not a whole number
+        sim.add_output(tmp_path / "b.h5", interval=0.0123, fields=("position",))
+    b = sim.add_output(tmp_path / "b.h5", interval=0.0125, fields=("position",))  # 25 steps
     sim.run(steps=30)
     sim.run(time=0.0065)  # 13 steps
     sim.run(steps=8)
@@ -180,9 +182,8 @@ def test_frames_at_the_right_steps_and_states(tmp_path):
     assert sim.step == 51
     ta, tb = floes.load(tmp_path / "a.h5"), floes.load(tmp_path / "b.h5")
     assert list(ta.step) == [0, 7, 14, 21, 28, 35, 42, 49]
-    want_b = [int(round(k * 0.0123 / 5e-4)) for k in range(3)]
-    assert list(tb.step) == want_b == [0, 25, 49]
-    assert np.allclose(tb.time, np.array(want_b) * 5e-4)
+    assert list(tb.step) == [0, 25, 50]
+    assert np.array_equal(tb.time, np.array([0, 25, 50]) * 5e-4)
     assert a.frames_written == 8 and b.frames_written == 3
     ref = reference_states(list(ta.step) + list(tb.step))
     for t in (ta, tb):

@@ -312,8 +312,8 @@ class Checkpoint:
             kind = kind.decode() if isinstance(kind, bytes) else kind
             if kind != "checkpoint":
                 what = {
-                    "output": "an output of floes (H5MD), not a checkpoint",
-                    "prepared-case": "a prepared case for floes-sim, not a checkpoint",
+                    "output": "an output of floes (H5MD), not a floes checkpoint",
+                    "prepared-case": "a prepared case for floes-sim, not a floes checkpoint",
                 }.get(kind, "an HDF5 file but not a floes checkpoint")
                 raise CheckpointError(
                     f"{self.path} is {what}; checkpoints are written by sim.checkpoint, "
