@@ -4,6 +4,8 @@
 // physics itself is tested through Simulation in tests/python/test_bonds.py.)
 #include <catch2/catch.hpp>
 
+#include "skips.h"
+
 #include "floes/Simulation.h"
 #include "floes/bond/ParallelBond.h"
 #include "floes/forcing/Simd.h"
@@ -100,6 +102,12 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
       for (int level = 0; level <= 2; ++level) {
         INFO("quasi3d " << static_cast<int>(q) << ", increment " << increment << ", variant "
                         << simd::clamp_level(level));
+        if (simd::clamp_level(level) < level) {  // this CPU lacks the variant
+          FLOES_NOT_COMPARED_HARDWARE("bond loop, instruction-set variant "
+                                      << level << " (this CPU runs at most "
+                                      << simd::clamp_level(level) << ")");
+          continue;
+        }
         Bonds v = ref0;
         const ParallelBondKernel k(v, g, box, opt.dt, q, zd, increment);
         const BondLoopArgs args{v.intact.data(), v.type.data(), &gamma, &strengths[0],

@@ -43,7 +43,9 @@ bool close(double got, double want, double scale, double rel) {
   return std::fabs(got - want) <= rel * scale;
 }
 
-void check_golden_file(const std::string& file) {
+// second = false: the first evaluation (`expected`); true: the evaluation after one step of
+// `second_dt` (`after_one_step`, with the spring histories).
+void check_golden_file(const std::string& file, bool second = false) {
   const golden::Json doc = golden::load(file);
   const golden::Json& opt = doc["options"];
   const double rel = doc["tolerance"]["rel"].number();
@@ -52,7 +54,7 @@ void check_golden_file(const std::string& file) {
   for (size_t c = 0; c < cases.size(); ++c) {
     const golden::Json& cs = cases[c];
     SimulationOptions o;
-    o.dt = opt["dt"].number();
+    o.dt = second ? opt["second_dt"].number() : opt["dt"].number();
     o.contact = opt["contact"].str;
     o.linear_stiffness = opt["linear_stiffness"].number();
     o.limit_force = cs.has("limit_force") && cs["limit_force"].boolean();
@@ -81,12 +83,15 @@ void check_golden_file(const std::string& file) {
       }
     }
     sim.ensure_forces();
+    if (second) sim.run(1);
+    const golden::Json& ref = second ? cs["after_one_step"] : cs;
     const Grains& g = sim.grains();
-    const double fs = cs["scale"]["force"].number(), ms = cs["scale"]["moment_z"].number();
+    const double fs = ref["scale"]["force"].number(), ms = ref["scale"]["moment_z"].number();
     for (size_t k = 0; k < gs.size(); ++k) {
-      const golden::Json& e = cs["expected"][k];
+      const golden::Json& e = ref["expected"][k];
       const Index i = g.index_of[k];
-      INFO(file << ": case '" << cs["name"].str << "', grain id " << k);
+      INFO(file << ": case '" << cs["name"].str << "', grain id " << k
+                << (second ? ", after one step" : ""));
       CHECK(close(g.fx[i], e["force"][0].number(), fs, rel));
       CHECK(close(g.fy[i], e["force"][1].number(), fs, rel));
       CHECK(close(g.mz[i], e["moment_z"].number(), ms, rel));
@@ -280,12 +285,15 @@ TEST_CASE("golden coefficients of the evaluator structs", "[contact][golden]") {
 
 TEST_CASE("golden pair and wall forces: linear", "[contact][golden][linear]") {
   check_golden_file("linear.json");
+  check_golden_file("linear.json", true);
 }
 TEST_CASE("golden pair and wall forces: hertz-disk", "[contact][golden][hertz-disk]") {
   check_golden_file("hertz-disk.json");
+  check_golden_file("hertz-disk.json", true);
 }
 TEST_CASE("golden pair and wall forces: hertz", "[contact][golden][hertz]") {
   check_golden_file("hertz.json");
+  check_golden_file("hertz.json", true);
 }
 
 TEST_CASE("pair forces are objective and independent of the grains' order", "[contact]") {

@@ -1,7 +1,9 @@
 // Determinism (docs/model.md §8, §9.1): bitwise-identical trajectories for 1 and 2 OpenMP threads in a
-// dense squeezed system, run(a); run(b) == run(a + b), and forces before the first step evaluated
-// without history increments.
+// dense squeezed system (every loop threaded: the parallel threshold lowered to 0), run(a); run(b)
+// == run(a + b), and forces before the first step evaluated without history increments.
 #include <catch2/catch.hpp>
+
+#include "skips.h"
 
 #include "floes/Simulation.h"
 #include "floes/io/BenchmarkCase.h"
@@ -83,10 +85,21 @@ void set_threads(int n) {
 
 }  // namespace
 
+// Loops below the parallel threshold run on one thread (docs/design.md): the comparison lowers it
+// to 0 so that every loop of these 2000-grain systems is threaded; restored however the test ends.
+struct EveryLoopParallel {
+  std::int64_t saved = parallel_min();
+  EveryLoopParallel() { parallel_min() = 0; }
+  ~EveryLoopParallel() { parallel_min() = saved; }
+};
+
 TEST_CASE("bitwise identical for 1 and 2 threads: dense squeezed systems", "[determinism]") {
 #ifndef _OPENMP
-  WARN("built without OpenMP: the thread comparison is trivial");
+  FLOES_NOT_COMPARED("built without OpenMP: one thread only, 1 and 2 threads not compared");
+  return;
 #endif
+  const EveryLoopParallel parallel;
+  REQUIRE(parallel_min() == 0);
   // (Kept small: on a busy machine libgomp's spin-waiting makes each 2-thread step slow.)
   for (const std::string packing : {"lattice", "poly"}) {
     INFO("packing " << packing);

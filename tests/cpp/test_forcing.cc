@@ -3,6 +3,8 @@
 // path against the direct path, and the heave rate against a finite difference in time.
 #include <catch2/catch.hpp>
 
+#include "skips.h"
+
 #include "floes/forcing/FastMath.h"
 #include "floes/forcing/Forcing.h"
 
@@ -354,6 +356,11 @@ TEST_CASE("every instruction-set variant of the wave kernels gives identical bit
         Waves w(lattice_spec(lattice, avg, 40.0, true));
         const int used = w.set_isa(level);
         CHECK(used <= level);
+        if (used < level) {  // this CPU lacks the variant: it would compare a lower one again
+          FLOES_NOT_COMPARED_HARDWARE("wave kernels, instruction-set variant " << level
+                                      << " (this CPU runs at most " << used << ")");
+          continue;
+        }
         ref.prepare(12.5);
         w.prepare(12.5);
         for (double x : {-300.0, 12.5, 4000.0}) {
@@ -462,6 +469,11 @@ TEST_CASE("every instruction-set variant of the forcing kernels gives identical 
     Grains h = g;
     Forcing F = make(level);
     INFO("variant " << F.isa());
+    if (F.isa() < level) {
+      FLOES_NOT_COMPARED_HARDWARE("forcing, instruction-set variant " << level
+                                  << " (this CPU runs at most " << F.isa() << ")");
+      continue;
+    }
     F.apply(h, 75.0);
     for (size_t i = 0; i < g.size(); ++i) {
       CHECK(h.fx[i] == ref.fx[i]);

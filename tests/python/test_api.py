@@ -4,6 +4,9 @@ message names the parameter; StabilityError and NonFiniteError; build_info; thre
 from __future__ import annotations
 
 import math
+import os
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -202,12 +205,22 @@ def overlapping_pair(dt, check_dt=True, contact="hertz-disk"):
 def test_stability_error_above_stable_dt(contact):
     sdt = overlapping_pair(1e-6, contact=contact).stable_dt()
     assert 0 < sdt < 1e-2
+    if isinstance(contact, floes.Linear):
+        # docs/model.md §8: s · 2/ω of the fastest mode of a grain against an equal grain at a
+        # 1 % overlap: translation √(k_n/m*), rotation √(k_t ℓ²/I_z*), m* = m/2, I_z* = I_z/2
+        k, nu = contact.stiffness, ICE.poisson
+        m = math.pi * ICE.density * 0.5 * 1.0**2
+        lever = (2.0 - 0.01) / 2
+        kt = k * 2 * (1 - nu) / (2 - nu)
+        w = max(math.sqrt(k / (m / 2)), math.sqrt(kt * lever**2 / (m * 1.0**2 / 4)))
+        assert sdt == pytest.approx(0.2 * 2 / w, rel=1e-9)
     sim = overlapping_pair(1.001 * sdt, contact=contact)
     with pytest.raises(floes.StabilityError, match="stable"):
         sim.run(steps=1)
     assert sim.step == 0
     ok = overlapping_pair(0.999 * sdt, contact=contact)
-    ok.run(steps=5)
+    ok.run(steps=5)  # just below the limit: accepted
+    assert ok.step == 5 and np.all(np.isfinite(ok.grains.position))
     forced = overlapping_pair(1.5 * sdt, check_dt=False, contact=contact)
     forced.run(steps=5)  # no error when the check is off
     assert forced.step == 5
@@ -247,13 +260,32 @@ def test_non_finite_error_from_an_absurd_time_step():
 
 
 # ---------------------------------------------------------------------------- info, state
-def test_build_info():
+def test_build_info(threads):
+    """build_info describes this build: its version, whether threads work, the compiler, the
+    instruction-set variant in use and the best this CPU supports."""
     info = floes.build_info()
-    assert {"version", "openmp", "max_threads", "compiler"} <= set(info)
+    assert {"version", "openmp", "max_threads", "compiler", "simd", "simd_supported"} <= set(info)
     assert info["version"] == floes.__version__
     assert isinstance(info["openmp"], bool)
     assert isinstance(info["max_threads"], int) and info["max_threads"] >= 1
-    assert isinstance(info["compiler"], str) and info["compiler"]
+    assert re.match(r"(GNU|Clang|AppleClang|IntelLLVM|MSVC) \d+\.\d+", info["compiler"]), info
+    # OpenMP: the thread count is what set_num_threads asked for; without it, always 1
+    threads.set(3)
+    assert floes.build_info()["max_threads"] == (3 if info["openmp"] else 1)
+    assert floes.get_num_threads() == floes.build_info()["max_threads"]
+    # the variant in use is at most the best the CPU supports (FLOES_SIMD may lower it)
+    levels = ("generic", "avx2", "avx512")
+    assert info["simd"] in levels and info["simd_supported"] in levels
+    assert levels.index(info["simd"]) <= levels.index(info["simd_supported"])
+    cpuinfo = Path("/proc/cpuinfo")
+    flags = re.search(r"^flags\s*:(.*)$", cpuinfo.read_text(), re.M) if cpuinfo.exists() else None
+    if flags and info["compiler"].startswith("GNU"):  # x86-64 Linux, variants built (GCC only)
+        f = set(flags.group(1).split())
+        best = ("avx512" if {"avx2", "fma", "avx512f", "avx512dq"} <= f
+                else "avx2" if {"avx2", "fma"} <= f else "generic")
+        assert info["simd_supported"] == best
+        if os.environ.get("FLOES_SIMD", "") == "":
+            assert info["simd"] == best
 
 
 def test_thread_count_round_trip(restore_threads):

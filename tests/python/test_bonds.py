@@ -42,10 +42,31 @@ def geometry(bt, r1=R, r2=R):
 
 
 def test_bond_geometry_table1_numbers():
-    g = geometry(bond_type())
-    assert g["S"] == pytest.approx(100.0)  # 2 R h
-    assert g["kn"] == pytest.approx(6e9 / 80.0)
-    assert g["Iz"] == pytest.approx(2 * 50.0**3 / 3)
+    """Table 1's bond between two 50 m grains, as floes builds it: S = 2Rh = 100 m², k_n = E_b/b
+    = 6e9/80 Pa/m, k_t = k_n/2.5, I_x = h³R/6 = 50/6 m⁴, I_z = 2hR³/3 = 2·50³/3 m⁴, J = I_x + I_z
+    (Eqs. 11-13; numbers written out, not from a helper). One step of each prescribed relative
+    motion gives the increment k·(section)·Δt·rate of Eqs. 14-17."""
+    S, kn, Ix, Iz = 100.0, 6e9 / 80.0, 50.0 / 6.0, 2 * 50.0**3 / 3.0
+    kt, J = kn / 2.5, Ix + Iz
+    strong = dict(tensile_strength=1e12, compressive_strength=1e12, shear_strength=1e12)
+    v, w, dt = 1e-3, 1e-5, 5e-4
+    got = {}
+    for name, vel, om in (("stretch", (v, 0.0), (0.0, 0.0, 0.0)),
+                          ("slide", (0.0, v), (0.0, 0.0, 0.0)),
+                          ("twist", (0.0, 0.0), (w, 0.0, 0.0)),
+                          ("bend out", (0.0, 0.0), (0.0, w, 0.0)),
+                          ("bend in", (0.0, 0.0), (0.0, 0.0, w))):
+        sim = pair(bond_type(**strong), dt=dt)
+        sim.prescribe_motion([1], velocity=vel, omega=om)
+        sim.run(steps=1)
+        got[name] = sim.bonds
+    assert got["stretch"]["normal_force"][0] == pytest.approx(-kn * S * dt * v, rel=1e-12)
+    assert got["slide"]["shear_force"][0] == pytest.approx(kt * S * dt * v, rel=1e-9)
+    assert got["twist"]["twist"][0] == pytest.approx(kt * J * dt * w, rel=1e-12)
+    assert got["bend out"]["bend_horizontal"][0] == pytest.approx(kn * Ix * dt * w, rel=1e-12)
+    assert got["bend in"]["bend_vertical"][0] == pytest.approx(kn * Iz * dt * w, rel=1e-12)
+    # the in-plane rotation of j also slides its bond point: f_t = k_t S Δt (−ℓ_j ω), ℓ_j = 50 m
+    assert got["bend in"]["shear_force"][0] == pytest.approx(-kt * S * dt * 50.0 * w, rel=1e-9)
 
 
 def test_axial_stiffness_from_small_stretch():
@@ -250,17 +271,16 @@ def test_momentum_conserved_with_bonds_and_contacts():
     assert abs(sim.angular_momentum(origin=(100.0, 50.0)) - L0) < 1e-11 * scale_L
 
 
-def test_bitwise_determinism_one_and_two_threads_with_bonds():
+def test_bitwise_determinism_one_and_two_threads_with_bonds(threads):
+    threads.parallel()  # thread even these small loops
     res = []
-    floes._core.set_parallel_threshold(0)  # thread even these small loops
-    for threads in (1, 2):
-        floes.set_num_threads(threads)
+    for n in (1, 2):
+        threads.set(n)
         sim = _bonded_cluster()
         sim.run(steps=1500)
         res.append((sim.grains.position.copy(), sim.grains.omega.copy(), sim.bonds["normal_force"].copy(),
                     sim.failures["time"].copy()))
-    floes.set_num_threads(2)
-    floes._core.set_parallel_threshold(2048)
+    assert len(res[0][3]) > 0  # bonds broke: the failure path ran threaded too
     for a, b in zip(res[0], res[1]):
         assert np.array_equal(a, b)
 
@@ -403,10 +423,26 @@ def test_broken_fraction_and_breaking_rate():
 
 
 def test_grains_added_after_a_run_with_bonds():
-    """Adding grains between runs (the bond gather lists grow with them)."""
-    sim = pair(bond_type(tensile_strength=1e9))
+    """Adding grains between runs (the bond gather lists grow with them): a grain added beside a
+    bonded pair and bonded to it pulls on it through the new bond, and the middle grain's force
+    is the sum of its two bonds' (Eq. 18: −f_n n on i, +f_n n on j)."""
+    bt = bond_type(tensile_strength=1e9)
+    sim = pair(bt)
     sim.run(steps=5)
-    sim.add_grains(position=[[500.0, 500.0]], radius=[R], thickness=H, material=ICE)
-    sim.add_bonds(i=[1], j=[2], bond_type=bond_type(tensile_strength=1e9))
-    sim.run(steps=5)
-    assert sim.bond_count() == 2 and np.all(np.isfinite(sim.grains.position))
+    assert sim.bonds["normal_force"][0] == 0.0  # nothing moved yet
+    sim.add_grains(position=[[4 * R + 1e-6, 0.0]], radius=[R], thickness=H, material=ICE)
+    assert sim.add_bonds(i=[1], j=[2], bond_type=bt) == 1
+    v = 1e-3
+    sim.prescribe_motion([2], velocity=(v, 0.0), omega=0.0)
+    sim.run(steps=200)
+    b = sim.bonds
+    assert sim.bond_count() == 2 and list(zip(b["i"], b["j"])) == [(0, 1), (1, 2)]
+    f01, f12 = b["normal_force"]
+    assert f12 < 0 and f01 < 0  # both stretched: the new grain pulls the pair through grain 1
+    g = geometry(bt)
+    # the new bond's stretch rate is at most v: |f_12| <= k_n S v t
+    assert -f12 <= g["kn"] * g["S"] * v * 200 * 5e-4 * (1 + 1e-12)
+    # the middle grain (j of bond 0-1, i of bond 1-2) feels both bonds along x
+    assert sim.grains.force[1, 0] == pytest.approx(f01 - f12, rel=1e-9, abs=1e-9 * abs(f12))
+    assert sim.group_force([2])[0] == pytest.approx(f12, rel=1e-9)
+    assert np.all(np.isfinite(sim.grains.position))

@@ -18,7 +18,9 @@ from floes.config import Case, CaseError
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "examples").glob("*.toml"))
 
-floes.set_num_threads(1)
+@pytest.fixture(autouse=True)
+def one_thread(threads):
+    threads.set(1)  # small systems: a thread team costs more than the work
 
 BASE = """
 [simulation]

@@ -1,5 +1,5 @@
-"""Determinism (docs/model.md §8, §9.1): bitwise-identical results for 1 and 2 threads, and
-run(a); run(b) bitwise equal to run(a + b)."""
+"""Determinism (docs/model.md §8, §9.1): bitwise-identical results for 1 and 2 threads (every loop
+threaded: the parallel threshold lowered to 0), and run(a); run(b) bitwise equal to run(a + b)."""
 
 from __future__ import annotations
 
@@ -45,14 +45,14 @@ def assert_bitwise(a, b):
         assert a[k].tobytes() == b[k].tobytes(), k
 
 
-@pytest.mark.skipif(not floes.build_info()["openmp"], reason="built without OpenMP")
 @pytest.mark.parametrize("contact", ["hertz-disk", floes.Linear(stiffness=1e7)],
                          ids=["hertz-disk", "linear"])
-def test_one_and_two_threads_bitwise(restore_threads, contact):
+def test_one_and_two_threads_bitwise(threads, contact):
+    threads.parallel()  # 900 grains: below the default threshold every loop would be serial
     runs = []
-    for threads in (1, 2):
-        floes.set_num_threads(threads)
-        assert floes.get_num_threads() == threads
+    for n in (1, 2):
+        threads.set(n)
+        assert floes.get_num_threads() == n
         sim = squeezed_pack(contact=contact)
         sim.run(steps=300)
         assert sim.contact_count() > 2 * sim.n_grains

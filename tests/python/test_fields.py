@@ -7,7 +7,12 @@ import numpy as np
 import pytest
 from floes.fields import Function, Grid
 
-xr = pytest.importorskip("xarray")
+
+
+@pytest.fixture
+def xr():
+    """xarray, for the tests that read data sets (the others run without it)."""
+    return pytest.importorskip("xarray")
 
 
 def axes():
@@ -62,6 +67,8 @@ def test_nan_in_a_grid_is_named():
 
 
 def dataset(time_kind="datetime", transpose=False, units="m"):
+    import xarray as xr
+
     x, y, t, u, v = axes()
     if time_kind == "datetime":
         tc = np.datetime64("2024-03-01T00:00:00") + (t * 1e9).astype("timedelta64[ns]")
@@ -89,7 +96,7 @@ def dataset(time_kind="datetime", transpose=False, units="m"):
 @pytest.mark.parametrize(
     "kw", [dict(), dict(transpose=True), dict(time_kind="hours"), dict(units="km")]
 )
-def test_from_xarray_matches_arrays(kw):
+def test_from_xarray_matches_arrays(kw, xr):
     x, y, t, u, v = axes()
     ref = Grid(x=x, y=y, t=t, u=u, v=v)
     g = Grid.from_xarray(dataset(**kw), u="uo", v="vo")
@@ -99,7 +106,7 @@ def test_from_xarray_matches_arrays(kw):
     np.testing.assert_allclose(g.data, ref.data, rtol=1e-13, atol=1e-15)
 
 
-def test_netcdf_round_trip_gives_the_same_forces(tmp_path):
+def test_netcdf_round_trip_gives_the_same_forces(tmp_path, xr):
     pytest.importorskip("netCDF4")
     path = tmp_path / "current.nc"
     dataset().to_netcdf(path)
@@ -123,7 +130,7 @@ def test_netcdf_round_trip_gives_the_same_forces(tmp_path):
     assert late.extent()["t"] == (-3600.0, 3600.0)
 
 
-def test_from_xarray_refuses_what_it_cannot_use():
+def test_from_xarray_refuses_what_it_cannot_use(xr):
     ds = dataset()
     with pytest.raises(floes.ParameterError, match="'wo' is not in the data set"):
         Grid.from_xarray(ds, u="wo", v="vo")
@@ -149,7 +156,7 @@ def test_from_xarray_refuses_what_it_cannot_use():
         Grid.from_xarray(ds.rename(lon_index="a").drop_vars("a"), u="uo", v="vo")
 
 
-def test_float32_coordinates_pass_the_uniformity_test():
+def test_float32_coordinates_pass_the_uniformity_test(xr):
     x = (np.arange(200) * 0.1 + 1000.0).astype(np.float32)  # round-off of float32 spacing
     y = np.arange(3, dtype=np.float32)
     ds = xr.Dataset(

@@ -18,8 +18,8 @@ R, H = 10.0, 1.0  # grain radius and thickness [m]
 
 
 @pytest.fixture(autouse=True)
-def one_thread(restore_threads):
-    floes.set_num_threads(1)  # lone grains: a thread team costs more than the work
+def one_thread(threads):
+    threads.set(1)  # lone grains: a thread team costs more than the work
 
 
 def lone(
@@ -358,7 +358,7 @@ def test_bad_constant_fields():
 
 
 def _all_forcing_sim(waves):
-    n_side = 26  # 676 grains: above the core's threshold for a parallel forcing loop
+    n_side = 26  # 676 grains (the test lowers the parallel threshold to thread every loop)
     r = 10.0
     i, j = np.meshgrid(np.arange(n_side), np.arange(n_side))
     pos = np.c_[
@@ -386,7 +386,8 @@ def _all_forcing_sim(waves):
 
 
 @pytest.mark.parametrize("kind", ["jonswap", "regular-disk"])
-def test_bitwise_identical_for_1_and_2_threads_with_all_forcing(kind):
+def test_bitwise_identical_for_1_and_2_threads_with_all_forcing(kind, threads):
+    threads.parallel()  # 676 grains: below the default threshold every loop would be serial
     if kind == "jonswap":
         waves = floes.Waves.jonswap(hs=2.0, tp=8.0, n_frequencies=6, n_directions=4, seed=5)
     else:
@@ -400,8 +401,8 @@ def test_bitwise_identical_for_1_and_2_threads_with_all_forcing(kind):
             depth=50.0,
         )
     out = []
-    for threads in (1, 2):
-        floes.set_num_threads(threads)
+    for n in (1, 2):
+        threads.set(n)
         sim = _all_forcing_sim(waves)
         sim.run(steps=30)
         g = sim.grains
@@ -448,35 +449,50 @@ np.savez(sys.argv[1], **out)
 """
 
 
-def test_bitwise_identical_for_every_instruction_set_variant(tmp_path):
-    """The forcing kernels exist per instruction set (docs/design.md); a whole run gives the same
-    bits with each, chosen by FLOES_SIMD in a fresh process (the choice is made once)."""
+LEVELS = ("generic", "avx2", "avx512")
+
+
+def _variant_run(directory, variant):
+    """The run of _VARIANT_SCRIPT in a fresh process with FLOES_SIMD=variant (the choice is made
+    once per process)."""
     import os
     import subprocess
     import sys
     from pathlib import Path
 
-    script = tmp_path / "variant.py"
+    script = directory / "variant.py"
     script.write_text(_VARIANT_SCRIPT)
-    results = {}
-    for variant in ("generic", "avx2", "avx512"):
-        out = tmp_path / f"{variant}.npz"
-        env = dict(os.environ, FLOES_SIMD=variant)
-        subprocess.run(
-            [sys.executable, str(script), str(out), str(Path(__file__).parent)],
-            env=env,
-            check=True,
-        )
-        results[variant] = dict(np.load(out))
-    ref = results["generic"]
+    out = directory / f"{variant}.npz"
+    subprocess.run(
+        [sys.executable, str(script), str(out), str(Path(__file__).parent)],
+        env=dict(os.environ, FLOES_SIMD=variant),
+        check=True,
+        timeout=300,
+    )
+    return dict(np.load(out))
+
+
+@pytest.fixture(scope="module")
+def generic_run(tmp_path_factory):
+    return _variant_run(tmp_path_factory.mktemp("generic"), "generic")
+
+
+@pytest.mark.parametrize("variant", LEVELS[1:])
+def test_bitwise_identical_for_every_instruction_set_variant(tmp_path, variant, generic_run):
+    """The forcing kernels and the bond loop exist per instruction set (docs/design.md); a whole
+    run gives the same bits with each as with the baseline. A variant this CPU lacks is reported
+    as skipped (it would compare the baseline, or a lower variant, with itself)."""
+    supported = floes.build_info()["simd_supported"]
+    if LEVELS.index(variant) > LEVELS.index(supported):
+        pytest.skip(f"hardware: this CPU lacks {variant} (it runs at most {supported}): "
+                    f"{variant} not compared with the baseline")
+    ref = generic_run
+    assert ref["simd"][0] == "generic"
     assert np.abs(ref["all_tilt"]).max() > 0 and np.abs(ref["bonded_tilt"]).max() > 0
     assert ref["broken"][0] > 0
-    supported = floes.build_info()["simd_supported"]
-    levels = ("generic", "avx2", "avx512")
-    for variant in levels[1:]:
-        used = levels[min(levels.index(variant), levels.index(supported))]
-        assert results[variant]["simd"][0] == used  # FLOES_SIMD took effect
-        for k in ref:
-            if k == "simd":
-                continue
-            np.testing.assert_array_equal(results[variant][k], ref[k], err_msg=f"{variant}: {k}")
+    got = _variant_run(tmp_path, variant)
+    assert got["simd"][0] == variant  # FLOES_SIMD took effect
+    for k in ref:
+        if k == "simd":
+            continue
+        np.testing.assert_array_equal(got[k], ref[k], err_msg=f"{variant}: {k}")

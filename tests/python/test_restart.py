@@ -14,7 +14,9 @@ import floes
 from floes.io import CheckpointError
 from test_io import bonded_sim
 
-floes.set_num_threads(1)
+@pytest.fixture(autouse=True)
+def one_thread(threads):
+    threads.set(1)  # small systems: a thread team costs more than the work
 
 
 def assert_same_state(a: floes.Simulation, b: floes.Simulation) -> None:

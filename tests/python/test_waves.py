@@ -25,8 +25,8 @@ DRAG = dict(
 
 
 @pytest.fixture(autouse=True)
-def one_thread(restore_threads):
-    floes.set_num_threads(1)
+def one_thread(threads):
+    threads.set(1)  # lone grains: a thread team costs more than the work
 
 
 def lone(r, h=1.0, dt=0.02, position=(0.0, 0.0)):
