@@ -88,6 +88,8 @@ class ForcingMixin:
             ("form_water", form_water),
         ):
             p[name] = v.number(name, val, lo=0.0)
+        if self._forcing_state()["drag"] == p:
+            return  # the same drag: nothing changes (see _unchanged)
         self._cpp.forcing_set_drag(
             p["air_density"],
             p["water_density"],
@@ -106,7 +108,21 @@ class ForcingMixin:
         self._forcing_changed()
 
     # ------------------------------------------------------------------ fields
+    def _unchanged(self, key: str, value: Any) -> bool:
+        """Is `value` what forcing `key` already is? Setting a forcing makes the core re-evaluate
+        the forces of the next step from the current state (they were computed with the
+        half-step velocities), so setting the same forcing again between runs must not touch the
+        core: ``run(a); set_wind(same); run(b)`` is ``run(a + b)`` bit for bit."""
+        current = self._forcing_state().get(key)
+        if current is None or value is None:
+            return current is None and value is None
+        if isinstance(value, (tuple, float)) or isinstance(current, (tuple, float)):
+            return type(current) is type(value) and current == value
+        return current is value
+
     def _set_field(self, which: str, value: Any, components: int, unit: str) -> None:
+        if value is None and self._unchanged(which, None):
+            return
         if value is None:
             self._cpp.forcing_clear_field(which)
             kind = None
@@ -143,8 +159,10 @@ class ForcingMixin:
                     )
                 a = v.array(which, value, (2,), unit)
                 vals = [float(a[0]), float(a[1])]
-            self._cpp.forcing_set_constant(which, vals)
             kind = tuple(vals) if components == 2 else vals[0]
+            if self._unchanged(which, kind):
+                return
+            self._cpp.forcing_set_constant(which, vals)
         self._forcing_state()["latitude" if which == "latitude" else which] = kind
         self._forcing_changed()
 
@@ -183,6 +201,13 @@ class ForcingMixin:
         Args:
             waves (Waves | None): see :class:`floes.Waves` and :meth:`floes.Waves.jonswap`.
         """
+        current = self._forcing_state()["waves"]
+        if waves is current or (
+            isinstance(waves, Waves)
+            and isinstance(current, Waves)
+            and _same_args(waves._args(), current._args())
+        ):
+            return  # the same waves: nothing changes (see _unchanged)
         if waves is None:
             self._cpp.forcing_clear_waves()
         elif not isinstance(waves, Waves):
@@ -223,6 +248,18 @@ class ForcingMixin:
     def forcing(self) -> dict:
         """What forcing is set: {"drag": dict | None, "wind", "current", "latitude", "waves"}."""
         return dict(self._forcing_state())
+
+
+def _same_args(a: tuple, b: tuple) -> bool:
+    if len(a) != len(b):
+        return False
+    for x, y in zip(a, b):
+        if isinstance(x, np.ndarray) or isinstance(y, np.ndarray):
+            if not (np.shape(x) == np.shape(y) and np.array_equal(x, y)):
+                return False
+        elif x != y:
+            return False
+    return True
 
 
 def _check_latitude(values: np.ndarray, what: str) -> None:
