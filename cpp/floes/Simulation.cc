@@ -3,6 +3,7 @@
 #include "floes/forcing/Simd.h"
 
 #include "floes/bond/ParallelBond.h"
+#include "floes/neighbor/SpatialSort.h"
 
 #include <algorithm>
 #include <limits>
@@ -74,17 +75,6 @@ void Simulation::set_num_threads(int n) {
 
 // ---------------------------------------------------------------- neighbour lists
 
-namespace {
-std::uint32_t spread_bits(std::uint32_t v) {  // 16 bits -> every other bit of 32
-  v &= 0xffff;
-  v = (v | (v << 8)) & 0x00ff00ff;
-  v = (v | (v << 4)) & 0x0f0f0f0f;
-  v = (v | (v << 2)) & 0x33333333;
-  v = (v | (v << 1)) & 0x55555555;
-  return v;
-}
-}  // namespace
-
 void Simulation::rebuild_lists(bool force_sort) {
   const size_t n = grains_.size();
   double rmax = 0.0;
@@ -103,26 +93,7 @@ void Simulation::rebuild_lists(bool force_sort) {
   const HistoryTable whist = verlet_.wall_history(grains_);
 
   if (n > 1 && (force_sort || verlet_.builds % static_cast<size_t>(opt_.sort_every) == 0)) {
-    double lo[2] = {grains_.x[0], grains_.y[0]}, hi[2] = {lo[0], lo[1]};
-    for (size_t i = 0; i < n; ++i) {
-      lo[0] = std::min(lo[0], grains_.x[i]);
-      hi[0] = std::max(hi[0], grains_.x[i]);
-      lo[1] = std::min(lo[1], grains_.y[i]);
-      hi[1] = std::max(hi[1], grains_.y[i]);
-    }
-    std::vector<std::uint64_t> key(n);
-    for (size_t i = 0; i < n; ++i) {
-      const double sx = hi[0] > lo[0] ? (grains_.x[i] - lo[0]) / (hi[0] - lo[0]) : 0.0;
-      const double sy = hi[1] > lo[1] ? (grains_.y[i] - lo[1]) / (hi[1] - lo[1]) : 0.0;
-      const auto qx = static_cast<std::uint32_t>(std::min(65535.0, sx * 65535.0));
-      const auto qy = static_cast<std::uint32_t>(std::min(65535.0, sy * 65535.0));
-      key[i] = (static_cast<std::uint64_t>(spread_bits(qx) | (spread_bits(qy) << 1)) << 32) |
-               static_cast<std::uint64_t>(grains_.id[i]);
-    }
-    std::vector<Index> order(n);
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](Index a, Index b) { return key[a] < key[b]; });
-    grains_.permute(order);
+    grains_.permute(morton_order(grains_));
     bonds_dirty_ = true;
   }
   cells_.build(grains_, box_, cutoff);
