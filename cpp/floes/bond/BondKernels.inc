@@ -1,8 +1,9 @@
 // The bond loop (see ParallelBond.h: bond_range), compiled once per instruction set by
 // ParallelBond.cc through SimdVariants.inc (see forcing/Simd.h), inside a namespace named
-// FLOES_ISA. Eqs. 14-21 written without branches, so that the compiler vectorises the loop
-// across bonds (gathers of the grains' states); elementwise IEEE operations only, so every bond
-// gets the same bits on every variant. Broken bonds keep their stored values. The failure mode
+// FLOES_ISA. Eqs. 14-21 written without branches (Eqs. 19-21: bond_stress(), shared with the
+// failure classification), so that the compiler vectorises the loop across bonds (gathers of
+// the grains' states); elementwise IEEE operations only, so every bond gets the same bits on
+// every variant. Broken bonds keep their stored values. The failure mode
 // of a bond whose stress exceeds a strength is left to the caller (flag kClassify): rare.
 // NOLINT(build/header_guard): meant to be included several times.
 
@@ -125,14 +126,9 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     omjx_[p] = on ? nmjx : omjx;
     omjy_[p] = on ? nmjy : omjy;
     omjz_[p] = on ? nmjz : omjz;
-    // Eqs. 19-21 as bond_stress(), then the test of Eq. 22 (the mode: the caller)
-    const double invS = invS_[p];
-    const double tau = std::sqrt(ft * ft + fz * fz) * invS + std::fabs(mtw) * RJ[p];
-    const double bend = std::fabs(mbt) * hIx[p] + std::fabs(mbz) * RIz[p];
-    const double sigma_t = -fn * invS + bend;
-    const double sigma_c = fn * invS + bend;
-    const int over = (sigma_t > st[ty]) | (sigma_c > sc[ty]) |
-                     (tau > ss[ty]);
+    // Eqs. 19-21, then the test of Eq. 22 (the mode: the caller, classify_failures())
+    const BondStress sig = bond_stress(invS_[p], RJ[p], hIx[p], RIz[p], fn, ft, fz, mtw, mbt, mbz);
+    const int over = exceeds_strength(sig, st[ty], sc[ty], ss[ty]);
     const int flag = on ? over : 0;
     const std::int8_t ofail = failing[p];
     failing[p] = on ? static_cast<std::int8_t>(flag ? kClassify : 0) : ofail;

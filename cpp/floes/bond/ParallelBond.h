@@ -4,6 +4,7 @@
 #pragma once
 
 #include "floes/bond/BondType.h"
+#include "floes/forcing/Simd.h"  // FLOES_ALWAYS_INLINE
 #include "floes/state/Bonds.h"
 #include "floes/state/Box.h"
 #include "floes/state/Grains.h"
@@ -36,9 +37,12 @@ struct BondStress {
 };
 
 /// Eqs. 19-21 from a bond's section constants 1/S, R/J, h/I_x, R/I_z (out-of-plane bending
-/// lever h as printed).
-inline BondStress bond_stress(double invS, double RJ, double hIx, double RIz, double fn, double ft,
-                              double fz, double mtw, double mbt, double mbz) {
+/// lever h as printed). The one definition for the vectorised bond loop (BondKernels.inc, inlined
+/// into every instruction-set variant) and the failure classification: branch-free, elementwise
+/// IEEE operations, so both get the same bits.
+FLOES_ALWAYS_INLINE BondStress bond_stress(double invS, double RJ, double hIx, double RIz,
+                                           double fn, double ft, double fz, double mtw, double mbt,
+                                           double mbz) {
   BondStress s;
   s.tau = std::sqrt(ft * ft + fz * fz) * invS + std::fabs(mtw) * RJ;  // Eq. 19
   const double bend = std::fabs(mbt) * hIx + std::fabs(mbz) * RIz;
@@ -47,10 +51,15 @@ inline BondStress bond_stress(double invS, double RJ, double hIx, double RIz, do
   return s;
 }
 
+/// Eq. 22's test: nonzero if a stress exceeds its strength [Pa] (branch-free, for the loop).
+FLOES_ALWAYS_INLINE int exceeds_strength(const BondStress& s, double tensile, double compressive,
+                                         double shear) {
+  return (s.sigma_t > tensile) | (s.sigma_c > compressive) | (s.tau > shear);
+}
+
 /// Eq. 22: the failure mode by the largest stress/strength ratio (None if intact).
 inline FailureMode failure_mode(const BondType& t, const BondStress& s) {
-  if (!(s.sigma_t > t.tensile_strength || s.sigma_c > t.compressive_strength ||
-        s.tau > t.shear_strength))
+  if (!exceeds_strength(s, t.tensile_strength, t.compressive_strength, t.shear_strength))
     return FailureMode::None;  // the common case: no division
   const double rt = s.sigma_t / t.tensile_strength, rc = s.sigma_c / t.compressive_strength,
                rs = s.tau / t.shear_strength;
@@ -76,7 +85,6 @@ struct ParallelBond {
     B.RIz[p] = q.R / q.Iz;
     B.lfrac[p] = g.r[i] / (g.r[i] + g.r[j]);
   }
-
 };
 
 /// The arrays of a step's bond evaluation: raw pointers taken once, so that the per-bond work
