@@ -184,6 +184,45 @@ def test_study_file_errors(tmp_path):
     assert case.output.path == "out.h5" and case.checkpoint.at_end
 
 
+def test_builtin_metrics_definitions():
+    """The built-in metrics of a hand-made trajectory: 3 frames (the last at step 20), 5 bonds (one
+    made at step 20, one after the last frame), two broken by step 20 (tension, shear), one more
+    after; floes of 11, 10, 3 and 1 grains."""
+    from types import SimpleNamespace
+
+    from floes.io import Table
+    from floes.study.metrics import builtin_metrics
+
+    bonds = Table(
+        i=np.arange(5), j=np.arange(5) + 1, created=np.array([0.0, 0.0, 0.0, 0.02, 0.03]),
+        failure_time=np.array([0.01, 0.02, np.nan, 0.05, np.nan]),
+    )  # fmt: skip
+    traj = SimpleNamespace(
+        path="fake.h5", n_frames=3, dt=1e-3, step=np.array([0, 10, 20]),
+        time=np.array([0.0, 0.01, 0.02]), bonds=bonds, fields=["position"],
+        failures=Table(time=np.array([0.01, 0.02, 0.05]), mode=np.array([1, 3, 2], dtype=np.int8)),
+        bonds_at=lambda k: Table(i=np.array([2, 3])),  # intact at the last frame: bonds 2 and 3
+        floes_at=lambda k: SimpleNamespace(n_floes=4, sizes=np.array([11, 10, 3, 1])),
+        observables={
+            "reaction_force/top": np.array([[3.0, 4.0], [0.0, -6.0], [1.0, 1.0]]),
+            "stress": np.array([np.diag([1.0, -2.0]), np.diag([-5.0, 1.0]), [[0, 3.0], [3.0, 0]]]),
+            "bond_count": np.array([3, 2, 2]),
+        },
+    )  # fmt: skip
+    m = builtin_metrics(traj)
+    assert (m["steps"], m["time"]) == (20, 0.02)
+    assert (m["bonds_made"], m["bonds_intact"], m["broken_fraction"]) == (4, 2, 0.5)
+    # failures up to the last frame (t = 0.02 s) by mode: 1 tension, 3 shear
+    assert (m["failures_tension"], m["failures_compression"], m["failures_shear"]) == (1, 0, 1)
+    assert (m["floe_count"], m["largest_floe"], m["floes_over_10"]) == (4, 11, 1)
+    assert (m["reaction_force_top_peak"], m["reaction_force_top_peak_time"]) == (6.0, 0.01)
+    assert (m["stress_xx_peak"], m["stress_xx_peak_time"]) == (5.0, 0.01)
+    assert (m["stress_yy_peak"], m["stress_yy_peak_time"]) == (2.0, 0.0)
+    assert (m["stress_xy_peak"], m["stress_xy_peak_time"]) == (3.0, 0.02)
+    assert (m["bond_count_peak"], m["bond_count_peak_time"]) == (3.0, 0.0)
+    assert "stress_yx_peak" not in m  # the tensor is symmetric: xx, xy, yy
+
+
 # ----------------------------------------------------------------------------- a 2 x 2 study
 @pytest.fixture(scope="module")
 def grid_study(tmp_path_factory):
@@ -236,8 +275,9 @@ def test_grid_study(grid_study):
     assert ds["broken_fraction"].dims == ("bond_types.ice.thickness", "simulation.seed")
     for row in table.itertuples():
         sel = {"bond_types.ice.thickness": row[1], "simulation.seed": row[2]}
-        assert ds["broken_fraction"].sel(sel).item() == row.broken_fraction
         assert ds["key"].sel(sel).item() == row.key
+        for col in table.columns[table.columns.get_loc("wall_s"):]:  # every metric, and wall_s
+            assert same_bits(ds[col].sel(sel).item(), float(getattr(row, col))), col
 
 
 def test_point_is_floes_run_bit_for_bit(grid_study, tmp_path):

@@ -1,7 +1,8 @@
 """Runs one study point: ``python -m floes.study.point RUN_DIR --threads K``.
 
 This is ``floes run RUN_DIR/case.toml --threads K --quiet`` (the same code path, ``floes.cli.main``),
-resumed with ``--restart RUN_DIR/out.ckpt.h5`` when the point has a checkpoint, plus two guards
+resumed with ``--restart RUN_DIR/out.ckpt.h5`` when the point has a checkpoint (``--overwrite``
+when an attempt stopped before its first checkpoint left an output), plus two guards
 that make a point safe to reschedule after its Dask worker died:
 
 - an exclusive lock on RUN_DIR/.lock (``fcntl.flock``, released by the kernel when the process
@@ -57,6 +58,8 @@ def argv_for(run_dir: Path, threads: int | None) -> list[str]:
         argv += ["--threads", str(threads)]
     if ckpt.is_file() and out.is_file():
         argv += ["--restart", str(ckpt)]
+    elif out.exists() or ckpt.exists():
+        argv += ["--overwrite"]  # a start before its first checkpoint: its own files, replaced
     return argv
 
 
