@@ -1,19 +1,22 @@
 #include "floes/Simulation.h"
 
-#include "floes/forcing/Simd.h"
-
-#include "floes/bond/ParallelBond.h"
 #include "floes/neighbor/SpatialSort.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <limits>
-#include <numeric>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
 namespace floes {
+
+namespace {
+Quasi3D quasi3d_of(const std::string& name) {
+  return name == "design" ? Quasi3D::Design : name == "heave" ? Quasi3D::Heave : Quasi3D::Planar;
+}
+}  // namespace
 
 void SimulationOptions::validate() const {
   require_positive(dt, "dt", "s");
@@ -27,13 +30,37 @@ void SimulationOptions::validate() const {
 }
 
 Simulation::Simulation(const SimulationOptions& options, const Box& box)
-    : opt_(options), box_(box), model_(make_contact_model(options.contact, options.linear_stiffness)) {
+    : opt_(options),
+      box_(box),
+      model_(make_contact_model(options.contact, options.linear_stiffness)),
+      bonds_(grains_, box_, forcing_.forcing(), rng_, quasi3d_of(options.quasi3d)) {
   opt_.validate();
   box_.validate();
-  q3d_ = opt_.quasi3d == "design" ? Quasi3D::Design
-         : opt_.quasi3d == "heave" ? Quasi3D::Heave
-                                   : Quasi3D::Planar;
   rng_.state = opt_.seed;
+  ContactComponents cc = make_contact_components(model_, verlet_, walls_, materials_, opt_.limit_force);
+  contacts_ = std::move(cc.grains);
+  wall_contacts_ = std::move(cc.walls);
+  components_ = {contacts_.get(), wall_contacts_.get(), &bonds_, &forcing_};
+}
+
+ForceComponent& Simulation::add_force(std::unique_ptr<ForceComponent> c) {
+  require(c != nullptr, "add_force: no component given");
+  ForceComponent* p = c.get();
+  added_.push_back(std::move(c));
+  auto first_external = std::find_if(components_.begin(), components_.end(), [](ForceComponent* q) {
+    return q->kind() == ForceKind::External;
+  });
+  if (p->kind() == ForceKind::External)
+    components_.push_back(p);
+  else
+    components_.insert(first_external, p);
+  p->storage_changed();
+  invalidate();
+  return *p;
+}
+
+void Simulation::storage_changed() {
+  for (ForceComponent* c : components_) c->storage_changed();
 }
 
 Id Simulation::add_grain(double x, double y, double r, double h, int material, double vx, double vy,
@@ -52,7 +79,7 @@ Id Simulation::add_grain(double x, double y, double r, double h, int material, d
   const Id id = grains_.add(x, y, r, h, material, materials_[material].density, vx, vy, wx, wy, wz);
   invalidate();
   lists_valid_ = false;
-  bonds_dirty_ = true;  // the bond gather lists are sized by the number of grains
+  storage_changed();  // e.g. the bond gather lists are sized by the number of grains
   return id;
 }
 
@@ -94,7 +121,7 @@ void Simulation::rebuild_lists(bool force_sort) {
 
   if (n > 1 && (force_sort || verlet_.builds % static_cast<size_t>(opt_.sort_every) == 0)) {
     grains_.permute(morton_order(grains_));
-    bonds_dirty_ = true;
+    storage_changed();
   }
   cells_.build(grains_, box_, cutoff);
   verlet_.build(grains_, box_, cells_, walls_, time(), hist, whist);
@@ -103,164 +130,43 @@ void Simulation::rebuild_lists(bool force_sort) {
 
 // ---------------------------------------------------------------- forces
 
-template <class Law>
-void Simulation::compute_contacts(const Law& law, bool increment) {
-  auto& P = verlet_.contacts;
-  const auto& g = grains_;
-  const std::int64_t np = static_cast<std::int64_t>(P.size());
-  const double dt = opt_.dt;
-  const bool limit = opt_.limit_force;
-#pragma omp parallel for schedule(static) if(np > parallel_min())
-  for (std::int64_t p = 0; p < np; ++p) {
-    const Index i = P.a[p], j = P.b[p];
-    double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
-    box_.minimum_image(dx, dy);
-    const double rsum = g.r[i] + g.r[j];
-    const double d2 = dx * dx + dy * dy;
-    if (d2 >= rsum * rsum) {
-      P.on[p] = 0;
-      P.xi[p] = 0.0;  // a contact's history ends when the disks separate
-      P.fx[p] = P.fy[p] = P.ta[p] = P.tb[p] = 0.0;
-      continue;
-    }
-    const double d = std::sqrt(d2);
-    const double nx = dx / d, ny = dy / d;  // unit normal from i to j
-    const double tx = -ny, ty = nx;         // t = z x n
-    const double li = d * g.r[i] / rsum, lj = d * g.r[j] / rsum;  // lever arms (docs/model.md §2)
-    const double rvx = g.vx[j] - g.vx[i], rvy = g.vy[j] - g.vy[i];
-    const double vn = rvx * nx + rvy * ny;
-    const double vt = rvx * tx + rvy * ty - (li * g.wz[i] + lj * g.wz[j]);
-    ContactGeometry geo;
-    geo.delta = rsum - d;
-    geo.Rstar = g.r[i] * g.r[j] / rsum;
-    geo.mstar = g.m[i] * g.m[j] / (g.m[i] + g.m[j]);
-    geo.hc = g.h[i] + g.h[j];  // DESIgn passes the sum (docs/model.md §3)
-    const PairMaterial& pm = materials_.pair(g.material[i], g.material[j]);
-    const ContactCoefficients c = law.coefficients(geo, pm);
-    const ContactForce f = resolve(c, geo.delta, vn, vt, pm.mu, dt, increment, limit, P.xi[p]);
-    P.on[p] = 1;
-    P.fx[p] = -f.fn * nx + f.ft * tx;
-    P.fy[p] = -f.fn * ny + f.ft * ty;
-    P.ta[p] = li * f.ft;  // M = l n x F_t (z only), the same sign on both grains
-    P.tb[p] = lj * f.ft;
-  }
-}
-
-template <class Law>
-void Simulation::compute_wall_contacts(const Law& law, bool increment) {
-  auto& W = verlet_.wall_pairs;
-  const auto& g = grains_;
-  const std::int64_t np = static_cast<std::int64_t>(W.size());
-  const double dt = opt_.dt, t = time();
-  const bool limit = opt_.limit_force;
-#pragma omp parallel for schedule(static) if(np > parallel_min())
-  for (std::int64_t p = 0; p < np; ++p) {
-    const Index i = W.grain[p];
-    const Wall& wall = walls_[W.wall[p]];
-    const Vec2 pos(g.x[i], g.y[i]);
-    const Vec2 dvec = wall.closest_point(pos, t) - pos;  // docs/model.md §9.4
-    const double d = dvec.norm();
-    if (d >= g.r[i] || d == 0.0) {
-      W.on[p] = 0;
-      W.xi[p] = 0.0;
-      W.fx[p] = W.fy[p] = W.tz[p] = 0.0;
-      continue;
-    }
-    const double nx = dvec.x() / d, ny = dvec.y() / d;
-    const double tx = -ny, ty = nx;
-    const double rvx = wall.velocity.x() - g.vx[i], rvy = wall.velocity.y() - g.vy[i];
-    const double vn = rvx * nx + rvy * ny;
-    const double vt = rvx * tx + rvy * ty - d * g.wz[i];
-    ContactGeometry geo;
-    geo.delta = g.r[i] - d;
-    geo.Rstar = g.r[i];  // the wall: infinite radius and mass
-    geo.mstar = g.m[i];
-    geo.hc = 2.0 * g.h[i];
-    const PairMaterial& pm = materials_.pair(g.material[i], wall.material);
-    const ContactCoefficients c = law.coefficients(geo, pm);
-    const ContactForce f = resolve(c, geo.delta, vn, vt, pm.mu, dt, increment, limit, W.xi[p]);
-    W.on[p] = 1;
-    W.fx[p] = -f.fn * nx + f.ft * tx;
-    W.fy[p] = -f.fn * ny + f.ft * ty;
-    W.tz[p] = d * f.ft;
-  }
-}
-
-void Simulation::gather() {
-  // Per block of grains: sum the pair forces (in order of partner id), then add the external
-  // forcing to the block's sums and write each force once.
+void Simulation::gather(const ForceContext& ctx) {
+  // Per block of grains: each pair component adds its pairs' sums (each grain's in order of
+  // partner id), then the pair part is stored and the external components add theirs; each
+  // force is written once.
   auto& g = grains_;
-  const auto& P = verlet_.contacts;
-  const auto& W = verlet_.wall_pairs;
-  const auto& B = bonds_;
   const size_t n = g.size();
-  const bool forcing = forcing_.any() && n > 0;
-  if (forcing) forcing_.prepare(g, time());
+  size_t nscratch = 0;
+  for (ForceComponent* c : components_) {
+    c->prepare_gather(ctx);
+    nscratch = std::max(nscratch, c->scratch_size());
+  }
+  const size_t nc = components_.size();
+  size_t npair = 0;
+  while (npair < nc && components_[npair]->kind() != ForceKind::External) ++npair;
+  ForceComponent* const* comps = components_.data();
   constexpr size_t kB = Forcing::kBlock;
   const std::int64_t nblocks = static_cast<std::int64_t>((n + kB - 1) / kB);
-  const size_t nscratch = forcing ? forcing_.scratch_size() : 0;
-  const bool bonds = !B.gather.offsets.empty();
-  int uncovered = 0;
-#pragma omp parallel reduction(| : uncovered) if (static_cast<std::int64_t>(n) > parallel_min())
+  std::uint64_t failed = 0;  // bit c: component c could not evaluate some grain
+#pragma omp parallel reduction(| : failed) if (static_cast<std::int64_t>(n) > parallel_min())
   {
     std::vector<double> scratch(nscratch);
 #pragma omp for schedule(static)
     for (std::int64_t blk = 0; blk < nblocks; ++blk) {
       const size_t i0 = static_cast<size_t>(blk) * kB, m = std::min(kB, n - i0);
       alignas(64) double bfx[kB], bfy[kB], bmx[kB], bmy[kB], bmz[kB];
-      for (size_t l = 0; l < m; ++l) {
-        const size_t i = i0 + l;
-        double fx = 0.0, fy = 0.0, mz = 0.0;
-        for (std::int64_t k = P.gather.offsets[i]; k < P.gather.offsets[i + 1]; ++k) {
-          const std::int64_t e = P.gather.entries[k], p = e >> 1;
-          if (!P.on[p]) continue;
-          if (e & 1) {
-            fx -= P.fx[p];
-            fy -= P.fy[p];
-            mz += P.tb[p];
-          } else {
-            fx += P.fx[p];
-            fy += P.fy[p];
-            mz += P.ta[p];
-          }
-        }
-        for (std::int64_t k = W.gather.offsets[i]; k < W.gather.offsets[i + 1]; ++k) {
-          const std::int64_t p = W.gather.entries[k] >> 1;
-          if (!W.on[p]) continue;
-          fx += W.fx[p];
-          fy += W.fy[p];
-          mz += W.tz[p];
-        }
-        double mx = 0.0, my = 0.0;
-        if (bonds) {
-          for (std::int64_t k = B.gather.offsets[i]; k < B.gather.offsets[i + 1]; ++k) {
-            const std::int64_t e = B.gather.entries[k], p = e >> 1;
-            if (!B.intact[p]) continue;
-            if (e & 1) {
-              fx -= B.fx[p];
-              fy -= B.fy[p];
-              mx += B.mjx[p];
-              my += B.mjy[p];
-              mz += B.mjz[p];
-            } else {
-              fx += B.fx[p];
-              fy += B.fy[p];
-              mx += B.mix[p];
-              my += B.miy[p];
-              mz += B.miz[p];
-            }
-          }
-        }
-        g.pfx[i] = fx;
-        g.pfy[i] = fy;
-        bfx[l] = fx;
-        bfy[l] = fy;
-        bmx[l] = mx;
-        bmy[l] = my;
-        bmz[l] = mz;
-      }
-      if (forcing && !forcing_.add_block(g, i0, m, scratch.data(), bfx, bfy, bmx, bmy, bmz))
-        uncovered = 1;
+      std::fill_n(bfx, m, 0.0);
+      std::fill_n(bfy, m, 0.0);
+      std::fill_n(bmx, m, 0.0);
+      std::fill_n(bmy, m, 0.0);
+      std::fill_n(bmz, m, 0.0);
+      const GatherBlock out{bfx, bfy, bmx, bmy, bmz};
+      for (size_t c = 0; c < npair; ++c)
+        if (!comps[c]->gather_block(g, i0, m, scratch.data(), out)) failed |= std::uint64_t{1} << c;
+      std::copy(bfx, bfx + m, g.pfx.data() + i0);
+      std::copy(bfy, bfy + m, g.pfy.data() + i0);
+      for (size_t c = npair; c < nc; ++c)
+        if (!comps[c]->gather_block(g, i0, m, scratch.data(), out)) failed |= std::uint64_t{1} << c;
       std::copy(bfx, bfx + m, g.fx.data() + i0);
       std::copy(bfy, bfy + m, g.fy.data() + i0);
       std::copy(bmx, bmx + m, g.mx.data() + i0);
@@ -268,7 +174,7 @@ void Simulation::gather() {
       std::copy(bmz, bmz + m, g.mz.data() + i0);
     }
   }
-  if (uncovered) forcing_.report_uncovered(g, time());
+  for (size_t c = 0; c < nc; ++c) comps[c]->finish_gather(ctx, (failed >> c) & 1);
 }
 
 void Simulation::compute_forces(bool increment) {
@@ -278,17 +184,12 @@ void Simulation::compute_forces(bool increment) {
                                      : verlet_.needs_rebuild(grains_, box_, walls_, time()));
   moved_known_ = false;
   if (rebuild) rebuild_lists(false);
-  std::visit(
-      [&](const auto& law) {
-        compute_contacts(law, increment);
-        compute_wall_contacts(law, increment);
-      },
-      model_);
-  if (bonds_dirty_) refresh_bonds();
-  compute_bonds(increment);
-  gather();  // the external forcing included
+  const ForceContext ctx = context(increment);
+  for (ForceComponent* c : components_) c->compute(ctx);
+  gather(ctx);
   forces_valid_ = true;
 }
+
 
 void Simulation::ensure_forces() {
   if (!forces_valid_) compute_forces(false);
@@ -298,7 +199,7 @@ void Simulation::ensure_forces() {
 
 void Simulation::run(std::int64_t steps) {
   require(steps >= 0, cat("steps = ", steps, " is not allowed; it must be >= 0"));
-  forcing_.validate_for_run(grains_, time(), static_cast<double>(step_ + steps) * opt_.dt);
+  forcing_.forcing().validate_for_run(grains_, time(), static_cast<double>(step_ + steps) * opt_.dt);
   if (opt_.check_dt) {
     const double sdt = stable_dt();
     if (opt_.dt > sdt)
@@ -365,35 +266,8 @@ void Simulation::check_finite() const {
 }
 
 double Simulation::stable_dt() const {
-  const auto& g = grains_;
   double wmax = 0.0;
-  std::visit(
-      [&](const auto& law) {
-        for (size_t i = 0; i < g.size(); ++i) {
-          // contact with an equal grain at an overlap of 1 % of the radius (docs/model.md §8)
-          const PairMaterial& pm = materials_.pair(g.material[i], g.material[i]);
-          ContactGeometry geo{0.01 * g.r[i], 0.5 * g.r[i], 0.5 * g.m[i], 2.0 * g.h[i]};
-          const ContactCoefficients c = law.coefficients(geo, pm);
-          const double lever = 0.5 * (2.0 * g.r[i] - geo.delta);
-          const double wt = std::sqrt(c.kn / geo.mstar);
-          const double wr = std::sqrt(c.kt * lever * lever / (0.5 * g.Iz[i]));
-          wmax = std::max(wmax, std::max(wt, wr));
-        }
-      },
-      model_);
-  // bonds: axial, shear, in-plane and out-of-plane bending and twist (docs/model.md §8)
-  for (size_t p = 0; p < bonds_.size(); ++p) {
-    if (!bonds_.intact[p]) continue;
-    const Index i = g.index_of[bonds_.i[p]], j = g.index_of[bonds_.j[p]];
-    const BondGeometry q = BondGeometry::make(bond_types_[bonds_.type[p]], g.r[i], g.r[j], bonds_.h[p]);
-    const double ms = g.m[i] * g.m[j] / (g.m[i] + g.m[j]);
-    const double Izs = g.Iz[i] * g.Iz[j] / (g.Iz[i] + g.Iz[j]);
-    const double Ixs = g.Ix[i] * g.Ix[j] / (g.Ix[i] + g.Ix[j]);
-    const double k[5] = {q.kn * q.S / ms, q.kt * q.S / ms, q.kn * q.Iz / Izs, q.kn * q.Ix / Ixs,
-                         q.kt * q.J / Ixs};
-    for (double v : k) wmax = std::max(wmax, std::sqrt(v));
-  }
-  wmax = std::max(wmax, forcing_.fastest_rate(g));
+  for (const ForceComponent* c : components_) wmax = std::max(wmax, c->fastest_rate(grains_));
   if (wmax == 0.0) return std::numeric_limits<double>::infinity();
   return opt_.dt_safety * 2.0 / wmax;
 }
@@ -447,182 +321,27 @@ size_t Simulation::memory_bytes() const {
   const auto& g = grains_;
   size_t b = g.id.capacity() * sizeof(Id) + g.material.capacity() * sizeof(int) * 2 +
              g.index_of.capacity() * sizeof(Index) + g.x.capacity() * sizeof(double) * 22;
-  b += verlet_.contacts.bytes();
-  // bonds: 2 ids, type, 23 doubles, 4 bytes of flags, 2 storage positions, gather entries
-  b += bonds_.size() * (2 * sizeof(Id) + sizeof(int) + 23 * sizeof(double) + 4 + 2 * sizeof(Index)) +
-       bonds_.gather.entries.capacity() * 8 + bonds_.gather.offsets.capacity() * 8;
+  for (const ForceComponent* c : components_) b += c->bytes();
   return b;
 }
 
 // ---------------------------------------------------------------- bonds
 
-int Simulation::add_bond_type(const BondType& t) {
-  t.validate();
-  bond_types_.push_back(t);
-  return static_cast<int>(bond_types_.size() - 1);
-}
-
-double Simulation::draw_bond_thickness(const BondType& t) {
-  if (t.thickness_spread == 0.0) return t.thickness;
-  return t.thickness + t.thickness_spread * (rng_.uniform() - 0.5);  // docs/model.md §9.7
-}
-
 size_t Simulation::add_bonds(const std::vector<Id>& bi, const std::vector<Id>& bj, int type) {
-  require(type >= 0 && type < static_cast<int>(bond_types_.size()),
-          cat("bond type = ", type, " is not a registered bond type index"));
-  require(bi.size() == bj.size(),
-          cat("add_bonds: i has ", bi.size(), " ids but j has ", bj.size()));
-  std::vector<std::uint64_t> existing;
-  for (size_t p = 0; p < bonds_.size(); ++p)
-    if (bonds_.intact[p]) existing.push_back(pair_key(bonds_.i[p], bonds_.j[p]));
-  std::sort(existing.begin(), existing.end());
-  std::vector<std::uint64_t> fresh;
-  for (size_t k = 0; k < bi.size(); ++k) {
-    grains_.at(bi[k]);
-    grains_.at(bj[k]);
-    require(bi[k] != bj[k], cat("add_bonds: bond ", k, " joins grain ", bi[k], " to itself"));
-    const std::uint64_t key = pair_key(std::min(bi[k], bj[k]), std::max(bi[k], bj[k]));
-    require(!std::binary_search(existing.begin(), existing.end(), key),
-            cat("add_bonds: grains ", bi[k], " and ", bj[k], " are already bonded"));
-    fresh.push_back(key);
-  }
-  std::sort(fresh.begin(), fresh.end());
-  require(std::adjacent_find(fresh.begin(), fresh.end()) == fresh.end(),
-          "add_bonds: the same pair is given twice");
-  const BondType& t = bond_types_[type];
-  for (size_t k = 0; k < bi.size(); ++k) bonds_.add(bi[k], bj[k], type, draw_bond_thickness(t), time());
-  bonds_dirty_ = true;
+  const size_t made = bonds_.add_bonds(bi, bj, type, time());
   invalidate();
-  return bi.size();
-}
-
-size_t Simulation::bond_neighbours(double max_gap, int type) {
-  require(type >= 0 && type < static_cast<int>(bond_types_.size()),
-          cat("bond type = ", type, " is not a registered bond type index"));
-  const auto pairs = pairs_within_gap(grains_, box_, max_gap);
-  std::vector<std::uint64_t> existing;
-  for (size_t p = 0; p < bonds_.size(); ++p)
-    if (bonds_.intact[p]) existing.push_back(pair_key(bonds_.i[p], bonds_.j[p]));
-  std::sort(existing.begin(), existing.end());
-  const BondType& t = bond_types_[type];
-  size_t made = 0;
-  for (const auto& [i, j] : pairs) {  // sorted by (i, j): thicknesses drawn in this order
-    if (std::binary_search(existing.begin(), existing.end(), pair_key(i, j))) continue;
-    bonds_.add(i, j, type, draw_bond_thickness(t), time());
-    ++made;
-  }
-  if (made) {
-    bonds_dirty_ = true;
-    invalidate();
-  }
   return made;
 }
 
-void Simulation::schedule_bonding(double max_gap, int type, double every, std::vector<double> at) {
-  require(type >= 0 && type < static_cast<int>(bond_types_.size()),
-          cat("bond type = ", type, " is not a registered bond type index"));
-  require(std::isfinite(max_gap) && max_gap >= 0.0,
-          cat("max_gap = ", max_gap, " m is not allowed; it must be >= 0"));
-  require((every > 0.0) != !at.empty(), "schedule_bonding: give either every > 0 [s] or times at");
-  require(std::isfinite(every) && every >= 0.0, cat("every = ", every, " s is not allowed; it must be > 0"));
-  for (double t : at) require(std::isfinite(t) && t > time(),
-                              cat("at: time ", t, " s is not allowed; times must be later than now (", time(), " s)"));
-  std::sort(at.begin(), at.end());
-  BondingSchedule b;
-  b.max_gap = max_gap;
-  b.type = type;
-  b.every = every;
-  b.at = std::move(at);
-  // intervals count from now
-  if (every > 0.0) b.done = static_cast<std::int64_t>(std::floor(time() / every + 1e-9));
-  schedules_.push_back(b);
-}
-
-void Simulation::refresh_bonds() {
-  auto& B = bonds_;
-  const size_t nb = B.size();
-  std::vector<Id> ka(nb), kb(nb);
-  for (size_t p = 0; p < nb; ++p) {
-    B.a[p] = grains_.index_of[B.i[p]];
-    B.b[p] = grains_.index_of[B.j[p]];
-    ka[p] = B.j[p];
-    kb[p] = B.i[p];
-  }
-  build_gather(grains_.size(), B.a, B.b, ka, kb, B.gather);
-  for (size_t p = 0; p < nb; ++p) ParallelBond::prepare(B, p, grains_, bond_types_[B.type[p]]);
-  bonds_dirty_ = false;
-}
-
-void Simulation::compute_bonds(bool increment) {
-  auto& B = bonds_;
-  const std::int64_t nb = static_cast<std::int64_t>(B.size());
-  any_failing_ = false;
-  if (nb == 0) return;
-  const double dt = opt_.dt;
-  const double* zdot = nullptr;
-  if (q3d_ == Quasi3D::Heave && increment) {
-    // The increment combines the half-step velocities and tilt rates (time t + dt/2, the force
-    // time being t + dt): the heave rate is taken at that time too, so that a floe following
-    // the surface rigidly builds no vertical shear (docs/bonds.md). Zero without waves.
-    zdot_.resize(grains_.size());
-    forcing_.heave_rate(grains_, time() - 0.5 * dt, zdot_);
-    zdot = zdot_.data();
-  }
-  std::vector<double> gamma(bond_types_.size());
-  for (size_t k = 0; k < bond_types_.size(); ++k) gamma[k] = bond_types_[k].gamma(dt);
-  const size_t nt = bond_types_.size();
-  std::vector<double> strengths(3 * nt);
-  for (size_t k = 0; k < nt; ++k) {
-    strengths[k] = bond_types_[k].tensile_strength;
-    strengths[nt + k] = bond_types_[k].compressive_strength;
-    strengths[2 * nt + k] = bond_types_[k].shear_strength;
-  }
-  const BondLoopArgs args{B.intact.data(), B.type.data(), gamma.data(), strengths.data(),
-                          strengths.data() + nt, strengths.data() + 2 * nt};
-  const ParallelBondKernel kernel(B, grains_, box_, dt, q3d_, zdot, increment);
-  const int level = simd::best_level();
-  // blocks of bonds: vectorised across the bonds of a block (BondKernels.inc)
-  constexpr std::int64_t kB = 256;
-  const std::int64_t nblocks = (nb + kB - 1) / kB;
-  int any = 0;
-#pragma omp parallel for schedule(static) reduction(| : any) if(nb > parallel_min())
-  for (std::int64_t blk = 0; blk < nblocks; ++blk) {
-    const std::int64_t p0 = blk * kB, p1 = std::min(nb, p0 + kB);
-    if (bond_range(level, kernel, args, p0, p1)) {
-      classify_failures(B, bond_types_.data(), p0, p1);
-      any = 1;
-    }
-  }
-  any_failing_ = any != 0;
+size_t Simulation::bond_neighbours(double max_gap, int type) {
+  const size_t made = bonds_.bond_neighbours(max_gap, type, time());
+  if (made) invalidate();
+  return made;
 }
 
 void Simulation::end_of_step() {
-  auto& B = bonds_;
-  const std::int64_t nb = static_cast<std::int64_t>(B.size());
-  if (any_failing_) {
-    const double t = time();
-    for (std::int64_t p = 0; p < nb; ++p) {
-      if (!B.intact[p] || !B.failing[p]) continue;
-      const Index i = grains_.index_of[B.i[p]], j = grains_.index_of[B.j[p]];
-      double dx = grains_.x[j] - grains_.x[i], dy = grains_.y[j] - grains_.y[i];
-      box_.minimum_image(dx, dy);
-      const double s = grains_.r[i] / (grains_.r[i] + grains_.r[j]);  // l_i / d
-      double px = grains_.x[i] + s * dx, py = grains_.y[i] + s * dy;
-      box_.wrap(px, py);
-      B.intact[p] = 0;
-      B.failed[p] = t;
-      B.mode[p] = B.failing[p];
-      failures_.push_back(Failure{t, B.i[p], B.j[p], px, py, B.failing[p], p});
-    }
-    // No refresh of the gather lists: they skip broken bonds by their intact flag.
-  }
-  for (auto& sch : schedules_) {
-    // a bonding due at time T happens at the end of the first step with time >= T
-    while (time() >= sch.next_time() - 1e-9 * opt_.dt) {
-      bond_neighbours(sch.max_gap, sch.type);
-      ++sch.done;
-    }
-  }
+  const ForceContext ctx = context(true);
+  for (ForceComponent* c : components_) c->end_of_step(ctx);
   forces_valid_ = true;  // new bonds start with zero force: the stored forces stay valid
 }
 
@@ -708,56 +427,13 @@ Vec2 Simulation::group_force(const std::vector<Id>& ids) {
 
 std::vector<double> Simulation::grain_stress(StressSource source) {
   ensure_forces();
-  const auto& g = grains_;
-  const size_t n = g.size();
-  std::vector<double> s(4 * n, 0.0);
+  std::vector<double> s(4 * grains_.size(), 0.0);
   // sigma_i = -(1/(pi r_i^2 h_i)) sum_j sym(l_i n (x) F_ij), F_ij the force on i (docs/model.md §6)
-  auto add = [&](Index i, double l, double nx, double ny, double fx, double fy) {
-    const double c = -l / (kPi * g.r[i] * g.r[i] * g.h[i]);
-    const double off = 0.5 * (nx * fy + ny * fx);
-    s[4 * i + 0] += c * nx * fx;
-    s[4 * i + 1] += c * off;
-    s[4 * i + 2] += c * off;
-    s[4 * i + 3] += c * ny * fy;
-  };
-  auto pair_geometry = [&](Index i, Index j, double& nx, double& ny, double& li, double& lj) {
-    double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
-    box_.minimum_image(dx, dy);
-    const double d = std::sqrt(dx * dx + dy * dy);
-    nx = dx / d;
-    ny = dy / d;
-    li = d * g.r[i] / (g.r[i] + g.r[j]);
-    lj = d * g.r[j] / (g.r[i] + g.r[j]);
-  };
-  if (source != StressSource::Bonds) {
-    const auto& P = verlet_.contacts;
-    for (size_t p = 0; p < P.size(); ++p) {
-      if (!P.on[p]) continue;
-      double nx, ny, li, lj;
-      pair_geometry(P.a[p], P.b[p], nx, ny, li, lj);
-      add(P.a[p], li, nx, ny, P.fx[p], P.fy[p]);
-      add(P.b[p], lj, -nx, -ny, -P.fx[p], -P.fy[p]);
-    }
-    const auto& W = verlet_.wall_pairs;
-    for (size_t p = 0; p < W.size(); ++p) {
-      if (!W.on[p]) continue;
-      const Index i = W.grain[p];
-      const Vec2 pos(g.x[i], g.y[i]);
-      const Vec2 dv = walls_[W.wall[p]].closest_point(pos, time()) - pos;
-      const double d = dv.norm();
-      add(i, d, dv.x() / d, dv.y() / d, W.fx[p], W.fy[p]);
-    }
-  }
-  if (source != StressSource::Contacts) {
-    const auto& B = bonds_;
-    for (size_t p = 0; p < B.size(); ++p) {
-      if (!B.intact[p]) continue;
-      const Index i = g.index_of[B.i[p]], j = g.index_of[B.j[p]];
-      double nx, ny, li, lj;
-      pair_geometry(i, j, nx, ny, li, lj);
-      add(i, li, nx, ny, B.fx[p], B.fy[p]);
-      add(j, lj, -nx, -ny, -B.fx[p], -B.fy[p]);
-    }
+  for (const ForceComponent* c : components_) {
+    const ForceKind k = c->kind();
+    if ((k == ForceKind::Contact && source != StressSource::Bonds) ||
+        (k == ForceKind::Bond && source != StressSource::Contacts))
+      c->add_stress(grains_, box_, time(), s);
   }
   return s;
 }
@@ -780,14 +456,10 @@ void Simulation::restore(std::int64_t step, const HistoryTable& contacts, const 
     for (size_t k = 0; k < n; ++k) by_id[q][k] = (*arrays[q])[grains_.index_of[k]];
   // Per-pair results (for stresses and counts) come from an evaluation without increments.
   lists_valid_ = false;
-  bonds_dirty_ = true;
+  storage_changed();
   rebuild_lists(true);
-  for (size_t p = 0; p < verlet_.contacts.size(); ++p)
-    verlet_.contacts.xi[p] = lookup(contacts, pair_key(grains_.id[verlet_.contacts.a[p]],
-                                                       grains_.id[verlet_.contacts.b[p]]));
-  for (size_t p = 0; p < verlet_.wall_pairs.size(); ++p)
-    verlet_.wall_pairs.xi[p] = lookup(walls, pair_key(grains_.id[verlet_.wall_pairs.grain[p]],
-                                                      static_cast<Id>(verlet_.wall_pairs.wall[p])));
+  contacts_->restore_history(grains_, contacts);
+  wall_contacts_->restore_history(grains_, walls);
   compute_forces(false);
   for (size_t q = 0; q < arrays.size(); ++q)
     for (size_t k = 0; k < n; ++k) (*arrays[q])[grains_.index_of[k]] = by_id[q][k];

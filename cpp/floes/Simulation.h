@@ -1,11 +1,13 @@
 // The simulation: owns the state (grains, walls, box, materials), the neighbour lists and the
-// force models, and runs steps (docs/model.md §2, §8, §9).
+// force components (ForceComponent.h: contacts, walls, bonds, forcing), and runs steps
+// (docs/model.md §2, §8, §9). It walks the components and the integrator; the force loops live
+// in the components.
 #pragma once
 
-#include "floes/bond/BondCreation.h"
-#include "floes/bond/BondType.h"
+#include "floes/ForceComponent.h"
+#include "floes/bond/BondForces.h"
 #include "floes/contact/Registry.h"
-#include "floes/forcing/Forcing.h"
+#include "floes/forcing/ExternalForcing.h"
 #include "floes/integrate/PrescribedMotion.h"
 #include "floes/integrate/VelocityVerlet.h"
 #include "floes/neighbor/CellList.h"
@@ -18,6 +20,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -38,15 +41,6 @@ struct SimulationOptions {
   void validate() const;
 };
 
-/// One bond failure (docs/model.md §9.6).
-struct Failure {
-  double time;     // end of the step in which it failed [s]
-  Id i, j;         // grain ids
-  double x, y;     // the bond point [m]
-  int mode;        // FailureMode
-  std::int64_t bond;  // bond index
-};
-
 enum class StressSource { Contacts, Bonds, All };
 
 struct KineticEnergy {
@@ -56,6 +50,8 @@ struct KineticEnergy {
 class Simulation {
  public:
   explicit Simulation(const SimulationOptions& options, const Box& box = Box{});
+  Simulation(const Simulation&) = delete;  // the components hold references into it
+  Simulation& operator=(const Simulation&) = delete;
 
   // ---- set-up
   int add_material(const Material& m) { return materials_.add(m); }
@@ -63,22 +59,31 @@ class Simulation {
   Id add_grain(double x, double y, double r, double h, int material, double vx = 0, double vy = 0,
                double wx = 0, double wy = 0, double wz = 0);
   int add_wall(const Wall& w);
+  /// Registers one more force term (docs/design.md, "Force components"): a pair term (kind
+  /// Contact or Bond) is evaluated and gathered after the bonds, an External one after the
+  /// forcing. Returns it.
+  ForceComponent& add_force(std::unique_ptr<ForceComponent> c);
+  /// The force components in evaluation and gather order.
+  const std::vector<ForceComponent*>& components() const { return components_; }
 
   // ---- bonds (docs/model.md §4)
-  int add_bond_type(const BondType& t);
+  int add_bond_type(const BondType& t) { return bonds_.add_bond_type(t); }
   /// Bonds explicit id pairs (each with its own drawn thickness); returns the number made.
   size_t add_bonds(const std::vector<Id>& i, const std::vector<Id>& j, int type);
   /// Bonds every not-yet-bonded pair with gap below max_gap [m]; returns the number made.
   size_t bond_neighbours(double max_gap, int type);
   /// Repeats bond_neighbours at the given times or every `every` seconds (refreezing).
-  void schedule_bonding(double max_gap, int type, double every, std::vector<double> at);
-  const Bonds& bonds() const { return bonds_; }
-  Bonds& mutable_bonds() { invalidate(); bonds_dirty_ = true; return bonds_; }
-  const std::vector<BondType>& bond_types() const { return bond_types_; }
-  const std::vector<Failure>& failures() const { return failures_; }
-  std::vector<Failure>& mutable_failures() { return failures_; }
-  const std::vector<BondingSchedule>& schedules() const { return schedules_; }
-  std::vector<BondingSchedule>& mutable_schedules() { return schedules_; }
+  void schedule_bonding(double max_gap, int type, double every, std::vector<double> at) {
+    bonds_.schedule_bonding(max_gap, type, every, std::move(at), time());
+  }
+  const Bonds& bonds() const { return bonds_.bonds(); }
+  Bonds& mutable_bonds() { invalidate(); return bonds_.mutable_bonds(); }
+  const std::vector<BondType>& bond_types() const { return bonds_.types(); }
+  const std::vector<Failure>& failures() const { return bonds_.failures(); }
+  std::vector<Failure>& mutable_failures() { return bonds_.mutable_failures(); }
+  const std::vector<BondingSchedule>& schedules() const { return bonds_.schedules(); }
+  std::vector<BondingSchedule>& mutable_schedules() { return bonds_.mutable_schedules(); }
+  const BondForces& bond_forces() const { return bonds_; }
   Random& rng() { return rng_; }
   const Random& rng() const { return rng_; }
 
@@ -118,15 +123,15 @@ class Simulation {
   Vec2 momentum() const;
   double angular_momentum(const Vec2& origin) const;  // z: orbital + spin [kg m^2/s]
   std::int64_t contact_count() const;                  // touching grain pairs
-  std::int64_t bond_count() const { return static_cast<std::int64_t>(bonds_.intact_count()); }
+  std::int64_t bond_count() const { return static_cast<std::int64_t>(bonds().intact_count()); }
   std::int64_t wall_contact_count() const;
   const VerletList& neighbours() const { return verlet_; }
   size_t memory_bytes() const;
 
   // ---- checkpoint and restart (docs/model.md §8): the complete dynamic state
   /// Contact and wall-contact histories by id (see HistoryTable).
-  HistoryTable contact_histories() const { return verlet_.contact_history(grains_); }
-  HistoryTable wall_histories() const { return verlet_.wall_history(grains_); }
+  HistoryTable contact_histories() const { return contacts_->history(grains_); }
+  HistoryTable wall_histories() const { return wall_contacts_->history(grains_); }
   /// Restores a checkpointed state after the grains, bonds, groups and schedules have been put
   /// back (mutable_grains / mutable_bonds ...): the step counter, the histories and the forces
   /// of the last evaluation (grain arrays fx .. mz, pfx, pfy as stored), so that the run
@@ -138,24 +143,21 @@ class Simulation {
   void set_num_threads(int n);
 
   // ---- forcing (docs/model.md §5)
-  Forcing& forcing() { invalidate(); return forcing_; }
-  const Forcing& forcing() const { return forcing_; }
+  Forcing& forcing() { invalidate(); return forcing_.forcing(); }
+  const Forcing& forcing() const { return forcing_.forcing(); }
 
  private:
   void invalidate() { forces_valid_ = false; }
+  void storage_changed();
   void rebuild_lists(bool force_sort);
+  ForceContext context(bool increment) const {
+    return ForceContext{grains_, box_, time(), opt_.dt, increment};
+  }
   void compute_forces(bool increment);
-  template <class Law>
-  void compute_contacts(const Law& law, bool increment);
-  template <class Law>
-  void compute_wall_contacts(const Law& law, bool increment);
-  void gather();
+  void gather(const ForceContext& ctx);
   void check_finite() const;
-  void refresh_bonds();
-  void compute_bonds(bool increment);
   void apply_prescribed(double t);
   void end_of_step();
-  double draw_bond_thickness(const BondType& t);
 
   SimulationOptions opt_;
   Box box_;
@@ -163,20 +165,17 @@ class Simulation {
   Grains grains_;
   std::vector<Wall> walls_;
   ContactModel model_;
-  Forcing forcing_;
-  Quasi3D q3d_ = Quasi3D::Planar;
-  std::vector<BondType> bond_types_;
-  Bonds bonds_;
-  std::vector<Failure> failures_;
-  std::vector<BondingSchedule> schedules_;
-  std::vector<PrescribedGroup> groups_;
-  std::vector<double> zdot_;  // the `heave` variant's heave rates of one evaluation
   Random rng_;
-  bool bonds_dirty_ = true;
-  bool any_failing_ = false;
-  bool moved_ = false, moved_known_ = false;  // the drift's verdict on the list rebuild rule  // some intact bond failed in the latest evaluation
   CellList cells_;
   VerletList verlet_;
+  // the force components (their order is the order of evaluation, gather and stress sums)
+  ExternalForcing forcing_;
+  BondForces bonds_;
+  std::unique_ptr<ForceComponent> contacts_, wall_contacts_;
+  std::vector<std::unique_ptr<ForceComponent>> added_;
+  std::vector<ForceComponent*> components_;  // pair terms first, then the external ones
+  std::vector<PrescribedGroup> groups_;
+  bool moved_ = false, moved_known_ = false;  // the drift's verdict on the list rebuild rule
   std::int64_t step_ = 0;
   bool forces_valid_ = false;
   bool lists_valid_ = false;

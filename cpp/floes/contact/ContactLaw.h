@@ -7,8 +7,15 @@
 #include "floes/state/Material.h"
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 namespace floes {
+
+/// One parameter of a law, described for the bindings and the docs (contact/Registry.h).
+struct LawParameter {
+  std::string name, unit, description, range;
+};
 
 /// What a law needs to know about one contact.
 struct ContactGeometry {

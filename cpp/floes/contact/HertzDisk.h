@@ -9,6 +9,10 @@ struct HertzDisk {
   struct Params {};
   Params params;
   static constexpr const char* name = "hertz-disk";
+  static constexpr const char* description =
+      "DESIgn's hertz/disk law: disks in edge contact, plane-Hertz stiffness k_n = pi E* h_c f(x) "
+      "(the default; docs/model.md §3)";
+  static std::vector<LawParameter> parameters() { return {}; }
 
   ContactCoefficients coefficients(const ContactGeometry& g, const PairMaterial& pm) const {
     // x = delta R* / (2 h_c^2); f(x) a rational fit of the plane Hertz solution

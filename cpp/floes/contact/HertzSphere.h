@@ -9,6 +9,9 @@ struct HertzSphere {
   struct Params {};
   Params params;
   static constexpr const char* name = "hertz";
+  static constexpr const char* description =
+      "LIGGGHTS' sphere-like Hertz law, F_n ~ delta^(3/2) (docs/model.md §3)";
+  static std::vector<LawParameter> parameters() { return {}; }
 
   ContactCoefficients coefficients(const ContactGeometry& g, const PairMaterial& pm) const {
     const double root = std::sqrt(g.Rstar * g.delta);

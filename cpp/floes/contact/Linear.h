@@ -12,6 +12,12 @@ struct Linear {
   };
   Params params;
   static constexpr const char* name = "linear";
+  static constexpr const char* description =
+      "constant-stiffness spring-dashpot, the verification law: a binary collision has "
+      "restitution e exactly (docs/model.md §3, §9.3)";
+  static std::vector<LawParameter> parameters() {
+    return {{"stiffness", "N/m", "normal stiffness k_n", "> 0, finite"}};
+  }
 
   ContactCoefficients coefficients(const ContactGeometry& g, const PairMaterial& pm) const {
     ContactCoefficients c;

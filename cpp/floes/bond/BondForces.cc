@@ -1,0 +1,247 @@
+#include "floes/bond/BondForces.h"
+
+#include "floes/bond/ParallelBond.h"
+#include "floes/forcing/Simd.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace floes {
+
+int BondForces::add_bond_type(const BondType& t) {
+  t.validate();
+  types_.push_back(t);
+  return static_cast<int>(types_.size() - 1);
+}
+
+double BondForces::draw_thickness(const BondType& t) {
+  if (t.thickness_spread == 0.0) return t.thickness;
+  return t.thickness + t.thickness_spread * (rng_.uniform() - 0.5);  // docs/model.md §9.7
+}
+
+size_t BondForces::add_bonds(const std::vector<Id>& bi, const std::vector<Id>& bj, int type,
+                             double time) {
+  require(type >= 0 && type < static_cast<int>(types_.size()),
+          cat("bond type = ", type, " is not a registered bond type index"));
+  require(bi.size() == bj.size(),
+          cat("add_bonds: i has ", bi.size(), " ids but j has ", bj.size()));
+  std::vector<std::uint64_t> existing;
+  for (size_t p = 0; p < bonds_.size(); ++p)
+    if (bonds_.intact[p]) existing.push_back(pair_key(bonds_.i[p], bonds_.j[p]));
+  std::sort(existing.begin(), existing.end());
+  std::vector<std::uint64_t> fresh;
+  for (size_t k = 0; k < bi.size(); ++k) {
+    g_.at(bi[k]);
+    g_.at(bj[k]);
+    require(bi[k] != bj[k], cat("add_bonds: bond ", k, " joins grain ", bi[k], " to itself"));
+    const std::uint64_t key = pair_key(std::min(bi[k], bj[k]), std::max(bi[k], bj[k]));
+    require(!std::binary_search(existing.begin(), existing.end(), key),
+            cat("add_bonds: grains ", bi[k], " and ", bj[k], " are already bonded"));
+    fresh.push_back(key);
+  }
+  std::sort(fresh.begin(), fresh.end());
+  require(std::adjacent_find(fresh.begin(), fresh.end()) == fresh.end(),
+          "add_bonds: the same pair is given twice");
+  const BondType& t = types_[type];
+  for (size_t k = 0; k < bi.size(); ++k) bonds_.add(bi[k], bj[k], type, draw_thickness(t), time);
+  dirty_ = true;
+  return bi.size();
+}
+
+size_t BondForces::bond_neighbours(double max_gap, int type, double time) {
+  require(type >= 0 && type < static_cast<int>(types_.size()),
+          cat("bond type = ", type, " is not a registered bond type index"));
+  const auto pairs = pairs_within_gap(g_, box_, max_gap);
+  std::vector<std::uint64_t> existing;
+  for (size_t p = 0; p < bonds_.size(); ++p)
+    if (bonds_.intact[p]) existing.push_back(pair_key(bonds_.i[p], bonds_.j[p]));
+  std::sort(existing.begin(), existing.end());
+  const BondType& t = types_[type];
+  size_t made = 0;
+  for (const auto& [i, j] : pairs) {  // sorted by (i, j): thicknesses drawn in this order
+    if (std::binary_search(existing.begin(), existing.end(), pair_key(i, j))) continue;
+    bonds_.add(i, j, type, draw_thickness(t), time);
+    ++made;
+  }
+  if (made) dirty_ = true;
+  return made;
+}
+
+void BondForces::schedule_bonding(double max_gap, int type, double every, std::vector<double> at,
+                                  double time) {
+  require(type >= 0 && type < static_cast<int>(types_.size()),
+          cat("bond type = ", type, " is not a registered bond type index"));
+  require(std::isfinite(max_gap) && max_gap >= 0.0,
+          cat("max_gap = ", max_gap, " m is not allowed; it must be >= 0"));
+  require((every > 0.0) != !at.empty(), "schedule_bonding: give either every > 0 [s] or times at");
+  require(std::isfinite(every) && every >= 0.0, cat("every = ", every, " s is not allowed; it must be > 0"));
+  for (double t : at) require(std::isfinite(t) && t > time,
+                              cat("at: time ", t, " s is not allowed; times must be later than now (", time, " s)"));
+  std::sort(at.begin(), at.end());
+  BondingSchedule b;
+  b.max_gap = max_gap;
+  b.type = type;
+  b.every = every;
+  b.at = std::move(at);
+  // intervals count from now
+  if (every > 0.0) b.done = static_cast<std::int64_t>(std::floor(time / every + 1e-9));
+  schedules_.push_back(b);
+}
+
+void BondForces::refresh() {
+  auto& B = bonds_;
+  const size_t nb = B.size();
+  std::vector<Id> ka(nb), kb(nb);
+  for (size_t p = 0; p < nb; ++p) {
+    B.a[p] = g_.index_of[B.i[p]];
+    B.b[p] = g_.index_of[B.j[p]];
+    ka[p] = B.j[p];
+    kb[p] = B.i[p];
+  }
+  build_gather(g_.size(), B.a, B.b, ka, kb, B.gather);
+  for (size_t p = 0; p < nb; ++p) ParallelBond::prepare(B, p, g_, types_[B.type[p]]);
+  dirty_ = false;
+}
+
+void BondForces::compute(const ForceContext& ctx) {
+  if (dirty_) refresh();
+  auto& B = bonds_;
+  const std::int64_t nb = static_cast<std::int64_t>(B.size());
+  any_failing_ = false;
+  if (nb == 0) return;
+  const double dt = ctx.dt;
+  const double* zdot = nullptr;
+  if (q3d_ == Quasi3D::Heave && ctx.increment) {
+    // The increment combines the half-step velocities and tilt rates (time t + dt/2, the force
+    // time being t + dt): the heave rate is taken at that time too, so that a floe following
+    // the surface rigidly builds no vertical shear (docs/bonds.md). Zero without waves.
+    zdot_.resize(g_.size());
+    forcing_.heave_rate(g_, ctx.time - 0.5 * dt, zdot_);
+    zdot = zdot_.data();
+  }
+  std::vector<double> gamma(types_.size());
+  for (size_t k = 0; k < types_.size(); ++k) gamma[k] = types_[k].gamma(dt);
+  const size_t nt = types_.size();
+  std::vector<double> strengths(3 * nt);
+  for (size_t k = 0; k < nt; ++k) {
+    strengths[k] = types_[k].tensile_strength;
+    strengths[nt + k] = types_[k].compressive_strength;
+    strengths[2 * nt + k] = types_[k].shear_strength;
+  }
+  const BondLoopArgs args{B.intact.data(), B.type.data(), gamma.data(), strengths.data(),
+                          strengths.data() + nt, strengths.data() + 2 * nt};
+  const ParallelBondKernel kernel(B, g_, ctx.box, dt, q3d_, zdot, ctx.increment);
+  const int level = simd::best_level();
+  // blocks of bonds: vectorised across the bonds of a block (BondKernels.inc)
+  constexpr std::int64_t kB = 256;
+  const std::int64_t nblocks = (nb + kB - 1) / kB;
+  int any = 0;
+#pragma omp parallel for schedule(static) reduction(| : any) if(nb > parallel_min())
+  for (std::int64_t blk = 0; blk < nblocks; ++blk) {
+    const std::int64_t p0 = blk * kB, p1 = std::min(nb, p0 + kB);
+    if (bond_range(level, kernel, args, p0, p1)) {
+      classify_failures(B, types_.data(), p0, p1);
+      any = 1;
+    }
+  }
+  any_failing_ = any != 0;
+}
+
+bool BondForces::gather_block(const Grains&, size_t i0, size_t m, double*,
+                              const GatherBlock& out) const {
+  const auto& B = bonds_;
+  if (B.gather.offsets.empty()) return true;
+  for (size_t l = 0; l < m; ++l) {
+    const size_t i = i0 + l;
+    double fx = out.fx[l], fy = out.fy[l], mx = out.mx[l], my = out.my[l], mz = out.mz[l];
+    for (std::int64_t k = B.gather.offsets[i]; k < B.gather.offsets[i + 1]; ++k) {
+      const std::int64_t e = B.gather.entries[k], p = e >> 1;
+      if (!B.intact[p]) continue;
+      if (e & 1) {
+        fx -= B.fx[p];
+        fy -= B.fy[p];
+        mx += B.mjx[p];
+        my += B.mjy[p];
+        mz += B.mjz[p];
+      } else {
+        fx += B.fx[p];
+        fy += B.fy[p];
+        mx += B.mix[p];
+        my += B.miy[p];
+        mz += B.miz[p];
+      }
+    }
+    out.fx[l] = fx;
+    out.fy[l] = fy;
+    out.mx[l] = mx;
+    out.my[l] = my;
+    out.mz[l] = mz;
+  }
+  return true;
+}
+
+void BondForces::end_of_step(const ForceContext& ctx) {
+  auto& B = bonds_;
+  const std::int64_t nb = static_cast<std::int64_t>(B.size());
+  const double t = ctx.time;
+  if (any_failing_) {
+    for (std::int64_t p = 0; p < nb; ++p) {
+      if (!B.intact[p] || !B.failing[p]) continue;
+      const Index i = g_.index_of[B.i[p]], j = g_.index_of[B.j[p]];
+      double dx = g_.x[j] - g_.x[i], dy = g_.y[j] - g_.y[i];
+      box_.minimum_image(dx, dy);
+      const double s = g_.r[i] / (g_.r[i] + g_.r[j]);  // l_i / d
+      double px = g_.x[i] + s * dx, py = g_.y[i] + s * dy;
+      box_.wrap(px, py);
+      B.intact[p] = 0;
+      B.failed[p] = t;
+      B.mode[p] = B.failing[p];
+      failures_.push_back(Failure{t, B.i[p], B.j[p], px, py, B.failing[p], p});
+    }
+    // No refresh of the gather lists: they skip broken bonds by their intact flag.
+  }
+  for (auto& sch : schedules_) {
+    // a bonding due at time T happens at the end of the first step with time >= T
+    while (t >= sch.next_time() - 1e-9 * ctx.dt) {
+      bond_neighbours(sch.max_gap, sch.type, t);
+      ++sch.done;
+    }
+  }
+}
+
+double BondForces::fastest_rate(const Grains& g) const {
+  // axial, shear, in-plane and out-of-plane bending and twist (docs/model.md §8)
+  double wmax = 0.0;
+  for (size_t p = 0; p < bonds_.size(); ++p) {
+    if (!bonds_.intact[p]) continue;
+    const Index i = g.index_of[bonds_.i[p]], j = g.index_of[bonds_.j[p]];
+    const BondGeometry q = BondGeometry::make(types_[bonds_.type[p]], g.r[i], g.r[j], bonds_.h[p]);
+    const double ms = g.m[i] * g.m[j] / (g.m[i] + g.m[j]);
+    const double Izs = g.Iz[i] * g.Iz[j] / (g.Iz[i] + g.Iz[j]);
+    const double Ixs = g.Ix[i] * g.Ix[j] / (g.Ix[i] + g.Ix[j]);
+    const double k[5] = {q.kn * q.S / ms, q.kt * q.S / ms, q.kn * q.Iz / Izs, q.kn * q.Ix / Ixs,
+                         q.kt * q.J / Ixs};
+    for (double v : k) wmax = std::max(wmax, std::sqrt(v));
+  }
+  return wmax;
+}
+
+void BondForces::add_stress(const Grains& g, const Box& box, double, std::vector<double>& s) const {
+  const auto& B = bonds_;
+  for (size_t p = 0; p < B.size(); ++p) {
+    if (!B.intact[p]) continue;
+    const Index i = g.index_of[B.i[p]], j = g.index_of[B.j[p]];
+    double nx, ny, li, lj;
+    pair_geometry(g, box, i, j, nx, ny, li, lj);
+    add_pair_stress(g, i, li, nx, ny, B.fx[p], B.fy[p], s);
+    add_pair_stress(g, j, lj, -nx, -ny, -B.fx[p], -B.fy[p], s);
+  }
+}
+
+size_t BondForces::bytes() const {
+  // 2 ids, type, 23 doubles, 4 bytes of flags, 2 storage positions, gather entries
+  return bonds_.size() * (2 * sizeof(Id) + sizeof(int) + 23 * sizeof(double) + 4 + 2 * sizeof(Index)) +
+         bonds_.gather.entries.capacity() * 8 + bonds_.gather.offsets.capacity() * 8;
+}
+
+}  // namespace floes

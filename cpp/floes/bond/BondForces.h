@@ -1,0 +1,83 @@
+// The parallel bonds as a force component (ForceComponent.h, docs/model.md §4): bond types,
+// the bonds and their failures, bond creation (explicit pairs, by neighbourhood, on a schedule).
+// The pair stage is the vectorised bond loop (BondKernels.inc) over blocks of bonds; the gather
+// sums a grain's intact bonds in the order of the partner's id; the end of a step records the
+// failures found in it and performs the scheduled bondings.
+#pragma once
+
+#include "floes/ForceComponent.h"
+#include "floes/bond/BondCreation.h"
+#include "floes/bond/BondType.h"
+#include "floes/forcing/Forcing.h"
+#include "floes/state/Bonds.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace floes {
+
+/// One bond failure (docs/model.md §9.6).
+struct Failure {
+  double time;     // end of the step in which it failed [s]
+  Id i, j;         // grain ids
+  double x, y;     // the bond point [m]
+  int mode;        // FailureMode
+  std::int64_t bond;  // bond index
+};
+
+class BondForces final : public ForceComponent {
+ public:
+  /// `forcing` gives the heave rate of the `heave` variant; `rng` draws the bond thicknesses.
+  BondForces(const Grains& grains, const Box& box, const Forcing& forcing, Random& rng,
+             Quasi3D q3d)
+      : g_(grains), box_(box), forcing_(forcing), rng_(rng), q3d_(q3d) {}
+
+  const char* name() const override { return "bonds"; }
+  ForceKind kind() const override { return ForceKind::Bond; }
+
+  // ---- configuration (docs/model.md §4, §9.7)
+  int add_bond_type(const BondType& t);
+  /// Bonds explicit id pairs at time t [s]; returns the number made.
+  size_t add_bonds(const std::vector<Id>& i, const std::vector<Id>& j, int type, double t);
+  /// Bonds every not-yet-bonded pair with gap below max_gap [m]; returns the number made.
+  size_t bond_neighbours(double max_gap, int type, double t);
+  void schedule_bonding(double max_gap, int type, double every, std::vector<double> at, double t);
+
+  const Bonds& bonds() const { return bonds_; }
+  Bonds& mutable_bonds() { dirty_ = true; return bonds_; }
+  const std::vector<BondType>& types() const { return types_; }
+  const std::vector<Failure>& failures() const { return failures_; }
+  std::vector<Failure>& mutable_failures() { return failures_; }
+  const std::vector<BondingSchedule>& schedules() const { return schedules_; }
+  std::vector<BondingSchedule>& mutable_schedules() { return schedules_; }
+
+  // ---- the component
+  void storage_changed() override { dirty_ = true; }
+  void compute(const ForceContext& ctx) override;
+  bool gather_block(const Grains& g, size_t i0, size_t m, double* scratch,
+                    const GatherBlock& out) const override;
+  void end_of_step(const ForceContext& ctx) override;
+  double fastest_rate(const Grains& g) const override;
+  void add_stress(const Grains& g, const Box& box, double time,
+                  std::vector<double>& s) const override;
+  size_t bytes() const override;
+
+ private:
+  void refresh();
+  double draw_thickness(const BondType& t);
+
+  const Grains& g_;
+  const Box& box_;
+  const Forcing& forcing_;
+  Random& rng_;
+  Quasi3D q3d_;
+  std::vector<BondType> types_;
+  Bonds bonds_;
+  std::vector<Failure> failures_;
+  std::vector<BondingSchedule> schedules_;
+  std::vector<double> zdot_;  // the `heave` variant's heave rates of one evaluation
+  bool dirty_ = true;         // storage positions and gather lists to refresh
+  bool any_failing_ = false;  // some intact bond failed in the latest evaluation
+};
+
+}  // namespace floes

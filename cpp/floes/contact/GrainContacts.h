@@ -1,0 +1,141 @@
+// Grain-grain contacts as a force component (ForceComponent.h), templated on the contact law
+// (an evaluator struct of contact/, HOOMD's PotentialPair<Evaluator> cut): the pair loop over
+// the Verlet candidates writes each pair's force once; the gather sums a grain's pairs in the
+// order of the partner's id.
+#pragma once
+
+#include "floes/ForceComponent.h"
+#include "floes/contact/ContactLaw.h"
+#include "floes/neighbor/VerletList.h"
+#include "floes/state/Material.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace floes {
+
+template <class Law>
+class GrainContacts final : public ForceComponent {
+ public:
+  /// The pairs live in the Verlet list (rebuilt by Simulation); materials are looked up per pair.
+  GrainContacts(const Law& law, VerletList& verlet, const MaterialTable& materials,
+                bool limit_force)
+      : law_(law), verlet_(verlet), materials_(materials), limit_(limit_force) {}
+
+  const char* name() const override { return "contacts"; }
+  ForceKind kind() const override { return ForceKind::Contact; }
+  const Law& law() const { return law_; }
+
+  void compute(const ForceContext& ctx) override {
+    auto& P = verlet_.contacts;
+    const auto& g = ctx.grains;
+    const Box& box = ctx.box;
+    const std::int64_t np = static_cast<std::int64_t>(P.size());
+    const double dt = ctx.dt;
+    const bool increment = ctx.increment;
+    const bool limit = limit_;
+#pragma omp parallel for schedule(static) if(np > parallel_min())
+    for (std::int64_t p = 0; p < np; ++p) {
+      const Index i = P.a[p], j = P.b[p];
+      double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
+      box.minimum_image(dx, dy);
+      const double rsum = g.r[i] + g.r[j];
+      const double d2 = dx * dx + dy * dy;
+      if (d2 >= rsum * rsum) {
+        P.on[p] = 0;
+        P.xi[p] = 0.0;  // a contact's history ends when the disks separate
+        P.fx[p] = P.fy[p] = P.ta[p] = P.tb[p] = 0.0;
+        continue;
+      }
+      const double d = std::sqrt(d2);
+      const double nx = dx / d, ny = dy / d;  // unit normal from i to j
+      const double tx = -ny, ty = nx;         // t = z x n
+      const double li = d * g.r[i] / rsum, lj = d * g.r[j] / rsum;  // lever arms (docs/model.md §2)
+      const double rvx = g.vx[j] - g.vx[i], rvy = g.vy[j] - g.vy[i];
+      const double vn = rvx * nx + rvy * ny;
+      const double vt = rvx * tx + rvy * ty - (li * g.wz[i] + lj * g.wz[j]);
+      ContactGeometry geo;
+      geo.delta = rsum - d;
+      geo.Rstar = g.r[i] * g.r[j] / rsum;
+      geo.mstar = g.m[i] * g.m[j] / (g.m[i] + g.m[j]);
+      geo.hc = g.h[i] + g.h[j];  // DESIgn passes the sum (docs/model.md §3)
+      const PairMaterial& pm = materials_.pair(g.material[i], g.material[j]);
+      const ContactCoefficients c = law_.coefficients(geo, pm);
+      const ContactForce f = resolve(c, geo.delta, vn, vt, pm.mu, dt, increment, limit, P.xi[p]);
+      P.on[p] = 1;
+      P.fx[p] = -f.fn * nx + f.ft * tx;
+      P.fy[p] = -f.fn * ny + f.ft * ty;
+      P.ta[p] = li * f.ft;  // M = l n x F_t (z only), the same sign on both grains
+      P.tb[p] = lj * f.ft;
+    }
+  }
+
+  bool gather_block(const Grains&, size_t i0, size_t m, double*,
+                    const GatherBlock& out) const override {
+    const auto& P = verlet_.contacts;
+    for (size_t l = 0; l < m; ++l) {
+      const size_t i = i0 + l;
+      double fx = out.fx[l], fy = out.fy[l], mz = out.mz[l];
+      for (std::int64_t k = P.gather.offsets[i]; k < P.gather.offsets[i + 1]; ++k) {
+        const std::int64_t e = P.gather.entries[k], p = e >> 1;
+        if (!P.on[p]) continue;
+        if (e & 1) {
+          fx -= P.fx[p];
+          fy -= P.fy[p];
+          mz += P.tb[p];
+        } else {
+          fx += P.fx[p];
+          fy += P.fy[p];
+          mz += P.ta[p];
+        }
+      }
+      out.fx[l] = fx;
+      out.fy[l] = fy;
+      out.mz[l] = mz;
+    }
+    return true;
+  }
+
+  double fastest_rate(const Grains& g) const override {
+    double wmax = 0.0;
+    for (size_t i = 0; i < g.size(); ++i) {
+      // contact with an equal grain at an overlap of 1 % of the radius (docs/model.md §8)
+      const PairMaterial& pm = materials_.pair(g.material[i], g.material[i]);
+      ContactGeometry geo{0.01 * g.r[i], 0.5 * g.r[i], 0.5 * g.m[i], 2.0 * g.h[i]};
+      const ContactCoefficients c = law_.coefficients(geo, pm);
+      const double lever = 0.5 * (2.0 * g.r[i] - geo.delta);
+      const double wt = std::sqrt(c.kn / geo.mstar);
+      const double wr = std::sqrt(c.kt * lever * lever / (0.5 * g.Iz[i]));
+      wmax = std::max(wmax, std::max(wt, wr));
+    }
+    return wmax;
+  }
+
+  void add_stress(const Grains& g, const Box& box, double, std::vector<double>& s) const override {
+    const auto& P = verlet_.contacts;
+    for (size_t p = 0; p < P.size(); ++p) {
+      if (!P.on[p]) continue;
+      double nx, ny, li, lj;
+      pair_geometry(g, box, P.a[p], P.b[p], nx, ny, li, lj);
+      add_pair_stress(g, P.a[p], li, nx, ny, P.fx[p], P.fy[p], s);
+      add_pair_stress(g, P.b[p], lj, -nx, -ny, -P.fx[p], -P.fy[p], s);
+    }
+  }
+
+  HistoryTable history(const Grains& g) const override { return verlet_.contact_history(g); }
+  void restore_history(const Grains& g, const HistoryTable& t) override {
+    auto& P = verlet_.contacts;
+    for (size_t p = 0; p < P.size(); ++p)
+      P.xi[p] = lookup(t, pair_key(g.id[P.a[p]], g.id[P.b[p]]));
+  }
+  size_t bytes() const override { return verlet_.contacts.bytes(); }
+
+ private:
+  Law law_;
+  VerletList& verlet_;
+  const MaterialTable& materials_;
+  bool limit_;
+};
+
+}  // namespace floes
