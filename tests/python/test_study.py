@@ -23,8 +23,8 @@ pytest.importorskip("distributed")
 pytest.importorskip("pandas")
 xr = pytest.importorskip("xarray")
 
-import floes  # noqa: E402
-from floes.study import Study, StudyError, set_key_path, split_key_path  # noqa: E402
+import floes
+from floes.study import Study, StudyError, set_key_path, split_key_path
 
 # ~70 grains bonded in 300 m x 150 m, the top band pulled up: bonds break within 200 steps
 TINY = """
@@ -72,8 +72,12 @@ ENV = dict(
 def floes_cmd(*args, timeout=300, **kw) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "floes.cli", *map(str, args)],
-        capture_output=True, text=True, env=ENV, timeout=timeout, **kw,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=timeout,
+        **kw,
+    )
 
 
 def write_study(folder: Path, parameters: str, combine: str = "grid") -> Path:
@@ -116,7 +120,9 @@ def same_run(a: Path, b: Path) -> None:
     with h5py.File(ca, "r") as fa, h5py.File(cb, "r") as fb:
         assert fa.attrs["step"] == fb.attrs["step"] == ta.step[-1]
         names = []
-        fa["state"].visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+        fa["state"].visititems(
+            lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None
+        )
         assert names
         for n in names:
             assert same_bits(fa["state"][n][()], fb["state"][n][()]), n
@@ -124,7 +130,10 @@ def same_run(a: Path, b: Path) -> None:
 
 def snapshot(folder: Path) -> dict:
     return {
-        str(p.relative_to(folder)): (p.stat().st_mtime_ns, hashlib.sha256(p.read_bytes()).hexdigest())
+        str(p.relative_to(folder)): (
+            p.stat().st_mtime_ns,
+            hashlib.sha256(p.read_bytes()).hexdigest(),
+        )
         for p in sorted(folder.rglob("*"))
         if p.is_file()
     }
@@ -139,8 +148,11 @@ def test_key_paths():
     set_key_path(d, "grains[0].thickness", 2.0)
     set_key_path(d, "simulation.seed", 4)
     set_key_path(d, "checkpoint.every", 10)  # a missing table is created
-    assert d == {"grains": [{"thickness": 2.0}], "simulation": {"dt": 1e-3, "seed": 4},
-                 "checkpoint": {"every": 10}}  # fmt: skip
+    assert d == {
+        "grains": [{"thickness": 2.0}],
+        "simulation": {"dt": 1e-3, "seed": 4},
+        "checkpoint": {"every": 10},
+    }
     with pytest.raises(StudyError, match=r"grains\[3\].*out of range"):
         set_key_path(d, "grains[3].thickness", 1.0)
     with pytest.raises(StudyError, match="give an index"):
@@ -167,8 +179,10 @@ def test_study_file_errors(tmp_path):
     with pytest.raises(StudyError, match=r"unknown key.*workers"):
         Study.from_toml(p)
     # nested tables are key paths too; arrays of tables by index
-    p.write_text('[study]\nbase = "tiny.toml"\n[study.parameters]\nsimulation.seed = [1, 2]\n'
-                 '"grains[0].thickness" = [1.0, 2.0]\n')  # fmt: skip
+    p.write_text(
+        '[study]\nbase = "tiny.toml"\n[study.parameters]\nsimulation.seed = [1, 2]\n'
+        '"grains[0].thickness" = [1.0, 2.0]\n'
+    )
     s = Study.from_toml(p)
     assert s.parameters == {"simulation.seed": [1, 2], "grains[0].thickness": [1.0, 2.0]}
     pts = s.points(tmp_path / "out")
@@ -194,12 +208,19 @@ def test_builtin_metrics_definitions():
     from floes.study.metrics import builtin_metrics
 
     bonds = Table(
-        i=np.arange(5), j=np.arange(5) + 1, created=np.array([0.0, 0.0, 0.0, 0.02, 0.03]),
+        i=np.arange(5),
+        j=np.arange(5) + 1,
+        created=np.array([0.0, 0.0, 0.0, 0.02, 0.03]),
         failure_time=np.array([0.01, 0.02, np.nan, 0.05, np.nan]),
-    )  # fmt: skip
+    )
     traj = SimpleNamespace(
-        path="fake.h5", n_frames=3, dt=1e-3, step=np.array([0, 10, 20]),
-        time=np.array([0.0, 0.01, 0.02]), bonds=bonds, fields=["position"],
+        path="fake.h5",
+        n_frames=3,
+        dt=1e-3,
+        step=np.array([0, 10, 20]),
+        time=np.array([0.0, 0.01, 0.02]),
+        bonds=bonds,
+        fields=["position"],
         failures=Table(time=np.array([0.01, 0.02, 0.05]), mode=np.array([1, 3, 2], dtype=np.int8)),
         bonds_at=lambda k: Table(i=np.array([2, 3])),  # intact at the last frame: bonds 2 and 3
         floes_at=lambda k: SimpleNamespace(n_floes=4, sizes=np.array([11, 10, 3, 1])),
@@ -208,7 +229,7 @@ def test_builtin_metrics_definitions():
             "stress": np.array([np.diag([1.0, -2.0]), np.diag([-5.0, 1.0]), [[0, 3.0], [3.0, 0]]]),
             "bond_count": np.array([3, 2, 2]),
         },
-    )  # fmt: skip
+    )
     m = builtin_metrics(traj)
     assert (m["steps"], m["time"]) == (20, 0.02)
     assert (m["bonds_made"], m["bonds_intact"], m["broken_fraction"]) == (4, 2, 0.5)
@@ -233,7 +254,7 @@ def grid_study(tmp_path_factory):
 
 
 def test_grid_study(grid_study):
-    study, out, table = grid_study
+    _, out, table = grid_study
     assert len(table) == 4 and list(table["status"]) == ["done"] * 4, table["error"].tolist()
     combos = list(zip(table["bond_types.ice.thickness"], table["simulation.seed"]))
     assert combos == [(0.8, 1), (0.8, 2), (1.2, 1), (1.2, 2)]
@@ -263,7 +284,9 @@ def test_grid_study(grid_study):
         _, labels = connected_components(coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)))
         sizes = np.bincount(labels)
         assert (row.floe_count, row.largest_floe, row.floes_over_10) == (
-            len(sizes), sizes.max(), (sizes > 10).sum()
+            len(sizes),
+            sizes.max(),
+            (sizes > 10).sum(),
         )
         f = np.linalg.norm(traj.observables["reaction_force/top"], axis=1)
         assert row.reaction_force_top_peak == f.max()
@@ -276,7 +299,7 @@ def test_grid_study(grid_study):
     for row in table.itertuples():
         sel = {"bond_types.ice.thickness": row[1], "simulation.seed": row[2]}
         assert ds["key"].sel(sel).item() == row.key
-        for col in table.columns[table.columns.get_loc("wall_s"):]:  # every metric, and wall_s
+        for col in table.columns[table.columns.get_loc("wall_s") :]:  # every metric, and wall_s
             assert same_bits(ds[col].sel(sel).item(), float(getattr(row, col))), col
 
 
@@ -289,7 +312,7 @@ def test_point_is_floes_run_bit_for_bit(grid_study, tmp_path):
 
 
 def test_second_sweep_runs_nothing(grid_study):
-    study, out, table = grid_study
+    study, out, _ = grid_study
     before = snapshot(out)
     r = floes_cmd("sweep", study, "-o", out)
     assert r.returncode == 0, r.stderr
@@ -307,20 +330,51 @@ def cluster(tmp_path_factory):
     sf = d / "scheduler.json"
     procs = []
     try:
-        procs.append(subprocess.Popen(
-            [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
-             "--port", "0", "--no-dashboard", "--scheduler-file", str(sf)],
-            env=ENV, cwd=d, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        ))  # fmt: skip
+        procs.append(
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "distributed.cli.dask_scheduler",
+                    "--host",
+                    "127.0.0.1",
+                    "--port",
+                    "0",
+                    "--no-dashboard",
+                    "--scheduler-file",
+                    str(sf),
+                ],
+                env=ENV,
+                cwd=d,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+        )
         t0 = time.monotonic()
         while not sf.exists() and time.monotonic() - t0 < 60:
             time.sleep(0.1)
         address = json.loads(sf.read_text())["address"]
-        procs.append(subprocess.Popen(
-            [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
-             "--nworkers", "1", "--no-dashboard", "--name", "floes-test-worker"],
-            env=ENV, cwd=d, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        ))  # fmt: skip
+        procs.append(
+            subprocess.Popen(
+                [
+                    sys.executable,
+                    "-m",
+                    "distributed.cli.dask_worker",
+                    address,
+                    "--nthreads",
+                    "1",
+                    "--nworkers",
+                    "1",
+                    "--no-dashboard",
+                    "--name",
+                    "floes-test-worker",
+                ],
+                env=ENV,
+                cwd=d,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+        )
         with Client(address, timeout="60s") as c:
             c.wait_for_workers(1, timeout=60)
         yield address
@@ -411,13 +465,22 @@ def test_worker_killed_during_a_point(cluster, tmp_path):
 # ----------------------------------------------------------------------------- plots
 def test_plot_study(grid_study, tmp_path):
     import matplotlib.image
-
     from floes.study import plot_study
 
     _, out, _ = grid_study
     fig = tmp_path / "fig.png"
-    r = floes_cmd("plot", out, "--x", "bond_types.ice.thickness", "--y", "stress_yy_peak",
-                  "--hue", "simulation.seed", "-o", fig)  # fmt: skip
+    r = floes_cmd(
+        "plot",
+        out,
+        "--x",
+        "bond_types.ice.thickness",
+        "--y",
+        "stress_yy_peak",
+        "--hue",
+        "simulation.seed",
+        "-o",
+        fig,
+    )
     assert r.returncode == 0, r.stderr
     assert matplotlib.image.imread(fig).shape[0] > 100
     with pytest.raises(floes.ParameterError, match="--y 'pressure' is not a metric"):

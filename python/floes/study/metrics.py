@@ -12,14 +12,15 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import re
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from .spec import StudyError
 
-__all__ = ["builtin_metrics", "extra_metrics", "load_metric", "BUILTIN"]
+__all__ = ["BUILTIN", "builtin_metrics", "extra_metrics", "load_metric"]
 
 FAILURE_MODES = {1: "tension", 2: "compression", 3: "shear"}
 BUILTIN = (
@@ -97,7 +98,7 @@ def load_metric(spec: str, folder: Path | None = None) -> Callable:
     file is taken from `folder`, the study file's folder)."""
     mod_name, _, fn_name = spec.rpartition(":")
     if not mod_name or not fn_name:
-        raise StudyError(f"study.metrics.extra: {spec!r} is not \"module:function\"")
+        raise StudyError(f'study.metrics.extra: {spec!r} is not "module:function"')
     if mod_name.endswith(".py"):
         p = Path(mod_name).expanduser()
         if not p.is_absolute() and folder is not None:
@@ -112,7 +113,9 @@ def load_metric(spec: str, folder: Path | None = None) -> Callable:
         try:
             module = importlib.import_module(mod_name)
         except ImportError as e:
-            raise StudyError(f"study.metrics.extra: {spec!r}: cannot import {mod_name}: {e}") from None
+            raise StudyError(
+                f"study.metrics.extra: {spec!r}: cannot import {mod_name}: {e}"
+            ) from None
     fn = getattr(module, fn_name, None)
     if not callable(fn):
         raise StudyError(f"study.metrics.extra: {spec!r}: {mod_name} has no function {fn_name}")

@@ -6,14 +6,13 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 
 from ..errors import ParameterError
 from .metrics import BUILTIN
 
-__all__ = ["read_results", "plot_study", "write_results", "COLUMNS"]
+__all__ = ["COLUMNS", "plot_study", "read_results", "write_results"]
 
 COLUMNS = ("key", "status", "error", "worker", "wall_s")
 
@@ -33,7 +32,7 @@ def _metric_order(rows: dict) -> list[str]:
                 seen.add(k)
                 names.append(k)
     builtin = [k for k in BUILTIN if k in seen]
-    peaks = sorted(k for k in names if k.endswith("_peak") or k.endswith("_peak_time"))
+    peaks = sorted(k for k in names if k.endswith(("_peak", "_peak_time")))
     peaks = [k for k in peaks if k not in builtin]
     rest = [k for k in names if k not in builtin and k not in peaks]
     return builtin + peaks + rest
@@ -77,8 +76,16 @@ def _replace_if_changed(path: Path, text: str) -> bool:
     return True
 
 
-def write_results(spec, out: Path, points, rows: dict, *, rewrite: bool, partial: bool = False,
-                  running: frozenset = frozenset()):  # fmt: skip
+def write_results(
+    spec,
+    out: Path,
+    points,
+    rows: dict,
+    *,
+    rewrite: bool,
+    partial: bool = False,
+    running: frozenset = frozenset(),
+):
     """Writes out/results.csv (when its text changed) and, for a grid study at the end, out/results.nc
     (when points ran, the table changed or the file is missing). Returns the table."""
     df = results_frame(spec, points, rows, running)
@@ -96,6 +103,7 @@ def _coordinate(values: list):
 
 
 def _write_netcdf(spec, points, df, path: Path) -> None:
+    import pandas as pd
     import xarray as xr
 
     names = list(spec.parameters)
@@ -113,7 +121,7 @@ def _write_netcdf(spec, points, df, path: Path) -> None:
     for col in ("key", "status", "error", "worker"):
         a = np.full(shape, "", dtype=object)
         for p, v in zip(points, df[col]):
-            a[np.unravel_index(p.index, shape)] = "" if v is None or v != v else str(v)
+            a[np.unravel_index(p.index, shape)] = "" if v is None or pd.isna(v) else str(v)
         data_vars[col] = (names, a)
     ds = xr.Dataset(data_vars, coords=coords)
     ds.attrs["study"] = str(spec.path) if spec.path is not None else ""
@@ -133,7 +141,9 @@ def read_results(folder: str | Path):
 
     p = Path(folder) / "results.csv"
     if not p.is_file():
-        raise ParameterError(f"{folder}: not a study folder (no results.csv); run floes sweep first")
+        raise ParameterError(
+            f"{folder}: not a study folder (no results.csv); run floes sweep first"
+        )
     return pd.read_csv(p, keep_default_na=False, na_values=[""])
 
 
@@ -144,8 +154,14 @@ def _numeric(col):
     return v if v.notna().all() else col.astype(str)
 
 
-def plot_study(folder: str | Path, x: str, y: str, hue: Optional[str] = None, ax=None,
-               output: str | Path | None = None):  # fmt: skip
+def plot_study(
+    folder: str | Path,
+    x: str,
+    y: str,
+    hue: str | None = None,
+    ax=None,
+    output: str | Path | None = None,
+):
     """Draws metric `y` against parameter `x` of the finished points of a study folder, one line
     per value of `hue` (a parameter) and per combination of the other parameters.
 
@@ -155,8 +171,9 @@ def plot_study(folder: str | Path, x: str, y: str, hue: Optional[str] = None, ax
     params = [c for c in df.columns[: list(df.columns).index("key")]]
     for name, what, allowed in ((x, "--x", params), (hue, "--hue", params)):
         if name is not None and name not in allowed:
-            raise ParameterError(f"{what} {name!r} is not a parameter of the study; "
-                                 f"it has {', '.join(allowed)}")  # fmt: skip
+            raise ParameterError(
+                f"{what} {name!r} is not a parameter of the study; it has {', '.join(allowed)}"
+            )
     metrics = [c for c in df.columns if c not in params and c not in COLUMNS]
     if y not in metrics:
         raise ParameterError(f"--y {y!r} is not a metric of the study; it has {', '.join(metrics)}")
@@ -170,7 +187,7 @@ def plot_study(folder: str | Path, x: str, y: str, hue: Optional[str] = None, ax
         from ..plot import _figure
 
         plt = _figure()
-        fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+        _, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
     import matplotlib
 
     cmap = matplotlib.colormaps["viridis"]

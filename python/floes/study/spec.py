@@ -14,7 +14,7 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 from ..config import Case, CaseError
 
@@ -23,7 +23,7 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
-__all__ = ["StudyError", "StudySpec", "Point", "split_key_path", "set_key_path", "point_key"]
+__all__ = ["Point", "StudyError", "StudySpec", "point_key", "set_key_path", "split_key_path"]
 
 COMBINE = ("grid", "zip")
 OUTPUT_NAME = "out.h5"  # every point's output, in its folder; the checkpoint is out.ckpt.h5
@@ -145,8 +145,8 @@ class Point:
     values: dict  # key path -> value
     key: str
     case_toml: str  # the resolved case (TOML text as written to runs/<key>/case.toml)
-    error: Optional[str] = None  # the validation error of an invalid point
-    steps: Optional[int] = None
+    error: str | None = None  # the validation error of an invalid point
+    steps: int | None = None
 
     def label(self) -> str:
         return ", ".join(f"{k} = {_show_value(v)}" for k, v in self.values.items())
@@ -156,13 +156,13 @@ class Point:
 class StudySpec:
     """A parsed and checked study file."""
 
-    path: Optional[Path]
+    path: Path | None
     base: Path
     combine: str
     parameters: dict  # key path -> list of values, in file order
     extra_metrics: list = field(default_factory=list)
-    timeout: Optional[float] = None
-    cluster: Optional[dict] = None
+    timeout: float | None = None
+    cluster: dict | None = None
 
     @property
     def folder(self) -> Path:
@@ -170,7 +170,7 @@ class StudySpec:
 
     # ------------------------------------------------------------------ reading
     @classmethod
-    def from_toml(cls, path: str | Path) -> "StudySpec":
+    def from_toml(cls, path: str | Path) -> StudySpec:
         p = Path(path)
         try:
             text = p.read_text(encoding="utf-8")
@@ -183,7 +183,7 @@ class StudySpec:
         return cls.from_dict(data, path=p)
 
     @classmethod
-    def from_dict(cls, data: dict, path: str | Path | None = None) -> "StudySpec":
+    def from_dict(cls, data: dict, path: str | Path | None = None) -> StudySpec:
         where = f"{path}: " if path is not None else ""
         folder = Path(path).resolve().parent if path is not None else Path.cwd()
         extra_top = sorted(set(data) - {"study"})
@@ -207,7 +207,7 @@ class StudySpec:
         combine = s.get("combine", "grid")
         if combine not in COMBINE:
             raise StudyError(
-                f"{where}study.combine = {combine!r} is not allowed; choose \"grid\" (all "
+                f'{where}study.combine = {combine!r} is not allowed; choose "grid" (all '
                 'combinations) or "zip" (the lists side by side)'
             )
         params = _flatten_parameters(s.get("parameters", {}), where)
@@ -215,22 +215,26 @@ class StudySpec:
             lengths = {k: len(v) for k, v in params.items()}
             if len(set(lengths.values())) > 1:
                 raise StudyError(
-                    f"{where}study.combine = \"zip\" needs lists of one length; they have "
+                    f'{where}study.combine = "zip" needs lists of one length; they have '
                     + ", ".join(f"{k}: {n}" for k, n in lengths.items())
                 )
         metrics = s.get("metrics", {})
         if not isinstance(metrics, dict) or set(metrics) - {"extra"}:
-            raise StudyError(f"{where}study.metrics: a table with one key, extra = [\"module:function\", ...]")
+            raise StudyError(
+                f'{where}study.metrics: a table with one key, extra = ["module:function", ...]'
+            )
         extra = metrics.get("extra", [])
         if not isinstance(extra, list) or not all(isinstance(m, str) and ":" in m for m in extra):
             raise StudyError(
-                f"{where}study.metrics.extra = {extra!r}: give a list of \"module:function\" "
+                f'{where}study.metrics.extra = {extra!r}: give a list of "module:function" '
                 '(or "file.py:function", relative to the study file)'
             )
         timeout = s.get("timeout")
         if timeout is not None:
-            if isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not (
-                math.isfinite(timeout) and timeout > 0
+            if (
+                isinstance(timeout, bool)
+                or not isinstance(timeout, (int, float))
+                or not (math.isfinite(timeout) and timeout > 0)
             ):
                 raise StudyError(
                     f"{where}study.timeout = {timeout!r} s is not allowed; it must lie in (0, inf) s"

@@ -16,7 +16,6 @@ import sys
 import threading
 import time as _time
 from pathlib import Path
-from typing import Optional
 
 from ..errors import ParameterError
 from .results import write_results
@@ -57,12 +56,12 @@ class Study:
         self.spec = spec
 
     @classmethod
-    def from_toml(cls, path: str | Path) -> "Study":
+    def from_toml(cls, path: str | Path) -> Study:
         """Reads a study file (docs/studies.md); raises StudyError naming the bad key."""
         return cls(StudySpec.from_toml(path))
 
     @classmethod
-    def from_dict(cls, data: dict, path: str | Path | None = None) -> "Study":
+    def from_dict(cls, data: dict, path: str | Path | None = None) -> Study:
         return cls(StudySpec.from_dict(data, path=path))
 
     @property
@@ -79,9 +78,9 @@ class Study:
         out: str | Path,
         client=None,
         *,
-        scheduler: Optional[str] = None,
-        workers: Optional[int] = None,
-        threads_per_run: Optional[int] = None,
+        scheduler: str | None = None,
+        workers: int | None = None,
+        threads_per_run: int | None = None,
         retry_failed: bool = False,
         progress: bool = True,
     ):
@@ -114,8 +113,14 @@ class Study:
             d.mkdir(exist_ok=True)
             _write_if_changed(d / "case.toml", p.case_toml)
             if p.error is not None:
-                st = {"key": p.key, "status": "failed", "error": p.error, "worker": "",
-                      "wall_s": 0.0, "metrics": {}}  # fmt: skip
+                st = {
+                    "key": p.key,
+                    "status": "failed",
+                    "error": p.error,
+                    "worker": "",
+                    "wall_s": 0.0,
+                    "metrics": {},
+                }
                 write_status(d, st)
                 rows[p.key] = st
                 continue
@@ -126,13 +131,21 @@ class Study:
                 rows[p.key] = st
             elif p.key not in {q.key for q in todo}:
                 todo.append(p)
-                rows[p.key] = {"key": p.key, "status": "pending", "error": "", "worker": "",
-                               "wall_s": float("nan"), "metrics": {}}  # fmt: skip
+                rows[p.key] = {
+                    "key": p.key,
+                    "status": "pending",
+                    "error": "",
+                    "worker": "",
+                    "wall_s": float("nan"),
+                    "metrics": {},
+                }
         skipped = len(rows) - len(todo)
         ran = False
         if todo:
             ran = True
-            self._submit(out, points, todo, rows, client, scheduler, workers, threads_per_run, progress)
+            self._submit(
+                out, points, todo, rows, client, scheduler, workers, threads_per_run, progress
+            )
         table = write_results(self.spec, out, points, rows, rewrite=ran)
         if progress:
             _summary(out, points, rows, skipped, len(todo), _time.perf_counter() - t_start)
@@ -190,12 +203,18 @@ class Study:
         c = Client(cluster)
         return c, [c, cluster], threads_per_run or kw.get("cores", 1)
 
-    def _submit(self, out, points, todo, rows, client, scheduler, workers, threads_per_run, progress):
+    def _submit(
+        self, out, points, todo, rows, client, scheduler, workers, threads_per_run, progress
+    ):
         from distributed import as_completed
 
         client, to_close, threads = self._client(client, scheduler, workers, threads_per_run)
-        bar = _Progress(len(rows), sum(r["status"] == "done" for r in rows.values()),
-                        sum(r["status"] == "failed" for r in rows.values()), progress)  # fmt: skip
+        bar = _Progress(
+            len(rows),
+            sum(r["status"] == "done" for r in rows.values()),
+            sum(r["status"] == "failed" for r in rows.values()),
+            progress,
+        )
         running: set = set()
         lock = threading.Lock()
 
@@ -234,8 +253,14 @@ class Study:
                 try:
                     st = f.result()
                 except Exception as e:  # the task raised, or Dask gave up (KilledWorker)
-                    st = {"key": p.key, "status": "failed", "worker": "", "wall_s": float("nan"),
-                          "metrics": {}, "error": f"{type(e).__name__}: {e}"}  # fmt: skip
+                    st = {
+                        "key": p.key,
+                        "status": "failed",
+                        "worker": "",
+                        "wall_s": float("nan"),
+                        "metrics": {},
+                        "error": f"{type(e).__name__}: {e}",
+                    }
                     write_status(out / "runs" / p.key, st)
                 rows[p.key] = st
                 with lock:
@@ -276,8 +301,10 @@ class _Progress:
             self.bar = Progress(
                 TextColumn("[bold]floes sweep"),
                 BarColumn(),
-                TextColumn("{task.completed}/{task.total} points: {task.fields[done]} done, "
-                           "{task.fields[failed]} failed, {task.fields[running]} running"),  # fmt: skip
+                TextColumn(
+                    "{task.completed}/{task.total} points: {task.fields[done]} done, "
+                    "{task.fields[failed]} failed, {task.fields[running]} running"
+                ),
                 TextColumn("ETA"),
                 TimeRemainingColumn(),
             )
@@ -296,8 +323,13 @@ class _Progress:
         elif st["status"] == "failed":
             self.failed += 1
         if self.bar is not None:
-            self.bar.update(self.task, completed=self.done + self.failed, done=self.done,
-                            failed=self.failed, running=n_running)  # fmt: skip
+            self.bar.update(
+                self.task,
+                completed=self.done + self.failed,
+                done=self.done,
+                failed=self.failed,
+                running=n_running,
+            )
         elif self.show:
             n = self.done + self.failed
             wall = _time.perf_counter() - self.t0

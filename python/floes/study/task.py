@@ -17,7 +17,6 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Optional
 
 from .spec import OUTPUT_NAME
 
@@ -26,7 +25,7 @@ EVENT_TOPIC = "floes-study"
 _KILL_GRACE_S = 30.0
 
 
-def read_status(run_dir: Path) -> Optional[dict]:
+def read_status(run_dir: Path) -> dict | None:
     try:
         return json.loads((Path(run_dir) / STATUS_FILE).read_text(encoding="utf-8"))
     except (OSError, ValueError):
