@@ -3,6 +3,7 @@
 #include "bindings/exports.h"
 
 #include "floes/common.h"
+#include "floes/contact/Registry.h"
 #include "floes/forcing/Simd.h"
 
 #ifdef _OPENMP
@@ -63,6 +64,30 @@ PYBIND11_MODULE(_core, m) {
     return 1;
 #endif
   });
+  m.def(
+      "contact_laws",
+      []() {
+        py::list out;
+        for (const auto& law : floes::contact_laws()) {
+          py::list params;
+          for (const auto& p : law.parameters) {
+            py::dict d;
+            d["name"] = p.name;
+            d["unit"] = p.unit;
+            d["description"] = p.description;
+            d["range"] = p.range;
+            params.append(d);
+          }
+          py::dict d;
+          d["name"] = law.name;
+          d["description"] = law.description;
+          d["parameters"] = params;
+          out.append(d);
+        }
+        return out;
+      },
+      "The contact laws of the core (contact/Registry.h), in order: a list of dicts with name, "
+      "description and parameters (each a dict of name, unit, description, range).");
   floes::bindings::export_simulation(m);
   floes::bindings::export_bonds(m);
   floes::bindings::export_state(m);

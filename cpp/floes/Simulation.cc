@@ -45,6 +45,7 @@ Simulation::Simulation(const SimulationOptions& options, const Box& box)
 
 ForceComponent& Simulation::add_force(std::unique_ptr<ForceComponent> c) {
   require(c != nullptr, "add_force: no component given");
+  require(components_.size() < 64, "add_force: at most 64 force components");  // gather's mask
   ForceComponent* p = c.get();
   added_.push_back(std::move(c));
   auto first_external = std::find_if(components_.begin(), components_.end(), [](ForceComponent* q) {
