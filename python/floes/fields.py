@@ -310,7 +310,8 @@ class Grid:
         grid, or None (constant in time)."""
         if getattr(self, "_t_ns", None) is not None:
             return self._t_ns.view("datetime64[ns]")
-        return self._t if getattr(self, "_t_given", True) else None
+        given = self.__dict__.get("_t_given", self.__dict__.get("t", 0) is not None)  # old pickles
+        return self._t if given else None
 
     @property
     def dated(self) -> bool:

@@ -67,12 +67,13 @@ def snapshot(ax, traj, k: int) -> None:
         ax.figure.colorbar(coll, ax=ax, label="floe size [grains]", shrink=0.8)
     else:  # every grain is its own floe: one colour, no scale to read
         coll.set_array(None)
-        coll.set_facecolor(plt_colour())
+        coll.set_facecolor(_single_colour())
         ax.text(0.01, 0.99, "every grain is a floe of its own (size 1)", transform=ax.transAxes,
                 va="top", ha="left", fontsize=8)
 
 
-def plt_colour():
+def _single_colour():
+    """The colour of floes of one grain (the bottom of the snapshot's colour map)."""
     import matplotlib
 
     return matplotlib.colormaps["viridis"](0.0)

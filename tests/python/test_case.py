@@ -381,7 +381,7 @@ def test_grains_from_a_floes_output(tmp_path):
         ),
         (
             BASE + "[forcing]\nlatitude = 95.0\n",
-            "forcing.latitude = 95 degrees is not allowed; it must be Coriolis latitude, in [-90, 90]",
+            "forcing.latitude = 95 degrees is not allowed; it must be a number in [-90, 90]",
         ),
         (
             BASE
@@ -556,7 +556,7 @@ def test_a_case_made_directly_is_checked_when_built():
     with pytest.raises(CaseError, match=r"run: give exactly one of steps"):
         case.build()
     ok = Case(
-        simulation=c.SimulationTable(dt=1e-3),
+        simulation=c.SimulationTable(dt=1e-4),  # below the stable estimate (build checks it)
         run=c.RunTable(steps=3),
         materials={"ice": c.MaterialTable()},
         grains=[c.GrainsTable(material="ice", thickness=1.0, position=[[0.0, 0.0]], radius=[1.0])],

@@ -11,11 +11,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import floes
 import h5py
 import numpy as np
 import pytest
-
-import floes
 
 # the subprocesses import the floes this test imports (also when PYTHONPATH is relative and the
 # command runs in another folder)

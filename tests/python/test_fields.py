@@ -37,7 +37,7 @@ def test_grid_shapes_and_extent():
     "change, match",
     [
         (dict(x=[0.0, 2.0, 1.0, 3.0, 4.0]), "not strictly increasing"),
-        (dict(x=[0.0, 1.0, 2.5, 3.0, 4.0]), "not uniform"),
+        (dict(x=[0.0, 1.0, 1.0, 3.0, 4.0]), "not strictly increasing"),
         (dict(y=[[0.0, 1.0, 2.0]]), "1-D"),
         (dict(x=[0.0]), "at least 2"),
         (dict(t=[0.0, 1.0]), r"shape \(3, 3, 5\) is not allowed"),
@@ -99,7 +99,8 @@ def dataset(time_kind="datetime", transpose=False, units="m"):
 def test_from_xarray_matches_arrays(kw, xr):
     x, y, t, u, v = axes()
     ref = Grid(x=x, y=y, t=t, u=u, v=v)
-    g = Grid.from_xarray(dataset(**kw), u="uo", v="vo")
+    # dated records are placed by a time origin (docs/forcing.md): t = 0 at the first record
+    g = Grid.from_xarray(dataset(**kw), u="uo", v="vo", time_origin="2024-03-01T00:00:00")
     np.testing.assert_allclose(g.x, ref.x, rtol=1e-14)
     np.testing.assert_allclose(g.y, ref.y, rtol=1e-14, atol=1e-9)
     np.testing.assert_allclose(g.t, ref.t, rtol=1e-14)
@@ -150,8 +151,7 @@ def test_from_xarray_refuses_what_it_cannot_use(xr):
     nonuni = ds.assign_coords(
         lon_index=("lon_index", [0.0, 1000.0, 2100.0, 3000.0, 4000.0], {"axis": "X", "units": "m"})
     )
-    with pytest.raises(floes.ParameterError, match="not uniform"):
-        Grid.from_xarray(nonuni, u="uo", v="vo")
+    assert not Grid.from_xarray(nonuni, u="uo", v="vo").uniform["x"]  # accepted: by search
     with pytest.raises(floes.ParameterError, match="no x dimension"):
         Grid.from_xarray(ds.rename(lon_index="a").drop_vars("a"), u="uo", v="vo")
 

@@ -10,11 +10,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import floes
 import h5py
 import numpy as np
 import pytest
-
-import floes
 from floes.fields import Grid
 
 DRAG = dict(skin_air=1.7e-3, skin_water=5.5e-3, form_air=0.1, form_water=0.1)

@@ -5,10 +5,9 @@ range and the unit (TOML keys for case files, never API calls), and overlapping 
 
 from __future__ import annotations
 
+import floes
 import numpy as np
 import pytest
-
-import floes
 from floes import _validate as v
 from floes.fields import Grid
 

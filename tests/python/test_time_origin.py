@@ -8,12 +8,10 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-from pathlib import Path
-
-import numpy as np
-import pytest
 
 import floes
+import numpy as np
+import pytest
 from floes.fields import Grid
 
 xr = pytest.importorskip("xarray")
