@@ -337,7 +337,8 @@ def _header(spec: StudySpec, index: int, label: str) -> str:
     return (
         f"# floes study {src}, point {index}: {label or '(the base case)'}\n"
         f"# base case: {spec.base}\n"
-        f"# reproduce it: floes run case.toml   (writes {OUTPUT_NAME} beside this file)\n\n"
+        f"# reproduce it bit for bit: floes run case.toml -o again.h5   (the study's output is "
+        f"{OUTPUT_NAME}, beside this file)\n\n"
     )
 
 
