@@ -8,7 +8,10 @@
 #include "floes/io/State.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <map>
+#include <utility>
 
 namespace floes::app {
 
@@ -138,14 +141,74 @@ std::vector<std::string> split(const std::string& s, char sep) {
   return out;
 }
 
+std::string g6(double v) {
+  char b[64];
+  std::snprintf(b, sizeof(b), "%g", v);
+  return b;
+}
+
+/// Why a file is not a prepared case, for a file that is not HDF5 at all.
+std::string foreign_file(const std::string& path) {
+  std::string head(512, '\0');
+  size_t n = 0;
+  if (FILE* fh = std::fopen(path.c_str(), "rb")) {
+    n = std::fread(head.data(), 1, head.size(), fh);
+    std::fclose(fh);
+  }
+  head.resize(n);
+  const bool toml = path.size() > 5 && path.compare(path.size() - 5, 5, ".toml") == 0;
+  std::string what;
+  if (toml) what = "is a TOML case file (text), not a prepared case: prepare it first: floes prepare " + path + " -o case.h5";
+  else if (n == 0) what = "is empty, not a prepared case";
+  else if (head.find('\0') == std::string::npos) what = "is a text file, not a prepared case";
+  else what = "is not an HDF5 file";
+  return path + " " + what + "; floes-sim reads a prepared case (HDF5, made by floes prepare CASE.toml -o case.h5)";
+}
+
+PreparedCase load(const std::string& path);
+
 }  // namespace
+
+std::int64_t interval_steps(double interval, double dt, const std::string& key) {
+  const double m = interval / dt;
+  const double q = std::round(m);
+  if (!(interval > 0) || q < 1 || std::abs(m - q) > 1e-9 * std::max(1.0, m)) {
+    const double lo = std::max(1.0, std::floor(m)), hi = std::max(1.0, std::ceil(m));
+    std::string options = g6(lo * dt);
+    if (hi != lo) options += " or " + g6(hi * dt);
+    throw ParameterError(cat(key, " = ", g6(interval), " s is not allowed: it is ", g6(m), " time steps of dt = ",
+                             g6(dt), " s, and frames must fall on steps at even spacing; give a whole number of "
+                             "steps, e.g. interval = ", options, " s, or every = N steps"));
+  }
+  return static_cast<std::int64_t>(q);
+}
 
 PreparedCase load_prepared_case(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported as exceptions
+  if (H5Fis_hdf5(path.c_str()) <= 0) throw ParameterError(foreign_file(path));
+  try {
+    return load(path);
+  } catch (const H5Error& e) {
+    throw ParameterError(path + ": cannot read it as a prepared case of floes (" + e.what() +
+                         "); make one with: floes prepare case.toml -o case.h5");
+  }
+}
+
+namespace {
+
+PreparedCase load(const std::string& path) {
   Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "file " + path);
-  if (!has_attr(f, "floes_kind") || read_attr_string(f, "floes_kind") != "prepared-case")
-    throw ParameterError(path + ": not a prepared case of floes (make one with: floes prepare case.toml -o " +
-                         path + ")");
+  const std::string kind = has_attr(f, "floes_kind") ? read_attr_string(f, "floes_kind") : "";
+  if (kind == "output")
+    throw ParameterError(path + " is a floes output (frames of a run: floes.load, floes info), not a prepared "
+                         "case; floes-sim reads a prepared case (floes prepare CASE.toml -o case.h5) or its own "
+                         "checkpoint");
+  if (kind == "checkpoint")
+    throw ParameterError(path + " is a checkpoint of floes run (restart it with: floes run --restart " + path +
+                         "), not a prepared case; floes-sim reads a prepared case or its own checkpoint");
+  if (kind != "prepared-case")
+    throw ParameterError(path + ": not a prepared case of floes (an HDF5 file not written by floes prepare; make "
+                         "one with: floes prepare case.toml -o case.h5)");
   const auto format = read_attr<std::int64_t>(f, "floes_format");
   // 1: uniform grid axes only; 2: also non-uniform axes (NAME_nodes datasets)
   if (format != 1 && format != 2)
@@ -247,10 +310,24 @@ PreparedCase load_prepared_case(const std::string& path) {
   rs.interval = read_attr<double>(run, "interval");
   rs.fields = split(read_attr_string(run, "fields"), ',');
   rs.stress = read_attr_string(run, "stress");
+  if (rs.every > 0) rs.period = rs.every;
+  else if (rs.interval > 0) rs.period = interval_steps(rs.interval, o.dt, "output.interval");
+  else throw ParameterError(path + ": run/every and run/interval are both unset");
+  // [checkpoint] (prepared cases from before these attributes have none)
+  if (has_attr(run, "checkpoint_every")) {
+    const auto every = read_attr<std::int64_t>(run, "checkpoint_every");
+    const double interval = read_attr<double>(run, "checkpoint_interval");
+    if (every > 0) rs.checkpoint_period = every;
+    else if (interval > 0) rs.checkpoint_period = interval_steps(interval, o.dt, "checkpoint.interval");
+    rs.checkpoint_at_end = read_attr<std::int64_t>(run, "checkpoint_at_end") != 0;
+    rs.checkpoint_path = read_attr_string(run, "checkpoint_path");
+  }
   // the forcing must hold for the whole run: refused now, before any output is made (as floes
   // prepare and floes run do), not at the step where a grid's records end
-  s.forcing().validate_for_run(s.grains(), s.time(),
-                               static_cast<double>(s.step() + rs.steps) * o.dt);
+  // (run/steps is the run length from step 0: a checkpoint at a later step runs to the same end)
+  // (through the const accessor: the non-const one invalidates the restored forces, and a
+  // recomputation at a later step would not continue the run bitwise)
+  std::as_const(s).forcing().validate_for_run(s.grains(), s.time(), static_cast<double>(rs.steps) * o.dt);
   {
     Handle groups = open_group(run, "groups");
     hsize_t count = 0;
@@ -277,7 +354,14 @@ PreparedCase load_prepared_case(const std::string& path) {
     if (fld != "position" && fld != "velocity" && fld != "omega" && fld != "tilt" && fld != "angle" &&
         fld != "force" && fld != "moment")
       throw ParameterError(path + ": run/fields names an unknown field '" + fld + "'");
+  if (has_attr(f, "floes_sim_checkpoint") && read_attr<std::int64_t>(f, "floes_sim_checkpoint") != 0) {
+    out.checkpoint = true;
+    out.checkpoint_output = read_attr_string(f, "checkpoint_output");
+    out.checkpoint_path = read_attr_string(f, "checkpoint_path");
+  }
   return out;
 }
+
+}  // namespace
 
 }  // namespace floes::app

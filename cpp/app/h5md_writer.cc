@@ -1,15 +1,21 @@
-// floes-sim's H5MD writer: the layout of python/floes/io/h5md.py (docs/output.md), written with the
-// HDF5 C library. The parameters/ group is copied from the prepared case.
+// floes-sim's H5MD writer: the layout and the kill safety of python/floes/io/h5md.py
+// (docs/output.md), written with the HDF5 C library. The parameters/ group is copied from the
+// prepared case.
 #include "h5md_writer.h"
 
+#include "build_info.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <set>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace floes::app {
 
@@ -21,26 +27,7 @@ hsize_t rows_per_chunk(size_t n, size_t per) {
   return std::max<hsize_t>(1, std::min<hsize_t>(n, kChunkBytes / (8 * std::max<size_t>(1, per))));
 }
 
-std::string json_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out;
-}
-
-std::string build_info() {
-#ifdef _OPENMP
-  const bool omp = true;
-  const int threads = omp_get_max_threads();
-#else
-  const bool omp = false;
-  const int threads = 1;
-#endif
-  return cat("{\"compiler\": \"", json_escape(FLOES_COMPILER), "\", \"max_threads\": ", threads,
-             ", \"openmp\": ", omp ? "true" : "false", ", \"version\": \"", FLOES_VERSION, "\"}");
-}
+std::string build_info() { return build_info_json(); }
 
 struct FieldSpec {
   const char* name;
@@ -94,6 +81,49 @@ std::vector<double> volume_average(const Grains& g, const std::vector<double>& s
   return {a[0] / w, a[1] / w, a[2] / w, a[3] / w};
 }
 
+const std::pair<const char*, const char*> kScalars[] = {
+    {"kinetic_energy_translational", "J"}, {"kinetic_energy_rotational", "J"},
+    {"contact_count", "1"}, {"bond_count", "1"}, {"failure_count", "1"},
+    {"broken_fraction", "1"}, {"breaking_rate", "s-1"}};
+const char* const kTensors[] = {"stress", "stress_bonds", "stress_contacts"};
+const std::pair<const char*, hid_t> kFailureColumns[] = {
+    {"time", H5T_IEEE_F64LE}, {"i", H5T_STD_I64LE}, {"j", H5T_STD_I64LE}, {"x", H5T_IEEE_F64LE},
+    {"y", H5T_IEEE_F64LE},    {"mode", H5T_STD_I8LE}, {"bond", H5T_STD_I64LE}};
+const char* const kBondTables[] = {"bonds", "bond_type", "bond_thickness", "bond_created",
+                                   "bond_failure_time", "bond_failure_mode"};
+
+/// The paths (from `loc`) of every dataset below it whose name is `leaf` or in `leaves`.
+std::vector<std::string> datasets_named(hid_t loc, const std::set<std::string>& leaves) {
+  struct Data {
+    const std::set<std::string>* leaves;
+    std::vector<std::string> out;
+  } data{&leaves, {}};
+  H5Lvisit(
+      loc, H5_INDEX_NAME, H5_ITER_INC,
+      [](hid_t, const char* name, const H5L_info_t*, void* op) -> herr_t {
+        auto* d = static_cast<Data*>(op);
+        std::string n = name;
+        const auto slash = n.rfind('/');
+        if (d->leaves->count(slash == std::string::npos ? n : n.substr(slash + 1))) d->out.push_back(n);
+        return 0;
+      },
+      &data);
+  return data.out;
+}
+
+/// All error descriptions of the HDF5 error stack, joined (to tell why an open failed).
+std::string stack_text() {
+  std::string out;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_DOWNWARD,
+      [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+        if (e->desc) *static_cast<std::string*>(data) += std::string(e->desc) + "\n";
+        return 0;
+      },
+      &out);
+  return out;
+}
+
 std::string sanitize(const std::string& label) {
   std::string out;
   for (char c : label) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.') ? c : '_';
@@ -102,13 +132,86 @@ std::string sanitize(const std::string& label) {
 
 }  // namespace
 
+hid_t open_for_append(const std::string& path) {
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), "file access list");
+    check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110), "setting the file format");
+    hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl);
+    if (id >= 0) return id;
+    const std::string why = stack_text();
+    if (why.find("consistency flags") != std::string::npos || why.find("already open") != std::string::npos) {
+      // a writer killed before closing left its flags: clear them as h5clear -s does (HDF5's
+      // file-access property "clear_status_flags", the one h5clear sets)
+      hbool_t clear = true;
+      if (H5Pset(fapl, "clear_status_flags", &clear) >= 0) {
+        id = H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl);
+        if (id >= 0) return id;
+        const std::string again = stack_text();
+        if (again.find("truncated file") == std::string::npos) throw H5Error(path + ": cannot clear the open-for-write flags: " + again);
+      } else {
+        throw H5Error(path + ": the file is flagged open for writing and this HDF5 cannot clear the flags (run h5clear -s " + path + ")");
+      }
+      continue;
+    }
+    const auto at = why.find("stored_eof = ");
+    if (why.find("truncated file") != std::string::npos && at != std::string::npos) {
+      // a full disk stopped the writer before the file reached the length its metadata records
+      const long long eof = std::atoll(why.c_str() + at + 13);
+      if (eof <= 0 || ::truncate(path.c_str(), eof) != 0)
+        throw H5Error(path + ": cannot restore the length of a truncated file: " + std::strerror(errno));
+      continue;
+    }
+    throw H5Error(path + ": cannot open the output to append to it: " + h5_reason());
+  }
+  throw H5Error(path + ": cannot open the output to append to it");
+}
+
 H5mdWriter::H5mdWriter(const std::string& path, const std::string& case_path, Simulation& sim,
-                       const RunSettings& run)
-    : run_(run), dt_(sim.dt()) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+                       const RunSettings& run, bool append)
+    : path_(path), run_(run), period_(std::max<std::int64_t>(1, run.period)) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // errors are reported once, by floes-sim
+  sim.ensure_forces();
+  FILE* probe = append ? std::fopen(path.c_str(), "rb") : nullptr;
+  const bool created = probe == nullptr;
+  if (probe) std::fclose(probe);
+  // A new output is made under a temporary name in the same folder and renamed once its header,
+  // fixed properties, tables and commit record are on disk: a kill at any instant leaves either
+  // no output or one that floes.load reads.
+  std::string tmp;
+  if (created) {
+    const auto slash = path.rfind('/');
+    const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+    const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+    tmp = cat(dir, ".", name, ".", static_cast<long long>(getpid()), ".tmp");
+  }
+  try {
+    if (created) create(tmp, case_path, sim);
+    else open_append(sim);
+    flush_file(file_);  // the header and tables on disk before SWMR starts
+    check(H5Fstart_swmr_write(file_), "starting SWMR writing");
+    flush_file(file_);
+    if (created && std::rename(tmp.c_str(), path.c_str()) != 0) {
+      const int code = errno;
+      throw H5Error("rename", cat(std::strerror(code), " [Errno ", code, "]"));
+    }
+  } catch (const H5Error& e) {
+    try {
+      fail(e.reason().empty() ? e.what() : e.reason(), "the file");
+    } catch (...) {
+      if (created) std::remove(tmp.c_str());  // it held nothing yet: leave no half-made file
+      throw;
+    }
+  } catch (...) {
+    release();
+    if (created) std::remove(tmp.c_str());
+    throw;
+  }
+}
+
+void H5mdWriter::create(const std::string& file, const std::string& case_path, Simulation& sim) {
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), "file access list");
-  H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110);
-  file_ = Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "output file " + path);
+  check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110), "setting the file format");
+  file_ = Handle(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "output file " + file);
   write_attr_string(file_, "floes_kind", "output");
   write_attr<std::int64_t>(file_, "floes_format", 1);
   {
@@ -120,16 +223,15 @@ H5mdWriter::H5mdWriter(const std::string& path, const std::string& case_path, Si
     Handle creator = create_group(h5md, "creator");
     write_attr_string(creator, "name", "floes-sim");
     write_attr_string(creator, "version", FLOES_VERSION);
-    write_attr_string(creator, "git_revision", run.creator_git.empty() ? "unknown" : run.creator_git);
+    write_attr_string(creator, "git_revision", run_.creator_git.empty() ? "unknown" : run_.creator_git);
     write_attr_string(creator, "build_info", build_info());
   }
   {
     // the parameters exactly as the prepared case holds them
     Handle src(H5Fopen(case_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "prepared case " + case_path);
-    if (H5Ocopy(src, "parameters", file_, "parameters", H5P_DEFAULT, H5P_DEFAULT) < 0)
-      throw H5Error("HDF5: cannot copy parameters/ from " + case_path);
+    check(H5Ocopy(src, "parameters", file_, "parameters", H5P_DEFAULT, H5P_DEFAULT),
+          "copying parameters/ from " + case_path);
   }
-  sim.ensure_forces();
   const Grains& g = sim.grains();
   const size_t n = g.size();
   Handle ice = create_group(file_, "particles");
@@ -168,10 +270,10 @@ H5mdWriter::H5mdWriter(const std::string& path, const std::string& case_path, Si
   step_ = create_extendible(pos, "step", H5T_STD_I64LE, {}, 1024, false);
   time_ = create_extendible(pos, "time", H5T_IEEE_F64LE, {}, 1024, false, "s");
   auto link_step_time = [&](hid_t grp) {
-    H5Lcreate_hard(pos, "step", grp, "step", H5P_DEFAULT, H5P_DEFAULT);
-    H5Lcreate_hard(pos, "time", grp, "time", H5P_DEFAULT, H5P_DEFAULT);
+    check(H5Lcreate_hard(pos, "step", grp, "step", H5P_DEFAULT, H5P_DEFAULT), "linking step");
+    check(H5Lcreate_hard(pos, "time", grp, "time", H5P_DEFAULT, H5P_DEFAULT), "linking time");
   };
-  for (const auto& name : run.fields) {
+  for (const auto& name : run_.fields) {
     const FieldSpec& spec = field_spec(name);
     std::vector<hsize_t> inner{n};
     if (spec.comps > 1) inner.push_back(spec.comps);
@@ -185,20 +287,20 @@ H5mdWriter::H5mdWriter(const std::string& path, const std::string& case_path, Si
       link_step_time(grp);
     }
   }
-  if (!run.stress.empty()) {
+  if (!run_.stress.empty()) {
     Handle grp = create_group(ice, "stress");
     stress_ = create_extendible(grp, "value", H5T_IEEE_F64LE, {n, 2, 2}, 1, true, "Pa", rows_per_chunk(n, 4));
-    write_attr_string(grp, "source", run.stress);
+    write_attr_string(grp, "source", run_.stress);
     link_step_time(grp);
   }
   Handle con = create_group(file_, "connectivity");
   bonds_ = create_extendible(con, "bonds", H5T_STD_I64LE, {2}, 4096, false);
   {
     hobj_ref_t ref;
-    H5Rcreate(&ref, file_, "/particles/ice", H5R_OBJECT, -1);
+    check(H5Rcreate(&ref, file_, "/particles/ice", H5R_OBJECT, -1), "referencing /particles/ice");
     Handle s(H5Screate(H5S_SCALAR), "dataspace");
     Handle a(H5Acreate2(bonds_, "particles_group", H5T_STD_REF_OBJ, s, H5P_DEFAULT, H5P_DEFAULT), "attribute");
-    H5Awrite(a, H5T_STD_REF_OBJ, &ref);
+    check(H5Awrite(a, H5T_STD_REF_OBJ, &ref), "writing attribute particles_group");
   }
   bond_type_ = create_extendible(con, "bond_type", H5T_STD_I32LE, {}, 4096, false);
   bond_h_ = create_extendible(con, "bond_thickness", H5T_IEEE_F64LE, {}, 4096, false, "m");
@@ -207,11 +309,7 @@ H5mdWriter::H5mdWriter(const std::string& path, const std::string& case_path, Si
   bond_mode_ = create_extendible(con, "bond_failure_mode", H5T_STD_I8LE, {}, 4096, false);
   {
     Handle fl = create_group(con, "failures");
-    const std::pair<const char*, hid_t> cols[] = {{"time", H5T_IEEE_F64LE}, {"i", H5T_STD_I64LE},
-                                                  {"j", H5T_STD_I64LE},     {"x", H5T_IEEE_F64LE},
-                                                  {"y", H5T_IEEE_F64LE},    {"mode", H5T_STD_I8LE},
-                                                  {"bond", H5T_STD_I64LE}};
-    for (const auto& c : cols) {
+    for (const auto& c : kFailureColumns) {
       const std::string name = c.first;
       const std::string unit = name == "time" ? "s" : (name == "x" || name == "y") ? "m" : "";
       failures_.emplace_back(name, create_extendible(fl, name, c.second, {}, 4096, false, unit));
@@ -219,11 +317,7 @@ H5mdWriter::H5mdWriter(const std::string& path, const std::string& case_path, Si
   }
   {
     Handle obs = create_group(file_, "observables");
-    const std::pair<const char*, const char*> scalars[] = {
-        {"kinetic_energy_translational", "J"}, {"kinetic_energy_rotational", "J"},
-        {"contact_count", "1"}, {"bond_count", "1"}, {"failure_count", "1"},
-        {"broken_fraction", "1"}, {"breaking_rate", "s-1"}};
-    for (const auto& sc : scalars) {
+    for (const auto& sc : kScalars) {
       const std::string name = sc.first;
       const bool count = name == "contact_count" || name == "bond_count" || name == "failure_count";
       Handle grp = create_group(obs, name);
@@ -231,24 +325,130 @@ H5mdWriter::H5mdWriter(const std::string& path, const std::string& case_path, Si
                                                 true, sc.second));
       link_step_time(grp);
     }
-    for (const char* name : {"stress", "stress_bonds", "stress_contacts"}) {
+    for (const char* name : kTensors) {
       Handle grp = create_group(obs, name);
       obs_.emplace_back(name, create_extendible(grp, "value", H5T_IEEE_F64LE, {2, 2}, 1, true, "Pa"));
       link_step_time(grp);
     }
-    if (!run.group_labels.empty()) {
+    if (!run_.group_labels.empty()) {
       Handle rf = create_group(obs, "reaction_force");
-      for (size_t q = 0; q < run.group_labels.size(); ++q) {
-        Handle grp = create_group(rf, sanitize(run.group_labels[q]));
+      for (size_t q = 0; q < run_.group_labels.size(); ++q) {
+        Handle grp = create_group(rf, sanitize(run_.group_labels[q]));
         reaction_.push_back(create_extendible(grp, "value", H5T_IEEE_F64LE, {2}, 1, true, "N"));
         link_step_time(grp);
-        write_attr(grp, "ids", std::vector<std::int64_t>(run.group_ids[q].begin(), run.group_ids[q].end()));
+        write_attr(grp, "ids", std::vector<std::int64_t>(run_.group_ids[q].begin(), run_.group_ids[q].end()));
       }
     }
   }
   sync_bonds(sim);
-  if (H5Fstart_swmr_write(file_) < 0) throw H5Error("HDF5: cannot start SWMR writing on " + path);
-  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  make_commit_record();
+  commit(0);
+}
+
+void H5mdWriter::open_append(Simulation& sim) {
+  file_ = Handle(open_for_append(path_), "output " + path_);
+  auto refuse = [&](const std::string& why) {
+    release();
+    throw ParameterError(path_ + ": " + why);
+  };
+  if (!has_attr(file_, "floes_kind") || read_attr_string(file_, "floes_kind") != "output")
+    refuse("not a floes output; cannot append to it");
+  const auto ids = read_vector<std::int64_t>(file_, "particles/ice/id");
+  if (ids.size() != sim.grains().size())
+    refuse(cat("the file holds ", ids.size(), " grains, the simulation ", sim.grains().size(), "; cannot append"));
+  std::set<std::string> have, want(run_.fields.begin(), run_.fields.end());
+  for (const auto& f : kFields)
+    if (exists(file_, std::string("particles/ice/") + f.name + "/value")) have.insert(f.name);
+  if (have != want || exists(file_, "particles/ice/stress") != !run_.stress.empty() || !exists(file_, "observables")) {
+    std::string list;
+    for (const auto& h : have) list += (list.empty() ? "" : ", ") + h;
+    refuse("the file holds the series " + list + (exists(file_, "particles/ice/stress") ? " and stress" : "") +
+           "; append with the same fields, stress and observables settings it was written with");
+  }
+  {
+    std::set<std::string> groups, labels;
+    if (exists(file_, "observables/reaction_force")) {
+      Handle rf = open_group(file_, "observables/reaction_force");
+      hsize_t count = 0;
+      H5Gget_num_objs(rf, &count);
+      for (hsize_t k = 0; k < count; ++k) {
+        char name[256];
+        H5Gget_objname_by_idx(rf, k, name, sizeof(name));
+        groups.insert(name);
+      }
+    }
+    for (const auto& l : run_.group_labels) labels.insert(sanitize(l));
+    if (groups != labels) refuse("the file's prescribed groups differ from the simulation's; cannot append");
+  }
+  step_ = open_dataset(file_, "particles/ice/position/step");
+  time_ = open_dataset(file_, "particles/ice/position/time");
+  for (const auto& name : run_.fields) series_.emplace_back(name, open_dataset(file_, "particles/ice/" + name + "/value"));
+  if (!run_.stress.empty()) stress_ = open_dataset(file_, "particles/ice/stress/value");
+  for (const auto& sc : kScalars) obs_.emplace_back(sc.first, open_dataset(file_, std::string("observables/") + sc.first + "/value"));
+  for (const char* name : kTensors) obs_.emplace_back(name, open_dataset(file_, std::string("observables/") + name + "/value"));
+  for (const auto& l : run_.group_labels)
+    reaction_.push_back(open_dataset(file_, "observables/reaction_force/" + sanitize(l) + "/value"));
+  bonds_ = open_dataset(file_, "connectivity/bonds");
+  bond_type_ = open_dataset(file_, "connectivity/bond_type");
+  bond_h_ = open_dataset(file_, "connectivity/bond_thickness");
+  bond_created_ = open_dataset(file_, "connectivity/bond_created");
+  bond_failed_ = open_dataset(file_, "connectivity/bond_failure_time");
+  bond_mode_ = open_dataset(file_, "connectivity/bond_failure_mode");
+  for (const auto& c : kFailureColumns)
+    failures_.emplace_back(c.first, open_dataset(file_, std::string("connectivity/failures/") + c.first));
+  // the complete frames: the commit record (capped by the shortest series), or for files without
+  // one (older floes) the shortest series; a frame a kill cut short goes with the later ones
+  std::vector<std::string> values, series;
+  for (const char* top : {"particles", "observables"}) {
+    Handle g = open_group(file_, top);
+    for (const auto& p : datasets_named(g, {"value"})) values.push_back(std::string(top) + "/" + p);
+    for (const auto& p : datasets_named(g, {"value", "step", "time"})) series.push_back(std::string(top) + "/" + p);
+  }
+  hsize_t complete = rows_of(step_);
+  for (const auto& p : series) complete = std::min(complete, rows_of(open_dataset(file_, p)));
+  if (exists(file_, "floes/committed")) {
+    const auto c = read_vector<std::int64_t>(file_, "floes/committed");
+    if (!c.empty()) complete = std::min<hsize_t>(complete, static_cast<hsize_t>(std::max<std::int64_t>(0, c[0])));
+  }
+  auto steps = read_vector<std::int64_t>(file_, "particles/ice/position/step");
+  auto times = read_vector<double>(file_, "particles/ice/position/time");
+  steps.resize(complete);
+  const hsize_t keep = static_cast<hsize_t>(std::upper_bound(steps.begin(), steps.end(), sim.step()) - steps.begin());
+  for (const auto& p : values) set_rows(open_dataset(file_, p), keep);
+  set_rows(step_, keep);
+  set_rows(time_, keep);
+  frames_ = static_cast<std::int64_t>(keep);
+  if (keep) {
+    last_step_ = steps[keep - 1];
+    last_time_ = times[keep - 1];
+    prev_time_ = last_time_;
+    prev_failures_ = read_vector<std::int64_t>(file_, "observables/failure_count/value").at(keep - 1);
+    have_prev_ = true;
+  }
+  // the bond and failure tables as the simulation has them now
+  for (Handle* d : {&bonds_, &bond_type_, &bond_h_, &bond_created_, &bond_failed_, &bond_mode_}) set_rows(*d, 0);
+  for (auto& [name, d] : failures_) set_rows(d, 0);
+  n_bonds_ = n_failures_ = 0;
+  sync_bonds(sim);
+  make_commit_record();
+  commit(frames_);
+}
+
+void H5mdWriter::make_commit_record() {
+  if (exists(file_, "floes/committed")) {
+    commit_ = open_dataset(file_, "floes/committed");
+    return;
+  }
+  Handle g = exists(file_, "floes") ? open_group(file_, "floes") : create_group(file_, "floes");
+  const hsize_t n = 3;
+  Handle s(H5Screate_simple(1, &n, nullptr), "dataspace");
+  commit_ = Handle(H5Dcreate2(g, "committed", H5T_STD_I64LE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   "dataset floes/committed");
+  write_attr_strings(commit_, "columns", {"frames", "bond_rows", "failure_rows"});
+}
+
+void H5mdWriter::commit(std::int64_t frames) {
+  overwrite<std::int64_t>(commit_, {frames, static_cast<std::int64_t>(n_bonds_), static_cast<std::int64_t>(n_failures_)});
 }
 
 H5mdWriter::~H5mdWriter() {
@@ -258,21 +458,40 @@ H5mdWriter::~H5mdWriter() {
   }
 }
 
-bool H5mdWriter::due(std::int64_t step) const {
-  if (run_.every > 0) return step % run_.every == 0;
-  const auto at = [&](std::int64_t k) { return static_cast<std::int64_t>(std::llround(k * run_.interval / dt_)); };
-  const std::int64_t k = std::llround(step * dt_ / run_.interval);
-  for (std::int64_t q = k - 1; q <= k + 1; ++q)
-    if (q >= 0 && at(q) == step) return true;
-  return false;
+std::string H5mdWriter::holds() const {
+  if (frames_ == 0) return path_ + " holds no complete frame";
+  char t[64];
+  std::snprintf(t, sizeof(t), "%g", last_time_);
+  return cat(path_, " holds frames 0..", frames_ - 1, " (the last at step ", last_step_, ", t = ", t,
+             " s), readable with floes.load");
 }
 
-std::int64_t H5mdWriter::next_after(std::int64_t step) const {
-  if (run_.every > 0) return (step / run_.every + 1) * run_.every;
-  const auto at = [&](std::int64_t k) { return static_cast<std::int64_t>(std::llround(k * run_.interval / dt_)); };
-  std::int64_t k = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(step * dt_ / run_.interval)) - 1);
-  while (at(k) <= step) ++k;
-  return at(k);
+void H5mdWriter::fail(const std::string& reason, const std::string& what) {
+  abandon();
+  throw OutputFailed(path_ + ": writing " + what + " failed: " + reason + ". The output stopped there: " + holds());
+}
+
+void H5mdWriter::abandon() {
+  // HDF5 cannot close a file whose writes fail: it would retry them at every later call and at
+  // exit. Its descriptor is pointed at /dev/null first: what HDF5 still writes goes nowhere, the
+  // close succeeds, and the file keeps what was on disk, whose commit record names only complete
+  // frames.
+  point_at_dev_null(file_);
+  release();
+}
+
+void H5mdWriter::release() {
+  series_.clear();
+  obs_.clear();
+  reaction_.clear();
+  failures_.clear();
+  for (Handle* h : {&stress_, &bonds_, &bond_type_, &bond_h_, &bond_created_, &bond_failed_, &bond_mode_,
+                    &step_, &time_, &commit_})
+    h->reset();
+  if (file_.get() >= 0) {
+    const hid_t id = file_.detach();
+    H5Fclose(id);  // may fail for a file abandoned after a failed write (see main.cc)
+  }
 }
 
 void H5mdWriter::sync_bonds(Simulation& sim) {
@@ -339,74 +558,97 @@ void H5mdWriter::sync_bonds(Simulation& sim) {
 }
 
 void H5mdWriter::write(Simulation& sim) {
+  if (file_.get() < 0) throw OutputFailed(path_ + ": the output is closed");
   sim.ensure_forces();
   const hsize_t k = static_cast<hsize_t>(frames_);
-  const Grains& g = sim.grains();
-  for (auto& [name, d] : series_) {
-    const auto v = field_by_id(g, name);
-    write_rows(d, k, 1, v.data());
-  }
-  const auto sb = stress_by_id(g, sim.grain_stress(StressSource::Bonds));
-  const auto sc = stress_by_id(g, sim.grain_stress(StressSource::Contacts));
-  if (!run_.stress.empty()) {
-    std::vector<double> s;
-    if (run_.stress == "bonds") s = sb;
-    else if (run_.stress == "contacts") s = sc;
-    else s = stress_by_id(g, sim.grain_stress(StressSource::All));
-    write_rows(stress_, k, 1, s.data());
-  }
-  sync_bonds(sim);
-  const double t = sim.time();
-  const auto ke = sim.kinetic_energy();
-  const std::int64_t nf = static_cast<std::int64_t>(n_failures_);
-  const std::int64_t intact = sim.bond_count();
-  const double rate = (!have_prev_ || t <= prev_time_) ? 0.0 : (nf - prev_failures_) / (t - prev_time_);
-  const auto avg_b = volume_average(g, sb), avg_c = volume_average(g, sc);
-  std::vector<double> avg(4);
-  for (int c = 0; c < 4; ++c) avg[c] = avg_b[c] + avg_c[c];
-  for (auto& [name, d] : obs_) {
-    if (name == "kinetic_energy_translational") write_rows(d, k, 1, &ke.translational);
-    else if (name == "kinetic_energy_rotational") write_rows(d, k, 1, &ke.rotational);
-    else if (name == "contact_count") {
-      const std::int64_t v = sim.contact_count();
-      write_rows(d, k, 1, &v);
-    } else if (name == "bond_count") write_rows(d, k, 1, &intact);
-    else if (name == "failure_count") write_rows(d, k, 1, &nf);
-    else if (name == "broken_fraction") {
-      const double v = n_bonds_ ? static_cast<double>(n_bonds_ - intact) / n_bonds_ : 0.0;
-      write_rows(d, k, 1, &v);
-    } else if (name == "breaking_rate") write_rows(d, k, 1, &rate);
-    else if (name == "stress") write_rows(d, k, 1, avg.data());
-    else if (name == "stress_bonds") write_rows(d, k, 1, avg_b.data());
-    else if (name == "stress_contacts") write_rows(d, k, 1, avg_c.data());
-  }
-  for (size_t q = 0; q < reaction_.size(); ++q) {
-    const Vec2 f = sim.group_force(run_.group_ids[q]);
-    const double v[2] = {f.x(), f.y()};
-    write_rows(reaction_[q], k, 1, v);
-  }
-  prev_time_ = t;
-  prev_failures_ = nf;
-  have_prev_ = true;
   const std::int64_t step = sim.step();
-  write_rows(step_, k, 1, &step);
-  write_rows(time_, k, 1, &t);
-  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  const double t = sim.time();
+  try {
+    const Grains& g = sim.grains();
+    for (auto& [name, d] : series_) {
+      const auto v = field_by_id(g, name);
+      write_rows(d, k, 1, v.data());
+    }
+    const auto sb = stress_by_id(g, sim.grain_stress(StressSource::Bonds));
+    const auto sc = stress_by_id(g, sim.grain_stress(StressSource::Contacts));
+    if (!run_.stress.empty()) {
+      std::vector<double> s;
+      if (run_.stress == "bonds") s = sb;
+      else if (run_.stress == "contacts") s = sc;
+      else s = stress_by_id(g, sim.grain_stress(StressSource::All));
+      write_rows(stress_, k, 1, s.data());
+    }
+    sync_bonds(sim);
+    const auto ke = sim.kinetic_energy();
+    const std::int64_t nf = static_cast<std::int64_t>(n_failures_);
+    const std::int64_t intact = sim.bond_count();
+    const double rate = (!have_prev_ || t <= prev_time_) ? 0.0 : (nf - prev_failures_) / (t - prev_time_);
+    const auto avg_b = volume_average(g, sb), avg_c = volume_average(g, sc);
+    std::vector<double> avg(4);
+    for (int c = 0; c < 4; ++c) avg[c] = avg_b[c] + avg_c[c];
+    for (auto& [name, d] : obs_) {
+      if (name == "kinetic_energy_translational") write_rows(d, k, 1, &ke.translational);
+      else if (name == "kinetic_energy_rotational") write_rows(d, k, 1, &ke.rotational);
+      else if (name == "contact_count") {
+        const std::int64_t v = sim.contact_count();
+        write_rows(d, k, 1, &v);
+      } else if (name == "bond_count") write_rows(d, k, 1, &intact);
+      else if (name == "failure_count") write_rows(d, k, 1, &nf);
+      else if (name == "broken_fraction") {
+        const double v = n_bonds_ ? static_cast<double>(n_bonds_ - intact) / n_bonds_ : 0.0;
+        write_rows(d, k, 1, &v);
+      } else if (name == "breaking_rate") write_rows(d, k, 1, &rate);
+      else if (name == "stress") write_rows(d, k, 1, avg.data());
+      else if (name == "stress_bonds") write_rows(d, k, 1, avg_b.data());
+      else if (name == "stress_contacts") write_rows(d, k, 1, avg_c.data());
+    }
+    for (size_t q = 0; q < reaction_.size(); ++q) {
+      const Vec2 f = sim.group_force(run_.group_ids[q]);
+      const double v[2] = {f.x(), f.y()};
+      write_rows(reaction_[q], k, 1, v);
+    }
+    prev_time_ = t;
+    prev_failures_ = nf;
+    have_prev_ = true;
+    write_rows(step_, k, 1, &step);
+    write_rows(time_, k, 1, &t);
+    // The frame is complete only once all of it is on disk: flush, then count it, flush again.
+    // HDF5 may write any dirty metadata at any moment, so no order of the writes above would do;
+    // the commit record changes only after the flush.
+    flush_file(file_);
+    commit(static_cast<std::int64_t>(k) + 1);
+    flush_file(file_);
+  } catch (const H5Error& e) {
+    char tt[64];
+    std::snprintf(tt, sizeof(tt), "%g", t);
+    fail(e.reason().empty() ? e.what() : e.reason(), cat("frame ", k, " (step ", step, ", t = ", tt, " s)"));
+  }
   ++frames_;
   last_step_ = step;
+  last_time_ = t;
 }
 
 void H5mdWriter::close() {
   if (file_.get() < 0) return;
-  H5Fflush(file_, H5F_SCOPE_GLOBAL);
-  series_.clear();
-  obs_.clear();
-  reaction_.clear();
-  failures_.clear();
-  for (Handle* h : {&stress_, &bonds_, &bond_type_, &bond_h_, &bond_created_, &bond_failed_, &bond_mode_,
-                    &step_, &time_})
-    h->reset();
-  file_.reset();
+  try {
+    flush_file(file_);
+    series_.clear();
+    obs_.clear();
+    reaction_.clear();
+    failures_.clear();
+    for (Handle* h : {&stress_, &bonds_, &bond_type_, &bond_h_, &bond_created_, &bond_failed_, &bond_mode_,
+                      &step_, &time_, &commit_})
+      h->reset();
+    const hid_t id = file_.detach();
+    write_op("flush", -1);
+    if (H5Fclose(id) < 0) {
+      const std::string reason = h5_reason();
+      if (H5Iis_valid(id) > 0) file_ = Handle(id);  // still open: let go of it without writing more
+      fail(reason, "the file");
+    }
+  } catch (const H5Error& e) {
+    fail(e.reason().empty() ? e.what() : e.reason(), "the file");
+  }
 }
 
 }  // namespace floes::app

@@ -27,7 +27,9 @@ API, and the initial state exactly as ``floes run`` would start from it:
                      and the file's floes_format is 2);
                      waves/ (datasets amplitude, omega, direction, phase; attributes depth
                      (inf: deep water), gravity, average, ramp, lattice, lattice_k)
-    run/         attributes steps (the run length), every, interval (0 = unused), fields, stress
+    run/         attributes steps (the run length), every, interval (0 = unused), fields, stress;
+                 checkpoint_every, checkpoint_interval, checkpoint_at_end, checkpoint_path
+                 ([checkpoint]; 0 or "" = unset; older files have none)
                  groups/<label>: ids of the prescribed groups (for the reaction forces)
     state/       the state arrays as in a checkpoint (floes.io.checkpoint)
 """
@@ -237,6 +239,14 @@ def write_prepared(sim, case, path) -> Path:
             fields = list(o.fields) if o is not None else ["position", "velocity", "omega", "tilt"]
             r.attrs["fields"] = ",".join(fields)
             r.attrs["stress"] = (o.stress or "") if o is not None else ""
+            # [checkpoint] for floes-sim (0 / "" = unset; files without these have none)
+            ck = case.checkpoint
+            r.attrs["checkpoint_every"] = np.int64(ck.every or 0) if ck is not None else 0
+            r.attrs["checkpoint_interval"] = float(ck.interval or 0.0) if ck is not None else 0.0
+            r.attrs["checkpoint_at_end"] = int(ck is not None and bool(ck.at_end))
+            r.attrs["checkpoint_path"] = (
+                str(case.checkpoint_path(path)) if ck is not None and ck.path is not None else ""
+            )
             groups = r.create_group("groups")
             for q, (label, ids) in enumerate(group_list(sim)):
                 d = groups.create_dataset(f"{q:04d}", data=ids)
