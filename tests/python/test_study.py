@@ -323,70 +323,46 @@ def test_second_sweep_runs_nothing(grid_study):
 # ----------------------------------------------------------------------------- a running cluster
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
-    """A Dask scheduler and one worker (with its nanny, one thread) as separate processes."""
-    from distributed import Client
-
+    """A Dask scheduler and one worker (with its nanny, one thread) as separate processes, killed
+    (with the worker processes the nanny started) at the end."""
     d = tmp_path_factory.mktemp("cluster")
     sf = d / "scheduler.json"
-    procs = []
-    try:
+    procs, workers = [], {}
+
+    def start(*args):
         procs.append(
             subprocess.Popen(
-                [
-                    sys.executable,
-                    "-m",
-                    "distributed.cli.dask_scheduler",
-                    "--host",
-                    "127.0.0.1",
-                    "--port",
-                    "0",
-                    "--no-dashboard",
-                    "--scheduler-file",
-                    str(sf),
-                ],
-                env=ENV,
-                cwd=d,
-                stdout=subprocess.DEVNULL,
-                stderr=subprocess.DEVNULL,
+                [sys.executable, "-m", *args], env=ENV, cwd=d,
+                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
             )
-        )
+        )  # fmt: skip
+
+    try:
+        start("distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+              "--no-dashboard", "--scheduler-file", str(sf))  # fmt: skip
         t0 = time.monotonic()
-        while not sf.exists() and time.monotonic() - t0 < 60:
+        while not sf.exists() and time.monotonic() - t0 < 120:
             time.sleep(0.1)
         address = json.loads(sf.read_text())["address"]
-        procs.append(
-            subprocess.Popen(
-                [
-                    sys.executable,
-                    "-m",
-                    "distributed.cli.dask_worker",
-                    address,
-                    "--nthreads",
-                    "1",
-                    "--nworkers",
-                    "1",
-                    "--no-dashboard",
-                    "--name",
-                    "floes-test-worker",
-                ],
-                env=ENV,
-                cwd=d,
-                stdout=subprocess.DEVNULL,
-                stderr=subprocess.DEVNULL,
-            )
-        )
+        start("distributed.cli.dask_worker", address, "--nthreads", "1", "--nworkers", "1",
+              "--no-dashboard", "--name", "floes-test-worker")  # fmt: skip
+        from distributed import Client
+
         with Client(address, timeout="60s") as c:
-            c.wait_for_workers(1, timeout=60)
+            c.wait_for_workers(1, timeout=120)
         yield address
+        try:
+            workers = _workers(address)  # the worker processes, to kill with their nanny
+        except (OSError, TimeoutError):
+            pass
     finally:
-        for p in reversed(procs):
-            p.send_signal(signal.SIGTERM)
-        for p in reversed(procs):
+        for pid in [p.pid for p in procs] + list(workers.values()):
             try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        for p in procs:
+            p.wait(timeout=30)
 
 
 def _workers(address) -> dict:
