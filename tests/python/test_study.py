@@ -394,6 +394,13 @@ def test_external_cluster_and_a_bad_value(cluster, tmp_path):
     assert not (tmp_path / "out" / "results.nc").exists()  # zip studies have no grid
     assert t["error"].isna()[0] and t["broken_fraction"].notna()[0]
     assert t["broken_fraction"].isna()[1:].all()
+    # --retry-failed runs the failed point again (and fails it again); the done one is kept
+    runs = tmp_path / "out" / "runs"
+    r = floes_cmd("sweep", p, "-o", tmp_path / "out", "--scheduler", cluster, "--retry-failed")
+    assert r.returncode == 1 and "1 run now, 2 finished before" in r.stdout, r.stdout + r.stderr
+    assert (runs / t["key"][2] / "run.txt").read_text().count("=== ") == 2
+    assert (runs / t["key"][0] / "run.txt").read_text().count("=== ") == 1
+    assert list(read_csv(tmp_path / "out")["status"]) == ["done", "failed", "failed"]
 
 
 def test_worker_killed_during_a_point(cluster, tmp_path):
