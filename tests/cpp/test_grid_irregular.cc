@@ -186,3 +186,18 @@ TEST_CASE("uniform axes given as nodes agree with the fast path") {
       CHECK_THAT(v2, WithinAbs(v1, 1e-13));
     }
 }
+
+TEST_CASE("grids on equal non-uniform nodes share one location, others do not") {
+  const std::vector<double> xs{0.0, 1.0, 3.0}, ys{0.0, 2.0}, ts{0.0};
+  auto one = [](int, double, double, double) { return 1.0; };
+  const auto d = fill(xs, ys, ts, one);
+  Field a = Field::grid("wind", 2, nodes(xs), nodes(ys), Axis{0.0, 1.0, 1}, d);
+  Field b = Field::grid("current", 2, nodes(xs), nodes(ys), Axis{0.0, 1.0, 1}, d);
+  Field c = Field::grid("current", 2, nodes({0.0, 2.0, 3.0}), nodes(ys), Axis{0.0, 1.0, 1}, d);
+  Field u = Field::grid("current", 2, Axis{0.0, 1.5, 3}, nodes(ys), Axis{0.0, 1.0, 1}, d);
+  for (Field* f : {&a, &b, &c, &u}) f->prepare(nullptr, nullptr, 0, 0.0);
+  CHECK(a.grid_view().xs != b.grid_view().xs);  // separate copies of the nodes
+  CHECK(same_axes(a.grid_view(), b.grid_view()));
+  CHECK(!same_axes(a.grid_view(), c.grid_view()));  // same start, mean step and n, other nodes
+  CHECK(!same_axes(a.grid_view(), u.grid_view()));  // the uniform axis of the same extent
+}

@@ -183,6 +183,14 @@ def test_case_files_place_dated_grids_by_simulation_time_origin(tmp_path):
     (tmp_path / "c.toml").write_text(CASE.format(origin='time_origin = "2024-03-01T06:00:00"'))
     r = floes_cmd("run", "c.toml", "-o", "c.h5", "--quiet", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
+    # floes prepare writes the records at their simulation times (floes-sim needs no dates)
+    r = floes_cmd("prepare", "c.toml", "-o", "prep.h5", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    import h5py
+
+    with h5py.File(tmp_path / "prep.h5", "r") as f:
+        assert list(f["config/forcing/wind"].attrs["t"]) == [-21600.0, 3600.0, 9.0]
+        assert list(f["config/forcing/current"].attrs["t"]) == [0.0, 3600.0, 3.0]
     case = floes.Case.from_toml(tmp_path / "c.toml")
     assert floes.Case.from_toml_string(case.to_toml(), base_dir=tmp_path) == case
     s = case.build()

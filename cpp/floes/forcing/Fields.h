@@ -68,10 +68,15 @@ bool locate_grid_block(const GridView& view, size_t n, const double* x, const do
 /// Component c of the grid at n located points, into out[0..n).
 void interp_grid_block(const GridView& view, int c, size_t n, const std::int64_t* base,
                        const double* wx, const double* wy, double* out, int level);
-/// Whether two grids have the same spatial axes (then one location serves both).
+/// Whether two grids have the same spatial axes (then one location serves both): the same
+/// uniform axes, or the same nodes of a non-uniform one (e.g. wind and current from one file).
 inline bool same_axes(const GridView& a, const GridView& b) {
+  const auto same_nodes = [](const double* p, const double* q, int n) {
+    return p == q || (p != nullptr && q != nullptr && std::equal(p, p + n, q));
+  };
   return a.x0 == b.x0 && a.inv_dx == b.inv_dx && a.nx == b.nx && a.y0 == b.y0 &&
-         a.inv_dy == b.inv_dy && a.ny == b.ny && a.xs == b.xs && a.ys == b.ys;
+         a.inv_dy == b.inv_dy && a.ny == b.ny && same_nodes(a.xs, b.xs, a.nx) &&
+         same_nodes(a.ys, b.ys, a.ny);
 }
 
 class Field {
