@@ -17,11 +17,10 @@ import sys
 import time
 from pathlib import Path
 
+import floes
 import h5py
 import numpy as np
 import pytest
-
-import floes
 from floes import cli
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -46,12 +45,24 @@ def exe():
     path = floes_sim()
     if path is None:
         pytest.skip("floes-sim is not built here")
-    r = subprocess.run([path, "--version"], capture_output=True, text=True, timeout=WAIT)
-    if r.returncode != 0 or "--restart" not in subprocess.run(
-        [path, "--help"], capture_output=True, text=True, timeout=WAIT
-    ).stdout:
+    r = subprocess.run(
+        [path, "--version"], capture_output=True, text=True, timeout=WAIT, check=False
+    )
+    if (
+        r.returncode != 0
+        or "--restart"
+        not in subprocess.run(
+            [path, "--help"], capture_output=True, text=True, timeout=WAIT, check=False
+        ).stdout
+    ):
         pytest.skip("this floes-sim predates the behaviour tested here")
-    probe = subprocess.run([path, str(TENSION), "-o", "/nonexistent/x.h5"], capture_output=True, text=True, timeout=WAIT)
+    probe = subprocess.run(
+        [path, str(TENSION), "-o", "/nonexistent/x.h5"],
+        capture_output=True,
+        text=True,
+        timeout=WAIT,
+        check=False,
+    )
     if "built without the HDF5" in probe.stderr:
         pytest.skip("floes-sim was built without HDF5")
     return path
@@ -66,6 +77,7 @@ def sim_cmd(exe, *args, cwd, limit_bytes=None, check=None, env=None):
 
     p = subprocess.run(
         [exe, *map(str, args)],
+        check=False,
         cwd=cwd,
         env=env or ENV,
         capture_output=True,
@@ -78,7 +90,9 @@ def sim_cmd(exe, *args, cwd, limit_bytes=None, check=None, env=None):
     return p
 
 
-def case_file(tmp_path: Path, name="tension.toml", time=None, every=None, checkpoint=None, **replace):
+def case_file(
+    tmp_path: Path, name="tension.toml", time=None, every=None, checkpoint=None, **replace
+):
     """A variant of examples/tension.toml: [run] time, [output] every, [checkpoint] body."""
     text = TENSION.read_text()
     if time is not None:
@@ -168,8 +182,16 @@ def test_a_stop_before_any_write_operation_leaves_complete_frames_only(tmp_path,
     with failures between them (every one up to the second frame, then around each commit): the file holds 0..4 complete frames, each series the same
     ones, equal to the uninterrupted run's, and failures only up to its last frame."""
     prepared = prepare(case_file(tmp_path, **KILL_CASE), tmp_path / "case.h5")
-    p = sim_cmd(exe, prepared, "-o", "ref.h5", "--quiet", cwd=tmp_path, check=0,
-                env=dict(ENV, FLOES_SIM_TRACE_OPS="1"))
+    p = sim_cmd(
+        exe,
+        prepared,
+        "-o",
+        "ref.h5",
+        "--quiet",
+        cwd=tmp_path,
+        check=0,
+        env=dict(ENV, FLOES_SIM_TRACE_OPS="1"),
+    )
     trace = [line.split()[2:] for line in p.stderr.splitlines() if line.startswith("op ")]
     ref = floes.load(tmp_path / "ref.h5")
     assert ref.n_frames == 4 and len(ref.failures) > 0
@@ -187,8 +209,15 @@ def test_a_stop_before_any_write_operation_leaves_complete_frames_only(tmp_path,
     counts, missing = [], 0
     for n in sorted(x for x in stops if 1 <= x <= len(trace)):
         out = tmp_path / f"k{n}.h5"
-        r = sim_cmd(exe, prepared, "-o", out, "--quiet", cwd=tmp_path,
-                    env=dict(ENV, FLOES_SIM_STOP_BEFORE_OP=str(n)))
+        r = sim_cmd(
+            exe,
+            prepared,
+            "-o",
+            out,
+            "--quiet",
+            cwd=tmp_path,
+            env=dict(ENV, FLOES_SIM_STOP_BEFORE_OP=str(n)),
+        )
         assert r.returncode == 77, (n, r.stderr[-2000:])
         done = n - 1  # operations done before the stop
         sure = sum(1 for i in frame_commits if i + 1 < done)
@@ -217,9 +246,7 @@ def test_a_stop_before_any_write_operation_leaves_complete_frames_only(tmp_path,
 
 
 def test_sigkill_at_any_instant_leaves_a_readable_output(tmp_path, exe):
-    prepared = prepare(
-        case_file(tmp_path, time=10.0, every=2, checkpoint=""), tmp_path / "case.h5"
-    )
+    prepared = prepare(case_file(tmp_path, time=10.0, every=2, checkpoint=""), tmp_path / "case.h5")
     frames = []
     for q in range(12):
         out = tmp_path / f"kill{q}.h5"
@@ -271,13 +298,17 @@ def test_a_failed_write_stops_with_one_message_and_a_readable_output(tmp_path, e
     assert (
         f"writing frame {k} (step {100 * k}, t = {100 * k * 5e-4:g} s) failed" in msg
         and f"out.h5 holds frames 0..{k - 1} (the last at step {100 * (k - 1)}, "
-        f"t = {100 * (k - 1) * 5e-4:g} s), readable with floes.load" in msg
+        f"t = {100 * (k - 1) * 5e-4:g} s), readable with floes.load"
+        in msg
     )
     assert "the last checkpoint is out.ckpt.h5 (step 1000)" in msg
     for name, v in traj.observables.items():
         assert len(v) == k, name
     info = subprocess.run(
-        [sys.executable, "-m", "floes.cli", "info", str(out)], capture_output=True, text=True,
+        [sys.executable, "-m", "floes.cli", "info", str(out)],
+        check=False,
+        capture_output=True,
+        text=True,
         timeout=WAIT,
     )
     assert info.returncode == 0 and f"frames {k}" in info.stdout
@@ -325,7 +356,10 @@ def test_paths_and_input_are_checked_before_anything(tmp_path, exe):
     p = sim_cmd(exe, "missing.h5", "-o", "m.h5", cwd=tmp_path, check=2)
     assert "missing.h5: no such file" in p.stderr
     p = sim_cmd(exe, case, "-o", "m.h5", cwd=tmp_path, check=2)
-    assert "is a TOML case file (text), not a prepared case: prepare it first: floes prepare" in p.stderr
+    assert (
+        "is a TOML case file (text), not a prepared case: prepare it first: floes prepare"
+        in p.stderr
+    )
     (tmp_path / "junk.h5").write_bytes(b"\x00\x01" * 100)
     p = sim_cmd(exe, "junk.h5", "-o", "m.h5", cwd=tmp_path, check=2)
     assert "junk.h5 is not an HDF5 file" in p.stderr
@@ -338,7 +372,10 @@ def test_paths_and_input_are_checked_before_anything(tmp_path, exe):
     p = sim_cmd(exe, "c2.h5", cwd=tmp_path, check=2)
     assert "give the output file: floes-sim c2.h5 -o out.h5" in p.stderr
     for args, words in (
-        (("c2.h5", "-o", "m.h5", "--threads", "0"), "--threads: '0' is not allowed; it must be an integer >= 1"),
+        (
+            ("c2.h5", "-o", "m.h5", "--threads", "0"),
+            "--threads: '0' is not allowed; it must be an integer >= 1",
+        ),
         (("c2.h5", "-o", "m.h5", "--threads", "two"), "--threads: 'two' is not allowed"),
         (("c2.h5", "-o", "m.h5", "--bogus"), "unknown argument '--bogus'"),
         (("c2.h5", "-o"), "argument -o needs a value"),
@@ -440,7 +477,12 @@ def test_prepared_cases_without_checkpoint_settings_still_run(tmp_path, exe):
     """Prepared cases written before run/checkpoint_* existed: no checkpoints, same output."""
     prepared = prepare(case_file(tmp_path, time=0.6), tmp_path / "case.h5")
     with h5py.File(prepared, "r+") as f:
-        for k in ("checkpoint_every", "checkpoint_interval", "checkpoint_at_end", "checkpoint_path"):
+        for k in (
+            "checkpoint_every",
+            "checkpoint_interval",
+            "checkpoint_at_end",
+            "checkpoint_path",
+        ):
             del f["run"].attrs[k]
     sim_cmd(exe, prepared, "-o", "out.h5", "--quiet", cwd=tmp_path, check=0)
     assert floes.load(tmp_path / "out.h5").n_frames == 13
