@@ -54,4 +54,19 @@ inline ContactForce resolve(const ContactCoefficients& c, double delta, double v
   return f;
 }
 
+/// One contact of `law` (grain-grain or grain-wall): its coefficients at the overlap, then
+/// resolve(); the force on i, F = -f_n n + f_t t with t = z x n, into fx, fy.
+template <class Law>
+inline ContactForce contact_force(const Law& law, const ContactGeometry& geo,
+                                  const PairMaterial& pm, double nx, double ny, double vn,
+                                  double vt, double dt, bool increment, bool limit_force,
+                                  double& xi, double& fx, double& fy) {
+  const ContactCoefficients c = law.coefficients(geo, pm);
+  const ContactForce f = resolve(c, geo.delta, vn, vt, pm.mu, dt, increment, limit_force, xi);
+  const double tx = -ny, ty = nx;
+  fx = -f.fn * nx + f.ft * tx;
+  fy = -f.fn * ny + f.ft * ty;
+  return f;
+}
+
 }  // namespace floes

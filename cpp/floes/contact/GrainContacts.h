@@ -61,11 +61,9 @@ class GrainContacts final : public ForceComponent {
       geo.mstar = g.m[i] * g.m[j] / (g.m[i] + g.m[j]);
       geo.hc = g.h[i] + g.h[j];  // DESIgn passes the sum (docs/model.md §3)
       const PairMaterial& pm = materials_.pair(g.material[i], g.material[j]);
-      const ContactCoefficients c = law_.coefficients(geo, pm);
-      const ContactForce f = resolve(c, geo.delta, vn, vt, pm.mu, dt, increment, limit, P.xi[p]);
+      const ContactForce f = contact_force(law_, geo, pm, nx, ny, vn, vt, dt, increment, limit,
+                                           P.xi[p], P.fx[p], P.fy[p]);
       P.on[p] = 1;
-      P.fx[p] = -f.fn * nx + f.ft * tx;
-      P.fy[p] = -f.fn * ny + f.ft * ty;
       P.ta[p] = li * f.ft;  // M = l n x F_t (z only), the same sign on both grains
       P.tb[p] = lj * f.ft;
     }

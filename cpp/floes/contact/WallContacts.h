@@ -56,11 +56,9 @@ class WallContacts final : public ForceComponent {
       geo.mstar = g.m[i];
       geo.hc = 2.0 * g.h[i];
       const PairMaterial& pm = materials_.pair(g.material[i], wall.material);
-      const ContactCoefficients c = law_.coefficients(geo, pm);
-      const ContactForce f = resolve(c, geo.delta, vn, vt, pm.mu, dt, increment, limit, W.xi[p]);
+      const ContactForce f = contact_force(law_, geo, pm, nx, ny, vn, vt, dt, increment, limit,
+                                           W.xi[p], W.fx[p], W.fy[p]);
       W.on[p] = 1;
-      W.fx[p] = -f.fn * nx + f.ft * tx;
-      W.fy[p] = -f.fn * ny + f.ft * ty;
       W.tz[p] = d * f.ft;
     }
   }
