@@ -46,6 +46,8 @@ def _pair(value, name, what):
     """Return ``value`` as two finite floats or raise ParameterError."""
     try:
         a, b = value
+        if isinstance(a, (str, bytes, bool)) or isinstance(b, (str, bytes, bool)):
+            raise TypeError  # as in case files: strings are not numbers
         a = float(a)
         b = float(b)
     except (TypeError, ValueError):

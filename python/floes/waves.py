@@ -25,7 +25,7 @@ SPREADING_FORMS = ("half-angle", "cosine")
 
 
 def _components(name: str, value: Any, n: int | None, unit: str) -> np.ndarray:
-    a = np.atleast_1d(np.asarray(value, dtype=np.float64)) if np.ndim(value) == 0 else value
+    a = np.atleast_1d(value) if np.ndim(value) == 0 else value  # v.array refuses strings
     a = v.array(name, a, (None,) if n is None else (n,), unit)
     return a.astype(np.float64)
 

@@ -46,6 +46,9 @@ def test_one_velocity_or_omega_is_given_to_every_grain():
         (lambda: new_sim().set_wind(("10", "0")), "wind: could not be read"),
         (lambda: new_sim().set_coriolis("75"), "latitude = '75' is not allowed"),
         (lambda: new_sim().run(time="1"), "time = '1' is not allowed"),
+        (lambda: floes.Waves(amplitude="1", period=10.0), "amplitude: could not be read"),
+        (lambda: floes.sample.dense_packing(size=("100", 100.0), radius=(5.0, 10.0)),
+         r"size: \('100', 100.0\) is not allowed"),
     ],
 )
 def test_strings_are_not_numbers(call, match):
