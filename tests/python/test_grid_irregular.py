@@ -207,6 +207,10 @@ def test_prepared_cases_carry_non_uniform_axes_to_floes_sim(tmp_path, uniform):
         assert ("x_nodes" in w) == (not uniform) and ("t_nodes" in w) == (not uniform)
         if not uniform:
             assert np.array_equal(w["t_nodes"][()], [0.0, 0.1, 0.5])
+    info = run("info", tmp_path / "prep.h5")
+    assert info.returncode == 0, info.stderr
+    assert ("wind (grid 5 x 3 x 3, non-uniform x/y/t, t in [0, 0.5] s)" if not uniform
+            else "wind (grid 6 x 3 x 3, t in [0, 0.5] s)") in info.stdout, info.stdout
     r = subprocess.run([exe, tmp_path / "prep.h5", "-o", tmp_path / "sim.h5"], capture_output=True,
                        text=True, env=ENV, timeout=120)
     if "built without" in r.stderr:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import h5py
@@ -212,8 +211,33 @@ def describe(path) -> str:
             lines.append(
                 f"  prescribed-motion calls {len(c['motion'])}; bonding schedules {len(c['schedules'])}"
             )
-            if "forcing" in c.attrs:
-                lines.append(
-                    f"  forcing: {', '.join(x['method'] for x in json.loads(c.attrs['forcing']))}"
-                )
+            if "forcing" in c:
+                lines.append(f"  forcing: {_prepared_forcing(c['forcing'])}")
     return "\n".join(lines)
+
+
+def _prepared_forcing(fo: h5py.Group) -> str:
+    """config/forcing/ of a prepared case in words: drag, the fields (constant values or grid
+    sizes, naming non-uniform axes and the records' times), waves."""
+    parts = []
+    if "drag" in fo:
+        parts.append("drag")
+    for which in ("wind", "current", "latitude"):
+        if which not in fo:
+            continue
+        g = fo[which]
+        kind = g.attrs["kind"]
+        kind = kind.decode() if isinstance(kind, bytes) else str(kind)
+        if kind == "grid":
+            n = [int(g.attrs[a][2]) for a in ("x", "y", "t")]
+            odd = [a for a in ("x", "y", "t") if f"{a}_nodes" in g]
+            t0, dt, nt = g.attrs["t"]
+            t1 = g["t_nodes"][-1] if "t_nodes" in g else t0 + (nt - 1) * dt
+            when = f", t in [{t0:g}, {t1:g}] s" if nt > 1 else ""
+            irregular = f", non-uniform {'/'.join(odd)}" if odd else ""
+            parts.append(f"{which} (grid {n[0]} x {n[1]} x {n[2]}{irregular}{when})")
+        else:
+            parts.append(f"{which} {_matrix(g.attrs['values'])}")
+    if "waves" in fo:
+        parts.append(f"waves ({len(fo['waves/amplitude'])} components)")
+    return ", ".join(parts) or "none"
