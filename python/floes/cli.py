@@ -471,7 +471,11 @@ def parser() -> argparse.ArgumentParser:
         help="plot an output (matplotlib, Agg)",
         description="Draws one figure of a floes output (docs/cli.md).",
     )
-    pl.add_argument("path", help="the output (.h5 written by floes run, floes-sim or add_output)")
+    pl.add_argument(
+        "path",
+        help="the output (.h5 written by floes run, floes-sim or add_output), or a study folder "
+        "(with --x, --y)",
+    )
     pl.add_argument(
         "--what",
         choices=("snapshot", "stress", "broken", "fsd"),
