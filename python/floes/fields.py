@@ -115,9 +115,9 @@ def _axis(name: str, values: Any, unit: str, *, min_len: int) -> tuple:
         if not np.all(d > 0):
             k = int(np.flatnonzero(d <= 0)[0])
             raise ParameterError(
-                f"grid {name} is not strictly increasing (or decreasing): {name}[{k}] = {a[k]:g} {unit}, "
-                f"{name}[{k + 1}] = {a[k + 1]:g} {unit}; give an increasing (or decreasing) axis "
-                f"without repeated values"
+                f"grid {name} is not strictly increasing (or decreasing): {name}[{k}] = "
+                f"{a[k]:g} {unit}, {name}[{k + 1}] = {a[k + 1]:g} {unit}; give an increasing (or "
+                "decreasing) axis without repeated values"
             )
     eps = np.finfo(raw.dtype).eps if raw.dtype.kind == "f" else np.finfo(np.float64).eps
     return a, flipped, _irregular_nodes(a, eps)
@@ -138,13 +138,21 @@ def _datetimes(values) -> np.ndarray | None:
     datetimes (numpy datetime64, datetime.datetime or cftime dates of a real calendar)."""
     raw = np.asarray(values)
     if raw.dtype.kind == "O" and raw.size and all(hasattr(v, "isoformat") for v in raw.ravel()):
+        import datetime as _dt
+
         cal = str(getattr(raw.ravel()[0], "calendar", "standard") or "standard")
-        if cal not in ("standard", "gregorian", "proleptic_gregorian", "julian", ""):
+        if cal not in ("standard", "gregorian", "proleptic_gregorian", ""):
             raise ParameterError(
                 f"grid t: dates of the {cal!r} calendar cannot be placed on the time axis; "
                 "convert the time coordinate to real dates (or to seconds) first"
             )
-        raw = np.array([np.datetime64(v.isoformat()) for v in raw.ravel()]).reshape(raw.shape)
+
+        def one(v):  # datetime.datetime (naive: UTC; aware: converted), or a cftime date
+            if isinstance(v, _dt.date):
+                return as_time_origin(v, "grid t")
+            return np.datetime64(v.isoformat(), "ns")
+
+        raw = np.array([one(v) for v in raw.ravel()], dtype="datetime64[ns]").reshape(raw.shape)
     if raw.dtype.kind != "M":
         return None
     if np.any(np.isnat(raw)):

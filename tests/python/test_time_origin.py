@@ -215,3 +215,19 @@ def test_a_dated_run_restores_bitwise(tmp_path, origin):
     r.run(steps=10)
     assert np.array_equal(s.grains.velocity, r.grains.velocity)
     s.close_outputs()
+
+
+def test_datetime_objects_and_cftime_dates_are_dates():
+    import datetime as dt
+
+    z = np.zeros((2, 2, 3))
+    aware = [dt.datetime(2024, 3, 1, 7, tzinfo=dt.timezone(dt.timedelta(hours=1))),
+             dt.datetime(2024, 3, 1, 7)]  # 06:00 UTC, then 07:00 UTC (naive: UTC)
+    g = Grid(x=X, y=Y, t=aware, u=z, v=z)
+    assert g.dated and g.extent("2024-03-01T06:00")["t"] == (0.0, 3600.0)
+    cftime = pytest.importorskip("cftime")
+    c = np.array([cftime.DatetimeGregorian(2024, 3, 1, 6), cftime.DatetimeGregorian(2024, 3, 1, 7)])
+    assert np.array_equal(Grid(x=X, y=Y, t=c, u=z, v=z).t, g.t)
+    noleap = np.array([cftime.DatetimeNoLeap(2024, 3, 1), cftime.DatetimeNoLeap(2024, 3, 2)])
+    with pytest.raises(floes.ParameterError, match="'noleap' calendar"):
+        Grid(x=X, y=Y, t=noleap, u=z, v=z)
