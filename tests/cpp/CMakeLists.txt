@@ -20,5 +20,5 @@ if(TARGET floes-sim)
   # `floes run` needs Python to prepare the case: tests/python/test_cli.py)
   add_test(NAME floes_sim_missing_case COMMAND floes-sim no-such-case.h5 -o out.h5)
   set_tests_properties(floes_sim_missing_case PROPERTIES
-                       PASS_REGULAR_EXPRESSION "no such file: no-such-case.h5|built without the HDF5 C library")
+                       PASS_REGULAR_EXPRESSION "no-such-case.h5: no such file|built without the HDF5 C library")
 endif()
