@@ -213,7 +213,19 @@ def describe(path) -> str:
             )
             if "forcing" in c:
                 lines.append(f"  forcing: {_prepared_forcing(c['forcing'])}")
+            a = f.attrs
+            if int(a.get("floes_sim_checkpoint", 0)):
+                lines.append(
+                    f"  a floes-sim checkpoint at step {int(a['checkpoint_step'])} "
+                    f"(t = {float(a['checkpoint_time']):g} s) of the output "
+                    f"{_text(a['checkpoint_output'])}; continue it with: floes-sim {path} "
+                    "--restart"
+                )
     return "\n".join(lines)
+
+
+def _text(v) -> str:
+    return v.decode() if isinstance(v, bytes) else str(v)
 
 
 def _prepared_forcing(fo: h5py.Group) -> str:
