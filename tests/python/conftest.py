@@ -45,19 +45,6 @@ def material_dict(m) -> dict:
             "restitution": m.restitution}
 
 
-def _allow_overlap() -> dict:
-    import inspect
-
-    import floes
-
-    params = inspect.signature(floes.Simulation.add_grains).parameters
-    return {"allow_overlap": True} if "allow_overlap" in params else {}
-
-
-# keyword for add_grains where a test overlaps grains on purpose (refused by default where the
-# installed floes refuses overlaps)
-ALLOW_OVERLAP = _allow_overlap()
-
 # the core's default parallel threshold (docs/design.md, "Small loops run serially")
 DEFAULT_PARALLEL_THRESHOLD = 2048
 HARDWARE_SKIP = "hardware:"

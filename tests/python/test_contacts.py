@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import floes
-from conftest import ALLOW_OVERLAP, GOLDEN_DIR, LAWS, golden, material_dict, reference
+from conftest import GOLDEN_DIR, LAWS, golden, material_dict, reference
 
 
 # ---------------------------------------------------------------------------- golden forces
@@ -34,8 +34,7 @@ def test_golden_forces(law, k):
     ids = sim.add_grains(position=[g["position"] for g in gs], radius=[g["radius"] for g in gs],
                          thickness=[g["thickness"] for g in gs],
                          material=[mats[g["material"]] for g in gs],
-                         velocity=[g["velocity"] for g in gs], omega=[g["omega"] for g in gs],
-                         **ALLOW_OVERLAP)
+                         velocity=[g["velocity"] for g in gs], omega=[g["omega"] for g in gs])
     assert list(ids) == list(range(len(gs)))
     for w in case.get("walls", []):
         sim.add_wall(w["start"], w["end"], mats[w["material"]], velocity=w["velocity"],
@@ -64,8 +63,7 @@ def test_golden_forces_after_one_step(law, k):
     sim.add_grains(position=[g["position"] for g in gs], radius=[g["radius"] for g in gs],
                    thickness=[g["thickness"] for g in gs],
                    material=[mats[g["material"]] for g in gs],
-                   velocity=[g["velocity"] for g in gs], omega=[g["omega"] for g in gs],
-                   **ALLOW_OVERLAP)  # the golden cases overlap by design (a dense pack's)
+                   velocity=[g["velocity"] for g in gs], omega=[g["omega"] for g in gs])
     for w in case.get("walls", []):
         sim.add_wall(w["start"], w["end"], mats[w["material"]], velocity=w["velocity"],
                      infinite=w["infinite"])

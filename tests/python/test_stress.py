@@ -11,7 +11,6 @@ import math
 import numpy as np
 
 import floes
-from conftest import ALLOW_OVERLAP
 
 K = 1e6  # linear normal stiffness [N/m]
 MAT = floes.Material(density=910.0, young=6e9, poisson=0.3, friction=0.7, restitution=0.5)
@@ -61,8 +60,7 @@ def test_contact_stress_of_a_grain_squeezed_by_two_unequal_neighbours():
     vel = np.array([[0.0, 0.0], 0.05 * tangent(a1) - 1e-3 * tangent(a1 - math.pi / 2),
                     -0.03 * tangent(a2) + 1e-3 * tangent(a2 + math.pi / 2)])
     sim = floes.Simulation(dt=1e-4, contact=floes.Linear(stiffness=K))
-    sim.add_grains(position=pos, radius=r, thickness=H, material=MAT, velocity=vel,
-                   **ALLOW_OVERLAP)  # squeezed on purpose
+    sim.add_grains(position=pos, radius=r, thickness=H, material=MAT, velocity=vel)
     F01, n01, l0a, l1 = pair_force(pos[0], pos[1], r[0], r[1], vel[0], vel[1])
     F02, n02, l0b, l2 = pair_force(pos[0], pos[2], r[0], r[2], vel[0], vel[2])
     # the forces floes uses are those of the law (golden files test the law in detail)
