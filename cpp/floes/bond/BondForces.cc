@@ -150,7 +150,7 @@ void BondForces::compute(const ForceContext& ctx) {
 bool BondForces::gather_block(const Grains&, size_t i0, size_t m, double*,
                               const GatherBlock& out) const {
   const auto& B = bonds_;
-  if (B.gather.offsets.empty()) return true;
+  if (B.size() == 0 || B.gather.offsets.empty()) return true;  // no bond: nothing to add
   for (size_t l = 0; l < m; ++l) {
     const size_t i = i0 + l;
     double fx = out.fx[l], fy = out.fy[l], mx = out.mx[l], my = out.my[l], mz = out.mz[l];

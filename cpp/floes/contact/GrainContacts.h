@@ -72,6 +72,7 @@ class GrainContacts final : public ForceComponent {
   bool gather_block(const Grains&, size_t i0, size_t m, double*,
                     const GatherBlock& out) const override {
     const auto& P = verlet_.contacts;
+    if (P.size() == 0) return true;  // no candidate pair: nothing to add
     for (size_t l = 0; l < m; ++l) {
       const size_t i = i0 + l;
       double fx = out.fx[l], fy = out.fy[l], mz = out.mz[l];

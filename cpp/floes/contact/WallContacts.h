@@ -66,6 +66,7 @@ class WallContacts final : public ForceComponent {
   bool gather_block(const Grains&, size_t i0, size_t m, double*,
                     const GatherBlock& out) const override {
     const auto& W = verlet_.wall_pairs;
+    if (W.size() == 0) return true;  // no wall near any grain: nothing to add
     for (size_t l = 0; l < m; ++l) {
       const size_t i = i0 + l;
       double fx = out.fx[l], fy = out.fy[l], mz = out.mz[l];
