@@ -61,7 +61,7 @@ def main():
         print(f"\nthreads = {threads}, N = {n}, bonds = {next(iter(sims.values())).bond_count()}")
         print(f"{'quasi3d':8s} {'waves':>6s} {'ms/step':>9s}")
         for (q, w), t in best.items():
-            print(f"{q:8s} {str(w):>6s} {t * 1e3:9.2f}")
+            print(f"{q:8s} {w!s:>6s} {t * 1e3:9.2f}")
         extra = (best[("heave", True)] - best[("planar", True)]) * 1e3
         print(f"heave over planar, with waves: {extra:+.2f} ms per step")
 

@@ -3,9 +3,8 @@ Python by floes._core.contact_laws(): names, descriptions and parameters."""
 
 from __future__ import annotations
 
-import pytest
-
 import floes
+import pytest
 from floes import _core
 
 

@@ -15,18 +15,26 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 import floes
+import numpy as np
 
 
 def _held_pair(dt: float, waves: floes.Waves):
     sim = floes.Simulation(dt=dt, quasi3d="heave", check_dt=False)
     r, h = 5.0, 1.0
-    sim.add_grains(position=[[0.0, 0.0], [2 * r, 0.0]], radius=[r, r], thickness=[h, h],
-                   material=floes.Material())
-    bt = floes.BondType(retention=1.0, tensile_strength=1e30, compressive_strength=1e30,
-                        shear_strength=1e30, thickness=h)
+    sim.add_grains(
+        position=[[0.0, 0.0], [2 * r, 0.0]],
+        radius=[r, r],
+        thickness=[h, h],
+        material=floes.Material(),
+    )
+    bt = floes.BondType(
+        retention=1.0,
+        tensile_strength=1e30,
+        compressive_strength=1e30,
+        shear_strength=1e30,
+        thickness=h,
+    )
     assert sim.bond_neighbours(max_gap=1e-6, bond_type=bt) == 1
     sim.prescribe_motion([0, 1], velocity=(0.0, 0.0), omega=(0.0, 0.0, 0.0))
     sim.set_waves(waves)
