@@ -1,6 +1,7 @@
 """Bonds, bond creation, prescribed motion and stress diagnostics (docs/model.md §4, §6, §9).
 
-The methods live on ``floes.Simulation`` through ``BondsMixin``.
+``BondConfig`` owns the bond configuration of one simulation (its bond types), bound to its core;
+``floes.Simulation`` holds one and its bond, motion and stress methods are this class's.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from . import _validate as v
+from ._record import not_recorded, recorded
 from .errors import ParameterError
 from .table import Table
 
@@ -131,30 +133,37 @@ def _time_function(name: str, value, n: int, unit: str):
     return ("constant", _vec3(name, np.atleast_1d(value), n, unit))
 
 
-class BondsMixin:
-    """Bond, prescribed-motion and stress methods of ``floes.Simulation``."""
+class BondConfig:
+    """The bonds, prescribed motion and stress diagnostics of one simulation, bound to its core.
 
-    _cpp: Any
+    Args:
+        core: the simulation's ``floes._core.Simulation``.
+        changed (callable): called when the forces (and so the grain snapshot) change.
+    """
 
-    def _bond_type_index(self, bond_type: BondType) -> int:
+    def __init__(self, core, changed):
+        self._core = core
+        self._changed = changed
+        self._types: dict[BondType, int] = {}  # the registered bond types and their indices
+
+    def type_index(self, bond_type: BondType) -> int:
+        """The index of `bond_type` in the core, registering it at its first use."""
         if not isinstance(bond_type, BondType):
             raise ParameterError(f"bond_type = {bond_type!r} is not allowed; give a floes.BondType")
-        table = self.__dict__.setdefault("_bond_types", {})
+        table = self._types
         if bond_type not in table:
             retention = 1.0 if bond_type.retention is None else bond_type.retention
             relax = 0.0 if bond_type.relaxation_time is None else bond_type.relaxation_time
-            table[bond_type] = self._cpp.add_bond_type(
+            table[bond_type] = self._core.add_bond_type(
                 bond_type.width_ratio, bond_type.length_ratio, bond_type.young,
                 bond_type.stiffness_ratio, bond_type.tensile_strength,
                 bond_type.compressive_strength, bond_type.shear_strength, bond_type.thickness,
                 bond_type.thickness_spread, retention, relax)
         return table[bond_type]
 
-    @property
-    def bond_types(self) -> list:
+    def types(self) -> list:
         """The registered bond types, by type index."""
-        table = self.__dict__.get("_bond_types", {})
-        return [bt for bt, _ in sorted(table.items(), key=lambda kv: kv[1])]
+        return [bt for bt, _ in sorted(self._types.items(), key=lambda kv: kv[1])]
 
     def _ids(self, name: str, ids) -> np.ndarray:
         a = np.asarray(ids)
@@ -162,12 +171,13 @@ class BondsMixin:
             a = a.reshape(1)
         if a.ndim != 1 or (a.size and a.dtype.kind not in "iu"):
             raise ParameterError(f"{name}: give a 1-D array of integer grain ids")
-        n = self.n_grains
+        n = self._core.n_grains
         bad = (a < 0) | (a >= n)
         if bad.any():
             raise ParameterError(f"{name}: grain id {int(a[bad][0])} is unknown; ids run from 0 to {n - 1}")
         return a.astype(np.int64)
 
+    @recorded
     def add_bonds(self, i, j, bond_type: BondType) -> int:
         """Bonds grains i[k] and j[k] (ids) with new bonds of `bond_type` (zero initial state).
 
@@ -180,10 +190,11 @@ class BondsMixin:
         same = a == b
         if same.any():
             raise ParameterError(f"add_bonds: bond {int(np.flatnonzero(same)[0])} joins grain {int(a[same][0])} to itself")
-        k = self._bond_type_index(bond_type)
-        self._invalidate()
-        return int(self._cpp.add_bonds(a.tolist(), b.tolist(), k))
+        k = self.type_index(bond_type)
+        self._changed()
+        return int(self._core.add_bonds(a.tolist(), b.tolist(), k))
 
+    @recorded
     def bond_neighbours(self, max_gap: float, bond_type: BondType) -> int:
         """Bonds every not-yet-bonded pair whose gap d − r_i − r_j is below `max_gap` [m].
 
@@ -191,10 +202,11 @@ class BondsMixin:
             int: the number of bonds made.
         """
         gap = v.number("max_gap", max_gap, "m", lo=0.0)
-        k = self._bond_type_index(bond_type)
-        self._invalidate()
-        return int(self._cpp.bond_neighbours(gap, k))
+        k = self.type_index(bond_type)
+        self._changed()
+        return int(self._core.bond_neighbours(gap, k))
 
+    @recorded
     def schedule_bonding(self, max_gap: float, bond_type: BondType, every: float | None = None,
                          at: Sequence[float] | None = None) -> None:
         """Repeats ``bond_neighbours`` at the times `at` [s] or every `every` seconds (refreezing).
@@ -204,19 +216,18 @@ class BondsMixin:
         gap = v.number("max_gap", max_gap, "m", lo=0.0)
         if (every is None) == (at is None):
             raise ParameterError("schedule_bonding: give exactly one of every [s] or at (times [s])")
-        k = self._bond_type_index(bond_type)
+        k = self.type_index(bond_type)
         if every is not None:
-            self._cpp.schedule_bonding(gap, k, v.positive("every", every, "s"), [])
+            self._core.schedule_bonding(gap, k, v.positive("every", every, "s"), [])
         else:
             times = v.array("at", at, (None,), "s")
             if times.size == 0:
                 raise ParameterError("at: give at least one time [s]")
-            if np.any(times <= self.time):
-                raise ParameterError(f"at: times must be later than the current time {self.time:g} s")
-            self._cpp.schedule_bonding(gap, k, 0.0, times.tolist())
+            if np.any(times <= self._core.time):
+                raise ParameterError(f"at: times must be later than the current time {self._core.time:g} s")
+            self._core.schedule_bonding(gap, k, 0.0, times.tolist())
 
-    @property
-    def bonds(self):
+    def table(self) -> Table:
         """All bonds ever made (broken ones with intact = False and their last state).
 
         Columns: i, j (grain ids, i < j), type, thickness [m], created [s], normal_force
@@ -226,21 +237,22 @@ class BondsMixin:
         failure_time [s] (NaN while intact), failure_mode (0 none, 1 tension, 2 compression,
         3 shear).
         """
-        return Table(self._cpp.bonds())
+        return Table(self._core.bonds())
 
+    @not_recorded
     def bond_count(self) -> int:
         """Number of intact bonds."""
-        return int(self._cpp.bond_count())
+        return int(self._core.bond_count())
 
-    @property
-    def failures(self):
+    def failure_table(self) -> Table:
         """Bond failures in order: columns time [s], i, j (ids), x, y (bond point) [m], mode
         (1 tension, 2 compression, 3 shear), mode_name ("tension", "compression", "shear"),
         bond (index into ``sim.bonds``)."""
-        t = Table(self._cpp.failures())
+        t = Table(self._core.failures())
         t["mode_name"] = np.array([FAILURE_MODES[int(m)] for m in t["mode"]], dtype="<U11")
         return t
 
+    @recorded
     def prescribe_motion(self, ids, velocity=(0.0, 0.0), omega=0.0) -> None:
         """Sets the velocity and angular velocity of a group of grains from time functions.
 
@@ -262,7 +274,7 @@ class BondsMixin:
             if isinstance(x, Ramp):
                 return np.size(x.start)
             if callable(x):
-                return np.size(x(self.time))
+                return np.size(x(self._core.time))
             return np.size(x)
 
         free = omega is None
@@ -270,19 +282,22 @@ class BondsMixin:
         if n_omega not in (1, 3):
             raise ParameterError(f"omega: give a scalar omega_z or a 3-vector [rad/s], not {n_omega} values")
         om = _time_function("omega", 0.0 if free else omega, n_omega, "rad/s")
-        self._invalidate()
-        self._cpp.prescribe_motion(a.tolist(), vel, om, n_omega == 3, free)
+        self._changed()
+        self._core.prescribe_motion(a.tolist(), vel, om, n_omega == 3, free)
 
+    @recorded
     def release_motion(self, ids) -> None:
         """Returns the grains to integrated motion."""
-        self._cpp.release_motion(self._ids("ids", ids).tolist())
-        self._invalidate()
+        self._core.release_motion(self._ids("ids", ids).tolist())
+        self._changed()
 
+    @not_recorded
     def group_force(self, ids) -> np.ndarray:
         """Sum of the contact, wall and bond forces on the grains [N] (2,), from the latest
         force evaluation (external forcing excluded): the reaction force of a strain test."""
-        return np.array(self._cpp.group_force(self._ids("ids", ids).tolist()))
+        return np.array(self._core.group_force(self._ids("ids", ids).tolist()))
 
+    @not_recorded
     def grain_stress(self, source: str = "all") -> np.ndarray:
         """Love-Weber stress tensor of each grain [Pa], (N, 2, 2) ordered by id, compression
         positive: σ_i = −(1/(π r_i² h_i)) Σ_j sym(ℓ_i n ⊗ F_ij) (docs/model.md §6).
@@ -291,4 +306,4 @@ class BondsMixin:
             source (str): "bonds", "contacts" (grain and wall contacts) or "all".
         """
         v.choice("source", source, ("bonds", "contacts", "all"))
-        return np.asarray(self._cpp.grain_stress(source))
+        return np.asarray(self._core.grain_stress(source))

@@ -25,13 +25,7 @@ from typing import Optional
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
-def _fmt_time(seconds: float) -> str:
-    if seconds != seconds or seconds == float("inf"):
-        return "--:--"
-    seconds = int(round(seconds))
-    h, rem = divmod(seconds, 3600)
-    m, s = divmod(rem, 60)
-    return f"{h}:{m:02d}:{s:02d}" if h else f"{m:02d}:{s:02d}"
+from floes._console import fmt_time as _fmt_time, positive_int as _positive_int  # noqa: E402
 
 
 class _Progress:
@@ -222,7 +216,7 @@ def cmd_run(args) -> int:
     # everything is built and checked before any file is made (a failed start leaves nothing)
     if ck is not None:
         sim = floes.Simulation.restore(args.restart, outputs=False)
-        sim.__dict__["_case"] = case
+        sim.case = case
         if sim.step > total:
             raise floes.ParameterError(
                 f"the checkpoint is at step {sim.step}, past the case's run length of {total} "
@@ -412,15 +406,6 @@ def _add_sweep_arguments(s) -> None:
 
     add_sweep_arguments(s)
 
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{v} is not allowed; it must be >= 1")
-    return v
 
 
 def _number(text: str) -> float:

@@ -24,6 +24,7 @@ from typing import Annotated, Any, Literal, Optional, Union
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator
 
+from ._record import register_case_reader
 from .errors import ParameterError
 
 try:  # Python >= 3.11
@@ -955,11 +956,11 @@ class Case(_Model):
                     om = tuple(om)
                 sim.prescribe_motion(ids, velocity=vel, omega=om)
                 labels[len(labels)] = pm.name or f"group{k}"
-        sim.__dict__["_group_labels"] = labels
+        sim.group_labels = labels
         if self.forcing is not None:
             _apply_forcing(sim, self.forcing, self._base_dir)
         self.check_run(sim)
-        sim.__dict__["_case"] = self
+        sim.case = self
         return sim
 
     def check_run(self, sim, start_time: float | None = None) -> None:
@@ -1007,7 +1008,7 @@ class Case(_Model):
                     "shorten the run"
                 )
         with _context("forcing"):
-            sim._cpp.forcing_check_run(t1)
+            sim.check_forcing(t1)
         s = self.simulation
         if s.check_dt and sim.n_grains:
             sdt = sim.stable_dt()
@@ -1807,3 +1808,14 @@ def _apply_forcing(sim, f: ForcingTable, base_dir: Path) -> None:
                     **common,
                 )
             sim.set_waves(waves)
+
+
+def _read_case(text: str, base_dir, source=None) -> Case:
+    """The case of a checkpoint's TOML text, with its base folder and source file."""
+    case = Case.from_toml_string(text, base_dir=base_dir)
+    if source is not None:
+        case._source = Path(source)
+    return case
+
+
+register_case_reader(_read_case)  # checkpoints (floes.io.Checkpoint.case, restore) give cases back

@@ -17,3 +17,8 @@ class OutputError(OSError):
     """Writing an output or checkpoint failed (a full disk, a file-size limit, a lost folder).
     The message names the file, the frame that failed and what the file still holds; the frames
     written before stay readable (docs/output.md, "Kill safety")."""
+
+
+class CheckpointError(ParameterError):
+    """The simulation cannot be checkpointed (e.g. a Python callable in its configuration), or a
+    file is not a usable checkpoint."""

@@ -1,6 +1,7 @@
 """External forcing of the grains (docs/model.md §5): drag, Coriolis, wind and current fields, waves.
 
-The methods live on ``floes.Simulation`` through ``ForcingMixin``; the physics runs in the C++
+``Forcing`` owns the forcing configuration of one simulation, bound to its core; ``floes.Simulation``
+holds one and its forcing methods (set_drag, set_wind ...) are this class's. The physics runs in the C++
 force loop (``Forcing::apply``, after the pair forces are gathered: each grain's external force
 depends on its own state only, so results are bitwise identical for any number of threads).
 Units and decisions: docs/forcing.md.
@@ -13,11 +14,12 @@ from typing import Any
 import numpy as np
 
 from . import _validate as v
+from ._record import not_recorded, recorded
 from .errors import ParameterError
 from .fields import Function, Grid
 from .waves import Waves
 
-__all__ = ["ForcingMixin"]
+__all__ = ["EXAMPLE_DRAG", "Forcing"]
 
 
 
@@ -33,23 +35,25 @@ EXAMPLE_DRAG = dict(
     form_water=0.1,
 )
 
-class ForcingMixin:
-    """Forcing methods of ``floes.Simulation`` (set_drag, set_wind, set_current, set_coriolis,
-    set_waves, surface_elevation)."""
+class Forcing:
+    """The forcing of one simulation (set_drag, set_wind, set_current, set_coriolis, set_waves,
+    surface_elevation, heave_rate): the configuration as given (for repr, provenance and
+    ``sim.forcing``), bound to the core.
 
-    # the configuration as given (for repr, provenance and ``forcing``)
-    def _forcing_state(self) -> dict:
-        st = self.__dict__.get("_forcing_cfg")
-        if st is None:
-            st = {"drag": None, "wind": None, "current": None, "latitude": None, "waves": None}
-            self.__dict__["_forcing_cfg"] = st
-        return st
+    Args:
+        core: the simulation's ``floes._core.Simulation``.
+        changed (callable): called when the forces (and so the grain snapshot) change.
+        time_origin (numpy.datetime64 | None): the simulation's instant of t = 0.
+    """
 
-    def _forcing_changed(self) -> None:
-        if hasattr(self, "_cache"):
-            self._cache = None  # forces (and so the grain snapshot) change
+    def __init__(self, core, changed, time_origin=None):
+        self._core = core
+        self._changed = changed
+        self._time_origin = time_origin
+        self._cfg: dict = {"drag": None, "wind": None, "current": None, "latitude": None, "waves": None}
 
     # ------------------------------------------------------------------ drag
+    @recorded
     def set_drag(
         self,
         air_density: float = 1.3,
@@ -88,9 +92,9 @@ class ForcingMixin:
             ("form_water", form_water),
         ):
             p[name] = v.number(name, val, lo=0.0)
-        if self._forcing_state()["drag"] == p:
+        if self._cfg["drag"] == p:
             return  # the same drag: nothing changes (see _unchanged)
-        self._cpp.forcing_set_drag(
+        self._core.forcing_set_drag(
             p["air_density"],
             p["water_density"],
             p["skin_air"],
@@ -98,14 +102,15 @@ class ForcingMixin:
             p["form_air"],
             p["form_water"],
         )
-        self._forcing_state()["drag"] = p
-        self._forcing_changed()
+        self._cfg["drag"] = p
+        self._changed()
 
+    @recorded
     def clear_drag(self) -> None:
         """Removes the drag (wind and current then cannot be run)."""
-        self._cpp.forcing_clear_drag()
-        self._forcing_state()["drag"] = None
-        self._forcing_changed()
+        self._core.forcing_clear_drag()
+        self._cfg["drag"] = None
+        self._changed()
 
     # ------------------------------------------------------------------ fields
     def _unchanged(self, key: str, value: Any) -> bool:
@@ -113,7 +118,7 @@ class ForcingMixin:
         the forces of the next step from the current state (they were computed with the
         half-step velocities), so setting the same forcing again between runs must not touch the
         core: ``run(a); set_wind(same); run(b)`` is ``run(a + b)`` bit for bit."""
-        current = self._forcing_state().get(key)
+        current = self._cfg.get(key)
         if current is None or value is None:
             return current is None and value is None
         if isinstance(value, (tuple, float)) or isinstance(current, (tuple, float)):
@@ -124,7 +129,7 @@ class ForcingMixin:
         if value is None and self._unchanged(which, None):
             return
         if value is None:
-            self._cpp.forcing_clear_field(which)
+            self._core.forcing_clear_field(which)
             kind = None
         elif isinstance(value, Grid):
             if value.components != components:
@@ -135,11 +140,11 @@ class ForcingMixin:
                 )
             if which == "latitude":
                 _check_latitude(value.data, "latitude grid")
-            axes, nodes = value._axis_spec(getattr(self, "time_origin", None), what=which)
-            self._cpp.forcing_set_grid(which, *axes, value.data, **nodes)
+            axes, nodes = value._axis_spec(self._time_origin, what=which)
+            self._core.forcing_set_grid(which, *axes, value.data, **nodes)
             kind = value
         elif isinstance(value, Function):
-            self._cpp.forcing_set_function(which, value._wrapped(components, which))
+            self._core.forcing_set_function(which, value._wrapped(components, which))
             kind = value
         elif callable(value):
             raise ParameterError(
@@ -162,10 +167,11 @@ class ForcingMixin:
             kind = tuple(vals) if components == 2 else vals[0]
             if self._unchanged(which, kind):
                 return
-            self._cpp.forcing_set_constant(which, vals)
-        self._forcing_state()["latitude" if which == "latitude" else which] = kind
-        self._forcing_changed()
+            self._core.forcing_set_constant(which, vals)
+        self._cfg["latitude" if which == "latitude" else which] = kind
+        self._changed()
 
+    @recorded
     def set_wind(self, wind) -> None:
         """The wind u_a [m/s] that drives the air drag (Eq. 28; 10-m wind as the paper).
 
@@ -175,6 +181,7 @@ class ForcingMixin:
         """
         self._set_field("wind", wind, 2, "m/s")
 
+    @recorded
     def set_current(self, current) -> None:
         """The (slowly varying) ocean current ū_w [m/s] of the water drag (Eq. 29); the waves'
         orbital current is added to it.
@@ -184,6 +191,7 @@ class ForcingMixin:
         """
         self._set_field("current", current, 2, "m/s")
 
+    @recorded
     def set_coriolis(self, latitude) -> None:
         """Coriolis force (Eq. 23), F = −m f n̂ × u, f = 2Ω sin(latitude), Ω = 7.2921e-5 s⁻¹.
 
@@ -194,6 +202,7 @@ class ForcingMixin:
         self._set_field("latitude", latitude, 1, "degrees")
 
     # ------------------------------------------------------------------ waves
+    @recorded
     def set_waves(self, waves: Waves | None) -> None:
         """Surface waves (Sect. 6.3): the orbital current in the water drag and the wave torque on
         the grains' tilt (Eq. 34 in rotation angles). None removes them.
@@ -201,7 +210,7 @@ class ForcingMixin:
         Args:
             waves (Waves | None): see :class:`floes.Waves` and :meth:`floes.Waves.jonswap`.
         """
-        current = self._forcing_state()["waves"]
+        current = self._cfg["waves"]
         if waves is current or (
             isinstance(waves, Waves)
             and isinstance(current, Waves)
@@ -209,14 +218,15 @@ class ForcingMixin:
         ):
             return  # the same waves: nothing changes (see _unchanged)
         if waves is None:
-            self._cpp.forcing_clear_waves()
+            self._core.forcing_clear_waves()
         elif not isinstance(waves, Waves):
             raise ParameterError(f"waves = {waves!r} is not allowed; give a floes.Waves or None")
         else:
-            self._cpp.forcing_set_waves(*waves._args())
-        self._forcing_state()["waves"] = waves
-        self._forcing_changed()
+            self._core.forcing_set_waves(*waves._args())
+        self._cfg["waves"] = waves
+        self._changed()
 
+    @not_recorded
     def surface_elevation(self, x, y, t=None):
         """The sea-surface elevation ξ(x, y, t) of the waves at points (no grain averaging),
         ramp included [m]; 0 without waves.
@@ -229,25 +239,25 @@ class ForcingMixin:
             float | numpy.ndarray: ξ [m], the broadcast shape of x, y, t.
         """
         if t is None:
-            t = self.time
+            t = self._core.time
         xb, yb, tb = np.broadcast_arrays(*(np.asarray(q, dtype=np.float64) for q in (x, y, t)))
         for name, a in (("x", xb), ("y", yb), ("t", tb)):
             if not np.all(np.isfinite(a)):
                 raise ParameterError(f"surface_elevation: {name} has non-finite values")
-        out = np.asarray(self._cpp.forcing_surface_elevation(xb.ravel(), yb.ravel(), tb.ravel()))
+        out = np.asarray(self._core.forcing_surface_elevation(xb.ravel(), yb.ravel(), tb.ravel()))
         out = out.reshape(xb.shape)
         return float(out) if out.ndim == 0 else out
 
+    @not_recorded
     def heave_rate(self) -> np.ndarray:
         """ż_i = ∂ξ̄/∂t at each grain's position and the current time [m/s], by id, with the
         waves' averaging rule and the ramp's rate (the ``heave`` variant, docs/model.md §4); zeros
         without waves."""
-        return np.asarray(self._cpp.forcing_heave_rate())
+        return np.asarray(self._core.forcing_heave_rate())
 
-    @property
-    def forcing(self) -> dict:
+    def config(self) -> dict:
         """What forcing is set: {"drag": dict | None, "wind", "current", "latitude", "waves"}."""
-        return dict(self._forcing_state())
+        return dict(self._cfg)
 
 
 def _same_args(a: tuple, b: tuple) -> bool:

@@ -1,128 +1,23 @@
-"""Outputs, checkpoints and the construction record of ``floes.Simulation`` (``OutputMixin``).
+"""Outputs and checkpoints of ``floes.Simulation`` (``Outputs``, held by the simulation).
 
 - ``sim.add_output(path, every=100)`` (or ``interval=`` seconds): an H5MD writer whose frames are
   written during ``sim.run`` at exactly their steps (the run goes in chunks up to the next frame;
   the core is bitwise chunk-invariant). More than one output is allowed.
 - ``sim.add_checkpoint(path, every= | interval=)``: periodic checkpoints; ``sim.checkpoint(path)``
   writes one now; ``floes.Simulation.restore(path)`` continues bitwise.
-- The construction record (``sim.recipe``): the mixin wraps the configuration methods of the class
-  it is mixed into (``__init__``, ``add_*``, ``set_*``, ``clear_*``, ``schedule_*``,
-  ``prescribe_*``, ``release_*``, ``bond_neighbours``) so that each top-level call is recorded with
-  its arguments as it is made. A checkpoint stores the record; a restore replays it.
+- The construction record (``sim.recipe``) is kept by the simulation: the configuration methods
+  are marked ``floes._record.recorded``. A checkpoint stores the record; a restore replays it.
 """
 
 from __future__ import annotations
 
-import functools
-import inspect
-import types
 from pathlib import Path
-from typing import Any, Optional
+from typing import Optional
 
 import numpy as np
 
+from ._record import not_recorded
 from .errors import OutputError, ParameterError
-
-_CONFIG_METHODS = {"bond_neighbours"}
-_CONFIG_PREFIXES = ("add_", "set_", "clear_", "schedule_", "prescribe_", "release_")
-_NOT_CONFIG = {"add_output", "add_checkpoint"}
-
-
-def _snapshot(value: Any) -> Any:
-    """A copy of an argument that later changes by the caller cannot alter."""
-    if isinstance(value, np.ndarray):
-        return value.copy()
-    if isinstance(value, list):
-        return [_snapshot(v) for v in value]
-    if isinstance(value, tuple):
-        return tuple(_snapshot(v) for v in value)
-    if isinstance(value, dict):
-        return {k: _snapshot(v) for k, v in value.items()}
-    return value
-
-
-def _split(sig: inspect.Signature, bound: inspect.BoundArguments) -> tuple[list, dict]:
-    """Bound arguments as (positional, keyword) for an exact replay."""
-    args: list = []
-    kwargs: dict = {}
-    has_var = any(p.kind is p.VAR_POSITIONAL for p in sig.parameters.values())
-    for name, value in bound.arguments.items():
-        p = sig.parameters[name]
-        if name == "self":
-            continue
-        if p.kind is p.POSITIONAL_ONLY or (p.kind is p.POSITIONAL_OR_KEYWORD and has_var):
-            args.append(value)
-        elif p.kind is p.VAR_POSITIONAL:
-            args.extend(value)
-        elif p.kind is p.VAR_KEYWORD:
-            kwargs.update(value)
-        else:
-            kwargs[name] = value
-    return args, kwargs
-
-
-def _recorded(name: str, fn):
-    sig = inspect.signature(fn)
-
-    @functools.wraps(fn)
-    def wrapper(self, *args, **kwargs):
-        d = self.__dict__
-        depth = d.get("_record_depth", 0)
-        entry = None
-        if depth == 0:
-            try:
-                bound = sig.bind(self, *args, **kwargs)
-            except TypeError:
-                bound = None  # let the call itself raise its TypeError
-            if bound is not None:
-                entry = (name, *_split(sig, bound))
-                entry = (entry[0], _snapshot(entry[1]), _snapshot(entry[2]))
-        d["_record_depth"] = depth + 1
-        try:
-            result = fn(self, *args, **kwargs)
-        finally:
-            self.__dict__["_record_depth"] = depth
-        if entry is not None:
-            if name == "__init__":
-                self.__dict__["_recipe"] = [entry]
-            else:
-                self.__dict__.setdefault("_recipe", []).append(entry)
-            self.__dict__["_config_version"] = self.__dict__.get("_config_version", 0) + 1
-        return result
-
-    wrapper._floes_wrapped = True
-    return wrapper
-
-
-def _with_outputs(run):
-    @functools.wraps(run)
-    def wrapper(self, steps: Optional[int] = None, time: Optional[float] = None):
-        events = self.__dict__.get("_events")
-        if not events:
-            return run(self, steps=steps, time=time)
-        n = run_length(self.dt, steps, time)
-        check_run(self, n)
-        target = self.step + n
-        try:
-            for w in events:
-                w.start(self)
-            while self.step < target:
-                nxt = min(min(w.next_after(self.step) for w in events), target)
-                run(self, steps=nxt - self.step)
-                for w in events:
-                    if w.due(self.step):
-                        w.fire(self)
-            # run() returns with every frame of the run complete on disk (the writing overlaps
-            # the stepping only inside a run)
-            for w in events:
-                if w.kind == "output":
-                    w.flush()
-        except OutputError as e:
-            raise OutputError(f"{e}; {_checkpoint_note(events)}") from e.__cause__
-
-    wrapper._floes_wrapped = True
-    return wrapper
-
 
 def _checkpoint_note(events) -> str:
     """Where the last good checkpoint of a run is, in words."""
@@ -172,28 +67,9 @@ def run_length(dt: float, steps=None, time=None) -> int:
 
 
 def check_run(sim, n: int) -> None:
-    """Refuses a run of `n` steps that cannot start or complete (the time step above the stable
-    estimate, a forcing that does not cover the grains or the run's times, wind without drag ...)
-    before any output file is made or written."""
-    sim._cpp.run(0)  # the checks of a run's start, without a step
-    sim._cpp.forcing_check_run((sim.step + n) * sim.dt)
-
-
-def _instrument(cls) -> None:
-    for name in dir(cls):
-        if name in _NOT_CONFIG or (name.startswith("_") and name != "__init__"):
-            continue
-        if not (name == "__init__" or name in _CONFIG_METHODS or name.startswith(_CONFIG_PREFIXES)):
-            continue
-        attr = inspect.getattr_static(cls, name)
-        if not isinstance(attr, types.FunctionType) or getattr(attr, "_floes_wrapped", False):
-            continue
-        if attr.__qualname__.startswith("OutputMixin."):
-            continue
-        setattr(cls, name, _recorded(name, attr))
-    run = inspect.getattr_static(cls, "run", None)
-    if isinstance(run, types.FunctionType) and not getattr(run, "_floes_wrapped", False):
-        setattr(cls, "run", _with_outputs(run))
+    """Refuses a run of `n` steps that cannot start or complete (``sim.check_run``) before any
+    output file is made or written."""
+    sim.check_run(n)
 
 
 class CheckpointSchedule:
@@ -238,14 +114,47 @@ class CheckpointSchedule:
         return f"<floes checkpoint schedule {str(self.path)!r}, {self.written} written>"
 
 
-class OutputMixin:
-    """Outputs, checkpoints and restore for ``floes.Simulation`` (see the module docstring)."""
+class Outputs:
+    """The outputs and periodic checkpoints attached to one simulation (``sim.outputs``), and
+    the runs that write them at exactly their steps.
 
-    def __init_subclass__(cls, **kwargs):
-        super().__init_subclass__(**kwargs)
-        _instrument(cls)
+    Args:
+        sim (floes.Simulation): the simulation they write (they read it through its public
+            accessors).
+    """
 
-    # ------------------------------------------------------------------ outputs
+    def __init__(self, sim):
+        self._sim = sim
+        self._events: list = []  # outputs first, then checkpoint schedules (frames before checkpoints)
+
+    def run(self, advance, n: int) -> None:
+        """Runs `n` steps by ``advance(steps)`` in chunks up to the next frame or checkpoint and
+        writes them; without attachments, one ``advance(n)``."""
+        events = self._events
+        sim = self._sim
+        if not events:
+            advance(n)
+            return
+        sim.check_run(n)
+        target = sim.step + n
+        try:
+            for w in events:
+                w.start(sim)
+            while sim.step < target:
+                nxt = min(min(w.next_after(sim.step) for w in events), target)
+                advance(nxt - sim.step)
+                for w in events:
+                    if w.due(sim.step):
+                        w.fire(sim)
+            # run() returns with every frame of the run complete on disk (the writing overlaps
+            # the stepping only inside a run)
+            for w in events:
+                if w.kind == "output":
+                    w.flush()
+        except OutputError as e:
+            raise OutputError(f"{e}; {_checkpoint_note(events)}") from e.__cause__
+
+    @not_recorded
     def add_output(
         self,
         path,
@@ -298,6 +207,7 @@ class OutputMixin:
         self._add_event(w)
         return w
 
+    @not_recorded
     def add_checkpoint(self, path, every: Optional[int] = None, interval: Optional[float] = None):
         """Writes a checkpoint to `path` every `every` steps or `interval` seconds during ``run``
         (each replaces the previous one atomically)."""
@@ -309,41 +219,29 @@ class OutputMixin:
         return c
 
     def _add_event(self, w) -> None:
-        events = self.__dict__.setdefault("_events", [])
+        events = self._events
         target = Path(w.path).resolve()
         for e in events:
             if Path(e.path).resolve() == target:
                 raise ParameterError(
                     f"{w.kind} path {str(w.path)!r} is already used by this simulation's {e.kind}"
                 )
-        w.bind(self)
+        w.bind(self._sim)
         events.append(w)
         events.sort(key=lambda e: 0 if e.kind == "output" else 1)  # frames before checkpoints
 
-    @property
-    def outputs(self) -> list:
+    def attached(self) -> list:
         """The attached outputs and checkpoint schedules."""
-        return list(self.__dict__.get("_events", []))
+        return list(self._events)
 
+    @not_recorded
     def close_outputs(self) -> None:
         """Flushes and closes every output (the simulation can go on running without them)."""
-        for e in self.__dict__.get("_events", []):
+        for e in self._events:
             e.close()
-        self.__dict__["_events"] = []
+        self._events = []
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close_outputs()
-        return False
-
-    # ------------------------------------------------------------------ checkpoints
-    @property
-    def recipe(self) -> list:
-        """The recorded construction calls: (method, args, kwargs), the first the constructor."""
-        return list(self.__dict__.get("_recipe", []))
-
+    @not_recorded
     def checkpoint(self, path) -> Path:
         """Writes the complete state and the construction record to `path` (atomically).
 
@@ -353,18 +251,4 @@ class OutputMixin:
         """
         from .io.checkpoint import write_checkpoint
 
-        return write_checkpoint(self, path)
-
-    @classmethod
-    def restore(cls, path, outputs: bool = True):
-        """The simulation of a checkpoint: rebuilt by replaying its construction record and put in
-        the checkpointed state, so that running it on is bitwise the uninterrupted run.
-
-        Args:
-            path: checkpoint file (``sim.checkpoint``, ``floes run``'s Ctrl-C or periodic ones).
-            outputs (bool): reattach the outputs (appending; frames after the checkpoint are
-                dropped at the next run) and periodic checkpoints.
-        """
-        from .io.checkpoint import restore
-
-        return restore(cls, path, outputs=outputs)
+        return write_checkpoint(self._sim, path)

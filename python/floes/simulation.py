@@ -1,7 +1,19 @@
-"""The simulation: a thin, validating wrapper around the C++ core (``floes._core.Simulation``)."""
+"""The simulation: a thin, validating wrapper around the C++ core (``floes._core.Simulation``).
+
+``Simulation`` is composed of objects that own their part of the configuration, each bound to the
+core: ``BondConfig`` (floes/bonds.py: bond types, bonds, prescribed motion, stresses), ``Forcing``
+(floes/forcing.py) and ``Outputs`` (floes/output.py: outputs and periodic checkpoints). Their
+public methods are the simulation's (``sim.set_wind`` is ``Forcing.set_wind``), delegated by
+``_delegate``. The simulation keeps the construction record (``sim.recipe``): a method marked
+``floes._record.recorded`` is recorded at each top-level call; every public method is marked
+either ``recorded`` or ``not_recorded`` (tests/python/test_record.py).
+"""
 
 from __future__ import annotations
 
+import functools
+import inspect
+import types
 from dataclasses import dataclass
 from typing import Any, Sequence
 
@@ -9,11 +21,12 @@ import numpy as np
 
 from . import _core
 from . import _validate as v
-from .errors import ParameterError
-from .bonds import BondsMixin
-from .forcing import ForcingMixin
+from ._record import is_recorded, not_recorded, record_entry, recorded
+from .errors import CheckpointError, ParameterError
+from .bonds import BondConfig
+from .forcing import Forcing
 from .materials import Material
-from .output import OutputMixin, run_length
+from .output import Outputs, run_length
 from .table import Table
 
 CONTACT_LAWS = ("hertz-disk", "hertz", "linear")
@@ -124,7 +137,35 @@ class Grains:
         return f"<floes.Grains: {len(self)} grains>"
 
 
-class Simulation(OutputMixin, BondsMixin, ForcingMixin):
+def _delegate(component: str, fn):
+    """The simulation's method `fn.__name__`: the same method of its component `component`."""
+    name = fn.__name__
+
+    @functools.wraps(fn)
+    def method(self, *args, **kwargs):
+        return getattr(getattr(self, component), name)(*args, **kwargs)
+
+    method.__qualname__ = f"Simulation.{name}"
+    return method
+
+
+def _delegate_property(component: str, fn):
+    """A read-only property of the simulation: the result of its component's method `fn`."""
+    name = fn.__name__
+
+    def get(self):
+        return getattr(getattr(self, component), name)()
+
+    return property(get, doc=fn.__doc__)
+
+
+#: Calls whose only effects are bonds and generator draws, which a checkpoint's state replaces:
+#: a restore registers their bond type (type indices follow first use) and records them, without
+#: making bonds.
+_STATE_ONLY = ("bond_neighbours", "add_bonds")
+
+
+class Simulation:
     """A floes simulation: grains, walls and contacts stepped by velocity Verlet.
 
     Args:
@@ -157,6 +198,9 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
         True
     """
 
+    _record_depth = 0  # the depth of nested recorded calls (only top-level calls are recorded)
+
+    @recorded
     def __init__(self, dt: float, contact: str | Linear = "hertz-disk", box: Box | None = None, *,
                  check_dt: bool = True, dt_safety: float = 0.2, limit_force: bool = False,
                  skin: float | None = None, sort_every: int = 20, seed: int = 0,
@@ -196,6 +240,11 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
             kw.update(bounded=True, lo=box.lo, hi=box.hi, periodic=box.periodic)
         self._cpp = _core.Simulation(**kw)
         self._cache: tuple | None = None
+        self._bonds = BondConfig(self._cpp, self._invalidate)
+        self._forcing = Forcing(self._cpp, self._invalidate, origin)
+        self._outputs = Outputs(self)
+        self._case = None  # the floes.Case the simulation was built from
+        self._group_labels: dict[int, str] = {}  # labels of the prescribed groups, by call order
 
     # ------------------------------------------------------------------ set-up
     def _material_index(self, material: Material, name: str = "material") -> int:
@@ -213,6 +262,7 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
         """The registered materials, by material index."""
         return list(self._material_list)
 
+    @recorded
     def add_grains(self, position, radius, thickness, material: Material | Sequence[Material],
                    velocity=None, omega=None, *, allow_overlap: bool = False) -> np.ndarray:
         """Adds N grains; returns their ids (consecutive integers, stable for the run).
@@ -341,6 +391,7 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
                 f"pair{'s' if len(bad) != 1 else ''} in all): move the grains apart, or pass "
                 "allow_overlap=True")
 
+    @recorded
     def add_wall(self, start, end, material: Material, velocity=(0.0, 0.0),
                  infinite: bool = False) -> int:
         """Adds a rigid wall: a segment from `start` to `end` (or the infinite line through them).
@@ -368,17 +419,36 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
         self._cache = None
 
     # ------------------------------------------------------------------ running
+    @not_recorded
     def run(self, steps: int | None = None, time: float | None = None) -> None:
-        """Advances the simulation by `steps` steps or by `time` [s] (round(time/dt) steps).
+        """Advances the simulation by `steps` steps or by `time` [s] (round(time/dt) steps),
+        writing the attached outputs and checkpoints at exactly their steps.
 
         Raises:
             StabilityError: dt > stable_dt() and the simulation was made with check_dt=True.
             NonFiniteError: a non-finite value appeared (names the grain id, step, quantity).
         """
-        n = run_length(self.dt, steps, time)
+        self._outputs.run(self._advance, run_length(self.dt, steps, time))
+
+    def _advance(self, n: int) -> None:
         self._cache = None
         self._cpp.run(n)
 
+    @not_recorded
+    def check_run(self, steps: int) -> None:
+        """Refuses a run of `steps` steps that cannot start or complete (the time step above the
+        stable estimate, a forcing that does not cover the grains or the run's times, wind
+        without drag ...), without taking a step."""
+        self._cpp.run(0)  # the checks of a run's start, without a step
+        self.check_forcing((self.step + steps) * self.dt)
+
+    @not_recorded
+    def check_forcing(self, until: float) -> None:
+        """Refuses (ParameterError) a forcing that cannot act on the grains until time `until`
+        [s] (a grid that does not cover them or the times, wind or current without drag)."""
+        self._cpp.forcing_check_run(until)
+
+    @not_recorded
     def stable_dt(self) -> float:
         """The stable time-step estimate of docs/model.md §8 [s]."""
         return self._cpp.stable_dt()
@@ -412,27 +482,216 @@ class Simulation(OutputMixin, BondsMixin, ForcingMixin):
             self._cache = (key, Grains(self._cpp.grains()))
         return self._cache[1]
 
+    @not_recorded
     def kinetic_energy(self) -> dict:
         """Kinetic energy {"translational": J, "rotational": J}."""
         return dict(self._cpp.kinetic_energy())
 
+    @not_recorded
     def momentum(self) -> np.ndarray:
         """Total linear momentum (2,) [kg m/s]."""
         return np.array(self._cpp.momentum())
 
+    @not_recorded
     def angular_momentum(self, origin=(0.0, 0.0)) -> float:
         """Total angular momentum about `origin` [m], z component, orbital plus spin [kg m²/s]."""
         o = v.array("origin", origin, (2,), "m")
         return float(self._cpp.angular_momentum(tuple(o)))
 
+    @not_recorded
     def contact_count(self) -> int:
         """Number of touching grain pairs in the latest force evaluation."""
         return int(self._cpp.contact_count())
 
+    @not_recorded
     def contacts(self) -> Table:
         """Touching grain pairs by id: i, j, force on i (fx, fy) [N], spring history xi [m]."""
         self._cpp.ensure_forces()
         return Table(self._cpp.contact_pairs())
 
+    # ------------------------------------------------------------------ the record, case, state
+    @property
+    def recipe(self) -> list:
+        """The recorded construction calls: (method, args, kwargs), the first the constructor."""
+        return list(self._recipe)
+
+    @property
+    def config_version(self) -> int:
+        """A counter of the recorded configuration calls made so far (it changes whenever the
+        configuration does; outputs use it to know when the bond table can have changed)."""
+        return self._config_version
+
+    @property
+    def case(self):
+        """The ``floes.Case`` the simulation was built from (``Case.build``, ``floes run``, a
+        restore of such a checkpoint), or None. Its TOML text goes into outputs and
+        checkpoints."""
+        return self._case
+
+    @case.setter
+    def case(self, case) -> None:
+        self._case = case
+
+    @property
+    def group_labels(self) -> dict:
+        """The labels of the prescribed groups {k: label}, k counting the prescribe_motion calls
+        (a case's [[prescribe]] names; the others are "group<k>" in outputs)."""
+        return dict(self._group_labels)
+
+    @group_labels.setter
+    def group_labels(self, labels: dict) -> None:
+        self._group_labels = {int(k): str(v) for k, v in dict(labels).items()}
+
+    @not_recorded
+    def state(self) -> dict:
+        """The complete dynamic state of the core as arrays and scalars (grains by id with the
+        last forces, bonds and their states, failures, schedule positions, contact and wall
+        histories, the generator's state): what a checkpoint stores."""
+        return self._cpp.get_state()
+
+    @not_recorded
+    def set_state(self, state: dict) -> None:
+        """Puts back a state of ``state()`` taken from a simulation built by the same record."""
+        self._cpp.set_state(state)
+        self._invalidate()
+
+    # ------------------------------------------------------------------ checkpoints
+    @classmethod
+    def restore(cls, path, outputs: bool = True):
+        """The simulation of a checkpoint: rebuilt by replaying its construction record and put in
+        the checkpointed state, so that running it on is bitwise the uninterrupted run.
+
+        Args:
+            path: checkpoint file (``sim.checkpoint``, ``floes run``'s Ctrl-C or periodic ones).
+            outputs (bool): reattach the outputs (appending; frames after the checkpoint are
+                dropped at the next run) and periodic checkpoints.
+        """
+        from .io.checkpoint import Checkpoint
+
+        ck = Checkpoint(path)
+        sim = cls._replay(ck.recipe)
+        if sim.n_grains != ck.n_grains:
+            raise CheckpointError(
+                f"{ck.path}: the recipe makes {sim.n_grains} grains, the state holds {ck.n_grains}"
+            )
+        sim.set_state(ck.state)
+        sim.group_labels = ck.group_labels
+        case = ck.case()
+        if case is not None:
+            sim.case = case
+        if outputs:
+            for o in ck.outputs:
+                sim.add_output(
+                    o["path"],
+                    every=o["every"],
+                    interval=o["interval"],
+                    fields=tuple(o["fields"]),
+                    stress=o["stress"],
+                    observables=o["observables"],
+                    compression=o["compression"],
+                    append=True,
+                )
+            for c in ck.checkpoints:
+                sim.add_checkpoint(c["path"], every=c["every"], interval=c["interval"])
+        return sim
+
+    @classmethod
+    def _replay(cls, recipe: list):
+        """A new simulation made by the recorded calls (without the runs)."""
+        if not recipe or recipe[0][0] != "__init__":
+            raise CheckpointError("checkpoint: the recipe does not start with the Simulation call")
+        _, args, kwargs = recipe[0]
+        sim = cls(*args, **kwargs)
+        for name, args, kwargs in recipe[1:]:
+            method = getattr(sim, name, None)
+            if method is None:
+                raise CheckpointError(
+                    f"checkpoint: this floes has no Simulation.{name}, which the "
+                    "checkpointed simulation was built with"
+                )
+            if name in _STATE_ONLY:
+                fn = inspect.unwrap(getattr(cls, name))
+                bound = inspect.signature(fn).bind(sim, *args, **kwargs)
+                sim._bonds.type_index(bound.arguments["bond_type"])
+                sim._recipe.append((name, list(args), dict(kwargs)))
+                sim._config_version += 1
+                continue
+            method(*args, **kwargs)
+        return sim
+
+    # ------------------------------------------------------------------ bonds (floes/bonds.py)
+    add_bonds = _delegate("_bonds", BondConfig.add_bonds)
+    bond_neighbours = _delegate("_bonds", BondConfig.bond_neighbours)
+    schedule_bonding = _delegate("_bonds", BondConfig.schedule_bonding)
+    prescribe_motion = _delegate("_bonds", BondConfig.prescribe_motion)
+    release_motion = _delegate("_bonds", BondConfig.release_motion)
+    bond_count = _delegate("_bonds", BondConfig.bond_count)
+    group_force = _delegate("_bonds", BondConfig.group_force)
+    grain_stress = _delegate("_bonds", BondConfig.grain_stress)
+    bonds = _delegate_property("_bonds", BondConfig.table)
+    failures = _delegate_property("_bonds", BondConfig.failure_table)
+    bond_types = _delegate_property("_bonds", BondConfig.types)
+
+    # ------------------------------------------------------------------ forcing (floes/forcing.py)
+    set_drag = _delegate("_forcing", Forcing.set_drag)
+    clear_drag = _delegate("_forcing", Forcing.clear_drag)
+    set_wind = _delegate("_forcing", Forcing.set_wind)
+    set_current = _delegate("_forcing", Forcing.set_current)
+    set_coriolis = _delegate("_forcing", Forcing.set_coriolis)
+    set_waves = _delegate("_forcing", Forcing.set_waves)
+    surface_elevation = _delegate("_forcing", Forcing.surface_elevation)
+    heave_rate = _delegate("_forcing", Forcing.heave_rate)
+    forcing = _delegate_property("_forcing", Forcing.config)
+
+    # ------------------------------------------------------------------ outputs (floes/output.py)
+    add_output = _delegate("_outputs", Outputs.add_output)
+    add_checkpoint = _delegate("_outputs", Outputs.add_checkpoint)
+    close_outputs = _delegate("_outputs", Outputs.close_outputs)
+    checkpoint = _delegate("_outputs", Outputs.checkpoint)
+    outputs = _delegate_property("_outputs", Outputs.attached)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close_outputs()
+        return False
+
     def __repr__(self):
         return f"<floes.Simulation: {self.n_grains} grains, step {self.step}, t = {self.time:g} s>"
+
+
+def _recording(name: str, fn):
+    """`fn` that appends each top-level call to the simulation's construction record."""
+    sig = inspect.signature(fn)
+
+    @functools.wraps(fn)
+    def wrapper(self, *args, **kwargs):
+        depth = self._record_depth
+        entry = record_entry(name, sig, self, args, kwargs) if depth == 0 else None
+        self._record_depth = depth + 1
+        try:
+            result = fn(self, *args, **kwargs)
+        finally:
+            self._record_depth = depth
+        if entry is not None:
+            if name == "__init__":
+                self._recipe = [entry]
+                self._config_version = 1
+            else:
+                self._recipe.append(entry)
+                self._config_version += 1
+        return result
+
+    return wrapper
+
+
+def _instrument(cls) -> None:
+    """Wraps the methods of `cls` marked ``recorded`` so that the simulation records them."""
+    for name in dir(cls):
+        attr = inspect.getattr_static(cls, name)
+        if isinstance(attr, types.FunctionType) and is_recorded(attr):
+            setattr(cls, name, _recording(name, attr))
+
+
+_instrument(Simulation)

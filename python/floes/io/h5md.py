@@ -35,6 +35,7 @@ from typing import Iterable, Optional
 import h5py
 import numpy as np
 
+from .._record import recipe_summary
 from .._validate import number
 from ..errors import ParameterError
 from ..table import Table
@@ -110,15 +111,15 @@ def provenance() -> dict:
     """Creator metadata: name, version, git revision, build info, Python and library versions."""
     import platform
 
-    import floes
+    from .._build import __version__, build_info
 
     if not _GIT:
         _GIT.append(git_revision())
     return {
         "name": "floes",
-        "version": floes.__version__,
+        "version": __version__,
         "git_revision": _GIT[0] or "unknown",
-        "build_info": json.dumps(floes.build_info(), sort_keys=True),
+        "build_info": json.dumps(build_info(), sort_keys=True),
         "python": platform.python_version(),
         "numpy": np.__version__,
         "h5py": h5py.__version__,
@@ -467,9 +468,9 @@ def _grain_field(grains, name: str) -> np.ndarray:
 
 def group_list(sim) -> list:
     """The prescribed groups of `sim` as (label, ids), in the order of their prescribe_motion calls."""
-    labels = sim.__dict__.get("_group_labels", {})
+    labels = sim.group_labels
     out = []
-    for name, args, kwargs in sim.__dict__.get("_recipe", []):
+    for name, args, kwargs in sim.recipe:
         if name != "prescribe_motion":
             continue
         ids = kwargs.get("ids", args[0] if args else None)
@@ -523,13 +524,11 @@ def write_parameters(f: h5py.File, sim, groups: list) -> h5py.Group:
     """The parameters/ group: dt, seed, the construction record (abbreviated), materials, bond
     types, the prescribed groups, and for a case its TOML text (dataset case_toml) and its keys
     as groups and attributes (parameters/case/...)."""
-    from .checkpoint import recipe_summary
-
     p = f.create_group("parameters")
     p.attrs["dt"] = float(sim.dt)
     p.attrs["seed"] = int(sim.seed)
-    p.create_dataset("recipe", data=json.dumps(recipe_summary(sim)), dtype=h5py.string_dtype())
-    case = sim.__dict__.get("_case")
+    p.create_dataset("recipe", data=json.dumps(recipe_summary(sim.recipe)), dtype=h5py.string_dtype())
+    case = sim.case
     if case is not None:
         p.create_dataset("case_toml", data=case.to_toml(), dtype=h5py.string_dtype())
         write_structured(p.create_group("case"), case.full_dict())
@@ -924,10 +923,8 @@ class H5mdWriter:
     def _gather_bonds(self, sim, force: bool = False) -> dict:
         """The bond rows and failure rows that are new since the last frame."""
         job: dict = {}
-        cfg = sim.__dict__.get("_config_version", 0)
-        scheduled = any(
-            name == "schedule_bonding" for name, _, _ in sim.__dict__.get("_recipe", [])
-        )
+        cfg = sim.config_version
+        scheduled = any(name == "schedule_bonding" for name, _, _ in sim.recipe)
         if force or scheduled or cfg != self._config_version:
             self._config_version = cfg
             b = sim.bonds

@@ -103,14 +103,14 @@ def _motion(sim, args, kwargs) -> dict:
 def write_prepared(sim, case, path) -> Path:
     """Writes the prepared case of a simulation built from `case` (before it has run)."""
     path = Path(path)
-    recipe = sim.__dict__.get("_recipe", [])
+    recipe = sim.recipe
     if not recipe or recipe[0][0] != "__init__":
         raise ParameterError("floes prepare: the simulation has no construction record")
     init = _bound(sim, "__init__", recipe[0][1], recipe[0][2])
     contact = init["contact"]
     law = contact if isinstance(contact, str) else "linear"
     k_lin = 0.0 if isinstance(contact, str) else float(contact.stiffness)
-    state = sim._cpp.get_state()
+    state = sim.state()
     g = sim.grains
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -163,7 +163,7 @@ def write_prepared(sim, case, path) -> Path:
             w.create_dataset(
                 "material",
                 data=np.array(
-                    [sim._materials[x["material"]] for x in walls], dtype=np.int32
+                    [sim.materials.index(x["material"]) for x in walls], dtype=np.int32
                 ).reshape(-1),
             )
             w.create_dataset(
@@ -220,7 +220,7 @@ def write_prepared(sim, case, path) -> Path:
                     a = _bound(sim, name, args, kwargs)
                     grp = sc.create_group(str(k_sc))
                     grp.attrs["max_gap"] = float(a["max_gap"])
-                    grp.attrs["type"] = int(sim._bond_type_index(a["bond_type"]))
+                    grp.attrs["type"] = int(sim.bond_types.index(a["bond_type"]))
                     grp.attrs["every"] = 0.0 if a["every"] is None else float(a["every"])
                     grp.create_dataset(
                         "at", data=np.asarray([] if a["at"] is None else a["at"], dtype=float)

@@ -14,7 +14,7 @@ EXIT_OK, EXIT_FAILED, EXIT_INTERRUPTED = 0, 1, 130
 
 def add_sweep_arguments(s) -> None:
     """The arguments of ``floes sweep`` (on the argparse subparser `s`)."""
-    from ..cli import _positive_int
+    from .._console import positive_int as _positive_int
 
     s.add_argument("study", help="the study file (.toml)")
     s.add_argument("-o", "--output", required=True, metavar="DIR", help="the study's folder")

@@ -335,7 +335,7 @@ class _Progress:
             wall = _time.perf_counter() - self.t0
             k = n - self.start_done
             eta = wall * (self.total - n) / k if k else float("nan")
-            from ..cli import _fmt_time
+            from .._console import fmt_time as _fmt_time
 
             what = st["status"] + (f" ({st['error']})" if st["status"] != "done" else "")
             print(

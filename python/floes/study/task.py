@@ -142,11 +142,10 @@ def run_point(task: dict) -> dict:
 
 
 def _metrics(run_dir: Path, task: dict) -> dict:
-    import floes
-
+    from ..io.h5md import load
     from .metrics import builtin_metrics, extra_metrics
 
-    traj = floes.load(run_dir / OUTPUT_NAME)
+    traj = load(run_dir / OUTPUT_NAME)
     out = builtin_metrics(traj)
     if task.get("extra"):
         folder = Path(task["folder"]) if task.get("folder") else None
