@@ -23,7 +23,11 @@ from floes import sample
 from floes.analysis import find_floes, volume_averaged_stress
 from floes.io.h5md import open_for_reading
 
-floes.set_num_threads(1)
+
+@pytest.fixture(autouse=True)
+def one_thread(threads):
+    """These tests compare files and states, not threads: one thread, restored afterwards."""
+    threads.set(1)
 
 
 def bonded_sim(seed: int = 4, wall: bool = True) -> floes.Simulation:
