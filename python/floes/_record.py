@@ -180,16 +180,8 @@ def _decode(value: Any, arrays: dict) -> Any:
             obj.__dict__.update({k: _decode(v, arrays) for k, v in value["state"].items()})
             return obj
         if "__dataclass__" in value:
-            module, qual = value["__dataclass__"].split(":")
-            if not module.startswith("floes"):
-                raise CheckpointError(
-                    f"checkpoint: refusing to rebuild {value['__dataclass__']}: only "
-                    "floes classes are rebuilt from checkpoints"
-                )
-            obj: Any = importlib.import_module(module)
-            for part in qual.split("."):
-                obj = getattr(obj, part)
-            return obj(**{k: _decode(v, arrays) for k, v in value["fields"].items()})
+            cls = _floes_class(value["__dataclass__"])
+            return cls(**{k: _decode(v, arrays) for k, v in value["fields"].items()})
     return value
 
 

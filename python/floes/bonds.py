@@ -17,6 +17,7 @@ from .errors import ParameterError
 from .table import Table
 
 FAILURE_MODES = {1: "tension", 2: "compression", 3: "shear"}
+_MODE_NAMES = np.array([FAILURE_MODES.get(k, "") for k in range(4)], dtype="<U11")  # by mode
 
 
 @dataclass(frozen=True)
@@ -249,7 +250,7 @@ class BondConfig:
         (1 tension, 2 compression, 3 shear), mode_name ("tension", "compression", "shear"),
         bond (index into ``sim.bonds``)."""
         t = Table(self._core.failures())
-        t["mode_name"] = np.array([FAILURE_MODES[int(m)] for m in t["mode"]], dtype="<U11")
+        t["mode_name"] = _MODE_NAMES[np.asarray(t["mode"], dtype=np.intp)]
         return t
 
     @recorded

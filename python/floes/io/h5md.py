@@ -603,7 +603,6 @@ class H5mdWriter:
         self._n_failures = 0
         self._prev: Optional[tuple] = None  # (time, failure count) of the previous frame
         self._groups: list = []
-        self._config_version = -1
         self._pool = None
         self._pending = None
         self._closed = False
@@ -923,10 +922,10 @@ class H5mdWriter:
     def _gather_bonds(self, sim, force: bool = False) -> dict:
         """The bond rows and failure rows that are new since the last frame."""
         job: dict = {}
-        cfg = sim.config_version
-        scheduled = any(name == "schedule_bonding" for name, _, _ in sim.recipe)
-        if force or scheduled or cfg != self._config_version:
-            self._config_version = cfg
+        fl = sim.failures
+        # every bond ever made is intact or has failed once: the bond table (all its columns, a
+        # copy) is read only when it has rows this file does not have yet
+        if force or sim.bond_count() + len(fl) > self._n_bonds:
             b = sim.bonds
             nb = len(b)
             if nb > self._n_bonds:
@@ -944,7 +943,6 @@ class H5mdWriter:
                     },
                 )
                 self._n_bonds = nb
-        fl = sim.failures
         nf = len(fl)
         if nf > self._n_failures:
             s = slice(self._n_failures, nf)
