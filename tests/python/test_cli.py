@@ -7,7 +7,6 @@ import os
 import queue
 import re
 import select
-import shutil
 import signal
 import subprocess
 import sys
@@ -15,16 +14,15 @@ import threading
 import time
 from pathlib import Path
 
+import floes
 import h5py
 import numpy as np
 import pytest
-
-import floes
+from cli_tools import ENV, floes_cmd, floes_sim
 from floes import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 TENSION = ROOT / "examples" / "tension.toml"
-ENV = dict(os.environ, OMP_NUM_THREADS="1")
 WAIT = 120  # [s] the most any read of a child process may wait
 
 
@@ -41,27 +39,6 @@ def readline_within(stream, timeout: float) -> str:
         return box.get(timeout=timeout)
     except queue.Empty:
         raise AssertionError(f"no line from the child process within {timeout:g} s") from None
-
-
-def floes_cmd(*args, **kw) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "floes.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        env=ENV,
-        timeout=WAIT,
-        **kw,
-    )
-
-
-def floes_sim() -> str | None:
-    """The floes-sim of this build: beside a dev build's staged package, else on the PATH."""
-    if os.environ.get("FLOES_SIM"):
-        return os.environ["FLOES_SIM"]
-    dev = Path(floes.__file__).parent.parent.parent / "cpp" / "app" / "floes-sim"
-    if dev.exists():
-        return str(dev)
-    return shutil.which("floes-sim")
 
 
 def same_outputs(a: Path, b: Path) -> None:

@@ -4,28 +4,15 @@ that are not what a command reads, and the figures (docs/cli.md)."""
 
 from __future__ import annotations
 
-import os
 import re
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import floes
 import h5py
 import numpy as np
 import pytest
-
-# the subprocesses import the floes this test imports (also when PYTHONPATH is relative and the
-# command runs in another folder)
-ENV = dict(
-    os.environ,
-    OMP_NUM_THREADS="1",
-    PYTHONPATH=os.pathsep.join(
-        [os.path.dirname(os.path.dirname(os.path.abspath(floes.__file__)))]
-        + [os.path.abspath(p) for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
-    ),
-)
+from cli_tools import ENV, floes_cmd, floes_sim
 
 CASE = """
 [simulation]
@@ -49,23 +36,6 @@ time = {time}
 [output]
 every = 10
 """
-
-
-def floes_cmd(*args, cwd=None, pre: str = "") -> subprocess.CompletedProcess:
-    """`python -m floes.cli ARGS`; `pre` is Python run first in the same process (to hide a
-    package)."""
-    argv = [sys.executable, "-m", "floes.cli", *map(str, args)]
-    if pre:
-        argv = [sys.executable, "-c",
-                f"{pre}\nimport sys\nfrom floes.cli import main\nsys.exit(main({list(map(str, args))!r}))"]
-    return subprocess.run(argv, capture_output=True, text=True, env=ENV, timeout=120, cwd=cwd)
-
-
-def floes_sim() -> str | None:
-    if os.environ.get("FLOES_SIM"):
-        return os.environ["FLOES_SIM"]
-    dev = Path(floes.__file__).parent.parent.parent / "cpp" / "app" / "floes-sim"
-    return str(dev) if dev.exists() else shutil.which("floes-sim")
 
 
 def wind_npz(path: Path, t_end: float) -> None:

@@ -6,9 +6,7 @@ same output. Every test runs the real binary in a subprocess with a timeout."""
 
 from __future__ import annotations
 
-import os
 import re
-import resource
 import shlex
 import shutil
 import signal
@@ -21,23 +19,11 @@ import floes
 import h5py
 import numpy as np
 import pytest
+from cli_tools import ENV, WAIT, floes_sim, run_program
 from floes import cli
 
 ROOT = Path(__file__).resolve().parents[2]
 TENSION = ROOT / "examples" / "tension.toml"
-ENV = dict(os.environ, OMP_NUM_THREADS="1")
-WAIT = 120  # [s] the most any child process may take
-
-
-def floes_sim() -> str | None:
-    """The floes-sim of this build: beside a dev build's staged package, else on the PATH (as
-    tests/python/test_cli.py finds it)."""
-    if os.environ.get("FLOES_SIM"):
-        return os.environ["FLOES_SIM"]
-    dev = Path(floes.__file__).parent.parent.parent / "cpp" / "app" / "floes-sim"
-    if dev.exists():
-        return str(dev)
-    return shutil.which("floes-sim")
 
 
 @pytest.fixture(scope="module")
@@ -70,24 +56,7 @@ def exe():
 
 def sim_cmd(exe, *args, cwd, limit_bytes=None, check=None, env=None):
     """Runs floes-sim in a subprocess (with a timeout; optionally under a file-size limit)."""
-
-    def limit():
-        if limit_bytes is not None:
-            resource.setrlimit(resource.RLIMIT_FSIZE, (limit_bytes, limit_bytes))
-
-    p = subprocess.run(
-        [exe, *map(str, args)],
-        check=False,
-        cwd=cwd,
-        env=env or ENV,
-        capture_output=True,
-        text=True,
-        timeout=WAIT,
-        preexec_fn=limit,
-    )
-    if check is not None:
-        assert p.returncode == check, (p.returncode, p.stdout[-2000:], p.stderr[-3000:])
-    return p
+    return run_program([exe, *args], cwd=cwd, env=env, limit_bytes=limit_bytes, check=check)
 
 
 def case_file(

@@ -4,8 +4,6 @@ carried by prepared cases to floes-sim (docs/forcing.md, "Wind and current field
 
 from __future__ import annotations
 
-import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -14,19 +12,12 @@ import floes
 import h5py
 import numpy as np
 import pytest
+from cli_tools import ENV, floes_sim
 from floes.fields import Grid
 
 DRAG = dict(skin_air=1.7e-3, skin_water=5.5e-3, form_air=0.1, form_water=0.1)
 # the subprocesses import the floes this test imports (also when PYTHONPATH is relative and the
 # command runs in another folder)
-ENV = dict(
-    os.environ,
-    OMP_NUM_THREADS="1",
-    PYTHONPATH=os.pathsep.join(
-        [os.path.dirname(os.path.dirname(os.path.abspath(floes.__file__)))]
-        + [os.path.abspath(p) for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
-    ),
-)
 
 
 def sim_with(wind: Grid, positions) -> floes.Simulation:
@@ -169,13 +160,6 @@ time = 0.5
 [output]
 every = 10
 """
-
-
-def floes_sim() -> str | None:
-    if os.environ.get("FLOES_SIM"):
-        return os.environ["FLOES_SIM"]
-    dev = Path(floes.__file__).parent.parent.parent / "cpp" / "app" / "floes-sim"
-    return str(dev) if dev.exists() else shutil.which("floes-sim")
 
 
 def write_grid(path: Path, uniform: bool) -> None:

@@ -6,43 +6,20 @@ replace an input or an existing file unasked; a run that cannot start makes no f
 from __future__ import annotations
 
 import os
-import resource
 import shlex
 import signal
 import subprocess
 import sys
 from pathlib import Path
 
+import floes
 import h5py
 import numpy as np
 import pytest
-
-import floes
+from cli_tools import floes_cmd
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-TIMEOUT = 240
-
-
-def floes_cmd(*args, cwd, limit_bytes=None, check=None):
-    """Runs the real `floes` command line in a subprocess (with a timeout)."""
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-
-    def limit():
-        if limit_bytes is not None:
-            resource.setrlimit(resource.RLIMIT_FSIZE, (limit_bytes, limit_bytes))
-
-    p = subprocess.run(
-        [sys.executable, "-m", "floes.cli", *map(str, args)],
-        cwd=cwd,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=TIMEOUT,
-        preexec_fn=limit,
-    )
-    if check is not None:
-        assert p.returncode == check, (p.returncode, p.stdout[-2000:], p.stderr[-3000:])
-    return p
+TIMEOUT = 240  # [s] for the runs started here directly
 
 
 def tension_case(tmp_path: Path, time: float = 1.5, every: int = 100, checkpoint: int = 1000):

@@ -24,6 +24,8 @@ pytest.importorskip("pandas")
 xr = pytest.importorskip("xarray")
 
 import floes
+from cli_tools import ENV
+from cli_tools import floes_cmd as cli_floes_cmd
 from floes.study import Study, StudyError, set_key_path, split_key_path
 
 # ~70 grains bonded in 300 m x 150 m, the top band pulled up: bonds break within 200 steps
@@ -61,23 +63,8 @@ steps = 200
 every = 50
 """
 
-STAGE = str(Path(floes.__file__).absolute().parent.parent)  # the package as imported here
-ENV = dict(
-    os.environ,
-    OMP_NUM_THREADS="1",
-    PYTHONPATH=os.pathsep.join([STAGE, *filter(None, [os.environ.get("PYTHONPATH")])]),
-)
-
-
 def floes_cmd(*args, timeout=300, **kw) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "floes.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        env=ENV,
-        timeout=timeout,
-        **kw,
-    )
+    return cli_floes_cmd(*args, timeout=timeout, **kw)
 
 
 def write_study(folder: Path, parameters: str, combine: str = "grid") -> Path:

@@ -5,28 +5,15 @@ to it; a dated grid without an origin is an error; CF time units in NetCDF are h
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-
 import floes
 import numpy as np
 import pytest
+from cli_tools import floes_cmd
 from floes.fields import Grid
 
 xr = pytest.importorskip("xarray")
 
 DRAG = dict(skin_air=1.7e-3, skin_water=5.5e-3, form_air=0.1, form_water=0.1)
-# the subprocesses import the floes this test imports (also when PYTHONPATH is relative and the
-# command runs in another folder)
-ENV = dict(
-    os.environ,
-    OMP_NUM_THREADS="1",
-    PYTHONPATH=os.pathsep.join(
-        [os.path.dirname(os.path.dirname(os.path.abspath(floes.__file__)))]
-        + [os.path.abspath(p) for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
-    ),
-)
 X = np.array([-50000.0, 0.0, 50000.0])
 Y = np.array([-50000.0, 50000.0])
 
@@ -157,11 +144,6 @@ def write_nc(path, start: str, n: int, u: float) -> None:
          "v": (("time", "y", "x"), np.zeros((n, 2, 3)), {"units": "m s-1"})},
         coords={"x": ("x", X, {"units": "m"}), "y": ("y", Y, {"units": "m"}), "time": t},
     ).to_netcdf(path)
-
-
-def floes_cmd(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "floes.cli", *map(str, args)],
-                          capture_output=True, text=True, env=ENV, timeout=120, cwd=cwd)
 
 
 def test_case_files_place_dated_grids_by_simulation_time_origin(tmp_path):
