@@ -146,6 +146,7 @@ def _delegate(component: str, fn):
         return getattr(getattr(self, component), name)(*args, **kwargs)
 
     method.__qualname__ = f"Simulation.{name}"
+    method.__module__ = __name__
     return method
 
 

@@ -21,19 +21,9 @@ from ..errors import ParameterError
 from .results import write_results
 from .spec import _CLUSTER_KINDS, Point, StudyError, StudySpec
 from .task import EVENT_TOPIC, read_status, run_point, write_status
+from .task import write_if_changed as _write_if_changed
 
 __all__ = ["Study"]
-
-
-def _write_if_changed(path: Path, text: str) -> None:
-    try:
-        if path.read_text(encoding="utf-8") == text:
-            return
-    except OSError:
-        pass
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def _cores() -> int:

@@ -32,18 +32,22 @@ def read_status(run_dir: Path) -> dict | None:
         return None
 
 
-def write_status(run_dir: Path, status: dict) -> None:
-    """Writes RUN_DIR/status.json atomically; leaves it untouched when it already says the same."""
-    text = json.dumps(status, indent=1, sort_keys=True) + "\n"
-    p = Path(run_dir) / STATUS_FILE
+def write_if_changed(path: Path, text: str) -> None:
+    """Writes `text` to `path` atomically (a temporary file, then a rename); leaves the file
+    untouched when it already says the same."""
     try:
-        if p.read_text(encoding="utf-8") == text:
+        if path.read_text(encoding="utf-8") == text:
             return
     except OSError:
         pass
-    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, p)
+    os.replace(tmp, path)
+
+
+def write_status(run_dir: Path, status: dict) -> None:
+    """Writes RUN_DIR/status.json atomically; leaves it untouched when it already says the same."""
+    write_if_changed(Path(run_dir) / STATUS_FILE, json.dumps(status, indent=1, sort_keys=True) + "\n")
 
 
 def _worker_address() -> str:
