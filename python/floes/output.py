@@ -249,6 +249,24 @@ class Outputs:
             floes.io.CheckpointError: a configuration parameter is a Python callable (named in the
                 message); checkpoints hold values only.
         """
-        from .io.checkpoint import write_checkpoint
+        from .io.checkpoint import write_checkpoint_file
 
-        return write_checkpoint(self._sim, path)
+        sim = self._sim
+        events = self._events
+        for w in events:
+            if w.kind == "output":
+                w.flush()  # the outputs are complete up to the checkpoint's step
+        case = sim.case
+        return write_checkpoint_file(
+            path,
+            recipe=sim.recipe,
+            state=sim.state(),
+            step=sim.step,
+            time=sim.time,
+            dt=sim.dt,
+            n_grains=sim.n_grains,
+            case=None if case is None else (case.to_toml(), case.base_dir, case.source),
+            outputs=[w.describe() for w in events if w.kind == "output"],
+            checkpoints=[w.describe() for w in events if w.kind == "checkpoint"],
+            group_labels=sim.group_labels,
+        )

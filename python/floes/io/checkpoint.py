@@ -16,8 +16,8 @@ A checkpoint file holds
 
 ``floes.Simulation.restore`` replays the recipe on a fresh ``Simulation`` and puts the state back
 with ``set_state``: the run then continues bitwise as the uninterrupted run would. This module
-takes and gives plain data (the record, the state arrays, the case's TOML text); it reads a
-simulation only through its public accessors.
+takes and gives plain data (the record, the state arrays, the case's TOML text): ``sim.checkpoint``
+gathers them and calls ``write_checkpoint_file``.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
+from typing import Optional, Sequence
 
 import h5py
 import numpy as np
@@ -38,24 +39,42 @@ CHECKPOINT_FORMAT = 1
 
 # ----------------------------------------------------------------------------- files
 def write_checkpoint(sim, path) -> Path:
-    """Writes a checkpoint of `sim` to `path` atomically (a temporary file, then a rename), so a
-    kill during the write leaves the previous checkpoint intact. Returns the path.
+    """Writes a checkpoint of `sim` to `path` (``sim.checkpoint(path)``). Returns the path."""
+    return sim.checkpoint(path)
 
-    It reads the simulation through its public accessors only: ``recipe``, ``state()``, ``case``,
-    ``group_labels``, ``outputs``, ``step``, ``time``, ``dt``, ``n_grains``."""
+
+def write_checkpoint_file(
+    path,
+    *,
+    recipe: list,
+    state: dict,
+    step: int,
+    time: float,
+    dt: float,
+    n_grains: int,
+    case: Optional[tuple] = None,
+    outputs: Sequence[dict] = (),
+    checkpoints: Sequence[dict] = (),
+    group_labels: Optional[dict] = None,
+) -> Path:
+    """Writes a checkpoint to `path` atomically (a temporary file, then a rename), so a kill
+    during the write leaves the previous checkpoint intact. Returns the path.
+
+    Args:
+        recipe: the construction record, (method, args, kwargs) calls, the constructor first.
+        state: the core's state (``sim.state()``): arrays and scalars.
+        step, time, dt, n_grains: the simulation's step, time [s], time step [s], grain count.
+        case: (TOML text, base folder, source file or None) of the case, or None.
+        outputs, checkpoints: the descriptions of the attached outputs and periodic checkpoints.
+        group_labels: {k: label} of the prescribed groups.
+    """
     path = Path(path)
-    recipe = sim.recipe
     if not recipe or recipe[0][0] != "__init__":
         raise CheckpointError(
             "checkpoint: this simulation has no construction record (was it made "
             "with floes.Simulation(...)?)"
         )
     calls, arrays = encode_recipe(recipe)  # raises before anything is written
-    events = sim.outputs
-    for w in events:
-        if getattr(w, "kind", "") == "output":
-            w.flush()
-    state = sim.state()
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
@@ -63,10 +82,10 @@ def write_checkpoint(sim, path) -> Path:
             write_h5md_header(f)
             f.attrs["floes_kind"] = "checkpoint"
             f.attrs["floes_format"] = CHECKPOINT_FORMAT
-            f.attrs["step"] = int(sim.step)
-            f.attrs["time"] = float(sim.time)
-            f.attrs["dt"] = float(sim.dt)
-            f.attrs["n_grains"] = int(sim.n_grains)
+            f.attrs["step"] = int(step)
+            f.attrs["time"] = float(time)
+            f.attrs["dt"] = float(dt)
+            f.attrs["n_grains"] = int(n_grains)
             st = f.create_group("state")
             for k, v in state.items():
                 if isinstance(v, np.ndarray):
@@ -85,20 +104,18 @@ def write_checkpoint(sim, path) -> Path:
                         "numeric arrays can be checkpointed"
                     )
                 r.create_dataset(f"a{q}", data=a)
-            case = sim.case
             if case is not None:
+                toml, base_dir, source = case
                 c = f.create_group("case")
-                c.create_dataset("toml", data=case.to_toml(), dtype=h5py.string_dtype())
-                c.attrs["base_dir"] = str(case.base_dir)
-                if case.source is not None:
-                    c.attrs["source"] = str(Path(case.source).resolve())
+                c.create_dataset("toml", data=toml, dtype=h5py.string_dtype())
+                c.attrs["base_dir"] = str(base_dir)
+                if source is not None:
+                    c.attrs["source"] = str(Path(source).resolve())
             at = f.create_group("attachments")
-            at.attrs["outputs"] = json.dumps([w.describe() for w in events if w.kind == "output"])
-            at.attrs["checkpoints"] = json.dumps(
-                [w.describe() for w in events if w.kind == "checkpoint"]
-            )
+            at.attrs["outputs"] = json.dumps(list(outputs))
+            at.attrs["checkpoints"] = json.dumps(list(checkpoints))
             at.attrs["group_labels"] = json.dumps(
-                {str(k): v for k, v in sim.group_labels.items()}
+                {str(k): v for k, v in (group_labels or {}).items()}
             )
         os.replace(tmp, path)
     except (OSError, RuntimeError) as e:  # h5py raises both for failed writes
@@ -106,7 +123,7 @@ def write_checkpoint(sim, path) -> Path:
         reason = io_reason(e)
         before = "the previous checkpoint there is intact" if path.exists() else "none was there"
         raise OutputError(
-            f"checkpoint {path}: writing the state at step {sim.step} (t = {sim.time:g} s) "
+            f"checkpoint {path}: writing the state at step {step} (t = {time:g} s) "
             f"failed: {reason}; {before}"
         ) from e
     except BaseException:
@@ -199,4 +216,5 @@ __all__ = [
     "encode_recipe",
     "recipe_summary",
     "write_checkpoint",
+    "write_checkpoint_file",
 ]
