@@ -125,3 +125,30 @@ def pytest_make_collect_report(collector):
     report = outcome.get_result()
     if _no_skip() and report.skipped:
         _fail_skip(report, f"module {collector.nodeid}")
+
+
+# ---------------------------------------------------------------------------- no hang in CI
+# A test that hangs (a child process or a file read that never returns) must fail the run with a
+# traceback, not hold CI until its time limit: every test gets a watchdog that dumps all threads'
+# stacks and ends the session after FLOES_TEST_TIMEOUT seconds (default 600; 0 turns it off).
+@pytest.fixture(autouse=True)
+def _watchdog(request):
+    import faulthandler
+    import sys
+
+    limit = float(os.environ.get("FLOES_TEST_TIMEOUT", "600"))
+    try:  # the terminal's stderr, which pytest's faulthandler plugin keeps (captured otherwise)
+        from _pytest.faulthandler import fault_handler_stderr_fd_key
+
+        out = request.config.stash.get(fault_handler_stderr_fd_key, None)
+    except ImportError:  # pragma: no cover - another pytest
+        out = None
+    if limit > 0:
+        faulthandler.dump_traceback_later(
+            limit, exit=True, file=out if out is not None else sys.stderr
+        )
+    try:
+        yield
+    finally:
+        if limit > 0:
+            faulthandler.cancel_dump_traceback_later()
