@@ -510,6 +510,21 @@ class ForcingTable(_Model):
     waves: Optional[WavesTable] = opt(None, doc="surface waves")
 
 
+def read_toml_file(path: str | Path, what: str, error: type = None) -> dict:
+    """The tables of a TOML file, or `error` (default CaseError) naming `what` and the file when
+    it cannot be read or is not valid TOML (case files, study files)."""
+    error = error or CaseError
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as e:
+        raise error(f"cannot read {what} {str(p)!r}: {e.strerror}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise error(f"{p}: not valid TOML: {e}") from None
+
+
 class Case(_Model):
     """A whole simulation (see docs/case-files.md).
 
@@ -590,14 +605,7 @@ class Case(_Model):
     def from_toml(cls, path: str | Path) -> "Case":
         """Reads a TOML case file; relative paths in it are taken from the file's folder."""
         p = Path(path)
-        try:
-            text = p.read_text(encoding="utf-8")
-        except OSError as e:
-            raise CaseError(f"cannot read the case file {str(p)!r}: {e.strerror}") from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as e:
-            raise CaseError(f"{p}: not valid TOML: {e}") from None
+        data = read_toml_file(p, "the case file")
         return cls.from_dict(data, base_dir=p.resolve().parent, source=p)
 
     def to_dict(self) -> dict:

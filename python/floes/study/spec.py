@@ -16,12 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..config import Case, CaseError
-
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
+from ..config import Case, CaseError, read_toml_file
 
 __all__ = ["Point", "StudyError", "StudySpec", "point_key", "set_key_path", "split_key_path"]
 
@@ -172,15 +167,7 @@ class StudySpec:
     @classmethod
     def from_toml(cls, path: str | Path) -> StudySpec:
         p = Path(path)
-        try:
-            text = p.read_text(encoding="utf-8")
-        except OSError as e:
-            raise StudyError(f"cannot read the study file {str(p)!r}: {e.strerror}") from None
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as e:
-            raise StudyError(f"{p}: not valid TOML: {e}") from None
-        return cls.from_dict(data, path=p)
+        return cls.from_dict(read_toml_file(p, "the study file", StudyError), path=p)
 
     @classmethod
     def from_dict(cls, data: dict, path: str | Path | None = None) -> StudySpec:
@@ -263,10 +250,7 @@ class StudySpec:
 
     # ------------------------------------------------------------------ points
     def base_dict(self) -> dict:
-        try:
-            return tomllib.loads(self.base.read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as e:
-            raise StudyError(f"study.base: {self.base}: not valid TOML: {e}") from None
+        return read_toml_file(self.base, "study.base, the base case", StudyError)
 
     def combinations(self) -> list[dict]:
         names = list(self.parameters)
