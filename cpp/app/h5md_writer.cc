@@ -480,7 +480,7 @@ void H5mdWriter::abandon() {
   release();
 }
 
-void H5mdWriter::release() {
+void H5mdWriter::close_datasets() {
   series_.clear();
   obs_.clear();
   reaction_.clear();
@@ -488,6 +488,10 @@ void H5mdWriter::release() {
   for (Handle* h : {&stress_, &bonds_, &bond_type_, &bond_h_, &bond_created_, &bond_failed_, &bond_mode_,
                     &step_, &time_, &commit_})
     h->reset();
+}
+
+void H5mdWriter::release() {
+  close_datasets();
   if (file_.get() >= 0) {
     const hid_t id = file_.detach();
     H5Fclose(id);  // may fail for a file abandoned after a failed write (see main.cc)
@@ -632,13 +636,7 @@ void H5mdWriter::close() {
   if (file_.get() < 0) return;
   try {
     flush_file(file_);
-    series_.clear();
-    obs_.clear();
-    reaction_.clear();
-    failures_.clear();
-    for (Handle* h : {&stress_, &bonds_, &bond_type_, &bond_h_, &bond_created_, &bond_failed_, &bond_mode_,
-                      &step_, &time_, &commit_})
-      h->reset();
+    close_datasets();
     const hid_t id = file_.detach();
     write_op("flush", -1);
     if (H5Fclose(id) < 0) {

@@ -65,6 +65,7 @@ class H5mdWriter {
   void sync_bonds(Simulation& sim);
   [[noreturn]] void fail(const std::string& reason, const std::string& what);
   void abandon();
+  void close_datasets();  // the dataset handles, before the file
   void release();
 
   std::string path_;
