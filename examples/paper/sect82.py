@@ -240,7 +240,7 @@ def run(a) -> dict:
             "superpose": a.superpose, "quiet_periods": a.quiet_periods, "t_max_s": a.t_max,
             "grains_requested": a.grains,
         },
-        "command": "python examples/paper/sect82.py " + " ".join(sys.argv[1:]),
+        "command": "python examples/paper/sect82.py " + " ".join(getattr(a, "argv", ["(API)"])),
         "machine": f"{os.cpu_count()} cores, OMP threads {floes.get_num_threads()}",
         "rank_order_grains": rank_curve(sizes),
         "rank_order_area": rank_curve(areas),
@@ -509,7 +509,9 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else list(argv)
     a = parser().parse_args(argv)
+    a.argv = argv
     run(a)
 
 
