@@ -277,10 +277,18 @@ def summarize(s: dict, time, stress, stress_bonds, stress_contacts, broken_fract
 
 # ---------------------------------------------------------------------------- the run
 def run(s: dict, out: Path, quiet: bool = False, stop_after: float = 0.1, t_end: float | None = None,
-        until_end: bool = False, figures: bool = True) -> dict:
+        until_end: bool = False, figures: bool = True, wall_limit: float | None = None) -> dict:
     """Runs the case of settings s until shortly after the terminal failure (the stress below half
-    its peak, then stop_after * that time more) or the end of the case; writes the summary and
-    the figures to out."""
+    its peak, then stop_after * that time more), the end of the case or wall_limit seconds of
+    wall time (or SIGTERM), whichever comes first; writes the summary and the figures to out."""
+    import signal
+
+    stop = {"signal": None, "by": None}
+
+    def _on_term(signum, frame):
+        stop["signal"] = signum
+
+    old_handler = signal.signal(signal.SIGTERM, _on_term)
     case_path, geo = prepare(s, out, t_end=t_end)
     case = floes.Case.from_toml(case_path)
     sim = case.build()
@@ -320,6 +328,12 @@ def run(s: dict, out: Path, quiet: bool = False, stop_after: float = 0.1, t_end:
             failed_at = t
         if failed_at is not None and t >= failed_at * (1.0 + stop_after) and not until_end:
             break
+        if stop["signal"] is not None or (wall_limit is not None and wallclock.time() - t0 > wall_limit):
+            stop["by"] = "SIGTERM" if stop["signal"] is not None else "wall limit"
+            if not quiet:
+                print(f"  stopped at t = {t:.1f} s (wall limit or SIGTERM)", flush=True)
+            break
+    signal.signal(signal.SIGTERM, old_handler)
     wall = wallclock.time() - t0
     series = {k: np.asarray(v) for k, v in rec.items()}
     fails = sim.failures
@@ -333,6 +347,7 @@ def run(s: dict, out: Path, quiet: bool = False, stop_after: float = 0.1, t_end:
         grain_steps_per_s=sim.n_grains * sim.step / wall, threads=floes.get_num_threads()
         if hasattr(floes, "get_num_threads") else None,
         contacts_initial=int(rec["contacts"][0]) if rec["contacts"] else None,
+        stopped_by=stop["by"],
         settings=s,
     )
     (out / "summary.json").write_text(json.dumps(summ, indent=2, default=float) + "\n")
@@ -485,6 +500,8 @@ def main(argv=None):
                    help="run to --t-end instead of stopping shortly after the terminal failure")
     p.add_argument("--write-study-cases", type=Path, default=None, metavar="FOLDER",
                    help="write the study files' base cases sect81_case_<mode>.toml (500 grains) to FOLDER")
+    p.add_argument("--wall-limit", type=float, default=None,
+                   help="stop after this many seconds of wall time [s], writing the summary and figures")
     p.add_argument("--no-figures", action="store_true", help="write no figures")
     p.add_argument("--out", type=Path, default=None, help="output folder (required to run)")
     a = p.parse_args(argv)
@@ -501,7 +518,7 @@ def main(argv=None):
         path, _ = prepare(s, a.out, t_end=a.t_end)
         print(path)
         return 0
-    run(s, a.out, t_end=a.t_end, until_end=a.until_end, figures=not a.no_figures)
+    run(s, a.out, t_end=a.t_end, until_end=a.until_end, figures=not a.no_figures, wall_limit=a.wall_limit)
     return 0
 
 
