@@ -262,6 +262,7 @@ def summarize(s: dict, time, stress, stress_bonds, stress_contacts, broken_fract
     return dict(
         peak_stress=peak,
         peak_time=float(time[k]),
+        peak_strain=float(strain_at(s, time[k])),
         failure_time=t_fail,
         failure_strain=float(strain_at(s, t_fail)) if np.isfinite(t_fail) else math.nan,
         contact_share_at_peak=float(abs(sc[k]) / denom) if denom > 0 else math.nan,
@@ -269,6 +270,7 @@ def summarize(s: dict, time, stress, stress_bonds, stress_contacts, broken_fract
         peak_stress_contacts=float(np.max(sc)),
         peak_stress_love_weber=float(np.max(sb + sc)),
         broken_fraction_at_peak=float(broken_fraction[k]),
+        broken_fraction_at_half_peak=float(np.asarray(broken_fraction)[np.argmax(stress >= 0.5 * peak)]),
         broken_fraction_end=float(broken_fraction[-1]),
         events=count_events(failure_times, n_bonds, ref_t, t_end),
         t_end=t_end,
