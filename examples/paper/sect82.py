@@ -30,7 +30,8 @@ change there). Nothing large is written.
 Run:  python examples/paper/sect82.py --period 25 [--grains 30000] --out DIR
           [--aspect 1] [--quasi3d planar|design|heave] [--ramp 30] [--seed 1] [--dt 1.5e-3]
           [--thickness 0.5] [--bond-young 9e9] [--spread 0] [--superpose K] [--t-max 400]
-Writes DIR/summary.json and DIR/fig12_rank.png, fig13_floes.png, fig14_omega.png, spectra.png.
+Writes DIR/summary.json and DIR/fig12_rank.png, fig13_floes.png, fig14_omega.png, spectra.png
+(and with --save-final DIR/final.npz, the final positions, radii and floe labels).
 --grains 1000 (a reduced mode) runs in a minute or two on one core.
 """
 
@@ -214,6 +215,10 @@ def run(a) -> dict:
         "largest3_fraction": float(sizes[:3].sum() / n),
         "largest5_fraction": float(sizes[:5].sum() / n),
         "floes_over_10": int(np.sum(sizes > 10)),
+        # branchy or holed floes have a low solidity (area / area of the disks' convex hull)
+        "solidity_median_over_10": (float(np.median(fl.solidity[sizes > 10]))
+                                    if np.any(sizes > 10) else None),
+        "solidity_largest": float(fl.solidity[0]),
         "grains_in_floes_over_10": float(sizes[sizes > 10].sum() / n),
         "broken_fraction": float(1.0 - sim.bond_count() / max(n_bonds, 1)),
         "orders_of_magnitude": float(np.log10(sizes[0] / sizes[-1])),
@@ -249,6 +254,9 @@ def run(a) -> dict:
     }
     summary.update(res["numbers"])
     a.out.mkdir(parents=True, exist_ok=True)
+    if a.save_final:  # the final floes for a later look (small; not a trajectory)
+        np.savez_compressed(a.out / "final.npz", position=g.position.astype(np.float32),
+                            radius=g.radius.astype(np.float32), labels=fl.labels.astype(np.int32))
     (a.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     if not a.no_figures:
         figures(a, sim, fl, g, res, summary)
@@ -504,6 +512,8 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--sample", type=float, default=0.1, help="read omega every .. [s]")
     ap.add_argument("--threads", type=int, default=0, help="OpenMP threads (0: as set)")
     ap.add_argument("--no-figures", action="store_true")
+    ap.add_argument("--save-final", action="store_true",
+                    help="also write DIR/final.npz: positions, radii and floe labels at the end")
     ap.add_argument("--verbose", action="store_true", help="a line per chunk")
     return ap
 

@@ -84,6 +84,11 @@ def run_one(item, grains, out, extra) -> str:
     return f"{name}: rc {rc}, {time.perf_counter() - t0:.0f} s"
 
 
+def solidity(s: dict) -> str:
+    v = s.get("solidity_median_over_10")
+    return "–" if v is None else f"{v:.2f}"
+
+
 def report(out: Path) -> None:
     rows = []
     for f in sorted(out.glob("*/summary.json")):
@@ -93,7 +98,7 @@ def report(out: Path) -> None:
         return
     head = ("| run | T [s] | quasi3d | ramp [s] | seed | grains | bonds/grain | floes | largest | "
             "largest / all | 3 largest / all | floes > 10 | broken | decades (grains) | "
-            "decades (area) | t_end [s] | wall [s] |")
+            "decades (area) | solidity (> 10) | t_end [s] | wall [s] |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for name, s in sorted(rows, key=lambda r: (r[1]["settings"]["period_s"], r[0])):
         st = s["settings"]
@@ -102,7 +107,7 @@ def report(out: Path) -> None:
             f"{s['n_grains']} | {s['bonds_per_grain']:.2f} | {s['floe_count']} | "
             f"{s['largest_floe']} | {s['largest_fraction']:.0%} | {s['largest3_fraction']:.0%} | "
             f"{s['floes_over_10']} | {s['broken_fraction']:.0%} | {s['orders_of_magnitude']:.2f} | "
-            f"{s['orders_of_magnitude_area']:.2f} | {s['t_end_s']:.0f}"
+            f"{s['orders_of_magnitude_area']:.2f} | {solidity(s)} | {s['t_end_s']:.0f}"
             f"{'' if s['converged'] else ' (cap)'} | {s['wall_s']:.0f} |")
     (out / "sweep.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -78,6 +78,7 @@ def test_regimes_are_ordered(short, long):
 def test_tilt_variability_falls_with_floe_size(long):
     # Fig. 14a: grains of big floes tilt less than lone grains (rank correlation < 0)
     assert long["std_omega1_size_spearman"] < -0.3
+    assert long["std_omega1_median_1"] is not None  # some lone grains
     assert long["std_omega1_median_>100"] < 0.7 * long["std_omega1_median_1"]
     # the spectra: the largest floe's grains move at the wave frequency
     big = long["spectrum_omega1_large"]
