@@ -6,7 +6,8 @@
    With one LAMMPS bond type per bond (exact coefficients) and with the benchmark's typing.
 2. Two bonded disks (r = 20 and 30 m): grain 1 moved by 1 mm along the bond (normal), by 1 mm
    across it (shear), or turned by 1e-4 rad (bending); the force on grain 0 and the torques.
-3. Two disks in contact, no bond: the normal force at an overlap of 1 cm (floes ``hertz`` and
+3. One bond loaded in shear with tension or compression: which code breaks it.
+4. Two disks in contact, no bond: the normal force at an overlap of 1 cm (floes ``hertz`` and
    ``hertz-disk``, LAMMPS ``hertz/material``) and the restitution of a head-on collision.
 
     python benchmarks/vs_lammps/run.py --cases physics
@@ -26,9 +27,9 @@ STRONG = dict(tensile_strength=1e30, compressive_strength=1e30, shear_strength=1
 
 def _row(what: str, floes_value: float, lammps_value: float, note: str = "",
          scale: float = 0.0) -> None:
-    """One line; the ratio is left out ('-') where both values are below 1e-6 scale (zero in
+    """One line; the ratio is left out ("-") where both values are below 1e-5 scale (zero in
     both codes up to round-off and second-order terms)."""
-    small = max(abs(floes_value), abs(lammps_value)) <= 1e-6 * scale
+    small = max(abs(floes_value), abs(lammps_value)) <= 1e-5 * scale
     ratio = "-" if small or lammps_value == 0 else f"{floes_value / lammps_value:.4f}"
     print(f"{what:44s} {floes_value:13.6g} {lammps_value:13.6g} {ratio:>8s}  {note}", flush=True)
 
@@ -146,6 +147,40 @@ def bonded_pair(work: Path, steps: int = 10) -> None:
         _row(f"{what}: M_z on grain 1 [N m]", mom[1, 2], v["t1"], note1, scale=ms)
 
 
+def bond_failure(work: Path, steps: int = 10) -> None:
+    """One Table 2 bond loaded to given fractions of its strengths: does it break?"""
+    import floes
+
+    bond = dict(S.TABLE2_BOND, retention=1.0)
+    s = S.pair(radius=(20.0, 30.0), gap=1.0, bond=bond, dt=1e-3)
+    c = {k: float(v[0]) for k, v in S.lammps_bond_coefficients(s).items()}
+    print("\n### failure of one bond (r = 20 and 30 m, Table 2 strengths) under combined loads\n"
+          f"{'load (fraction of the strength)':44s} {'floes':>13s} {'LAMMPS':>13s}")
+    data = work / "pair_failure.data"
+    S.write_lammps_data(s, data, bins=0)
+    # (shear force / τ_max S, normal force / σ_t,max S: + tension, - compression)
+    for shear, normal in ((1.05, 0.0), (1.05, -0.5), (0.7, 0.5), (0.4, 0.5)):
+        dx = normal * c["Fcr"] / c["Kr"]  # stretch of the bond [m]
+        dy = shear * c["Fcs"] / c["Ks"]  # shear displacement [m]
+        sim = floes.Simulation(dt=s.dt, contact="hertz", skin=s.skin, check_dt=False)
+        sim.add_grains(position=s.position, radius=s.radius, thickness=s.thickness,
+                       material=floes.Material(**s.material))
+        sim.add_bonds([0], [1], floes.BondType(**bond))
+        sim.prescribe_motion([0], velocity=(0.0, 0.0), omega=0.0)
+        sim.prescribe_motion([1], velocity=(dx / (steps * s.dt), dy / (steps * s.dt)), omega=0.0)
+        sim.run(steps=steps)
+        script = S.lammps_settings(s, str(data)) + "\n".join([
+            "thermo_style custom step bonds", "run 0", "group one id 2",
+            f"displace_atoms one move {dx:.17g} {dy:.17g} 0",
+            "run 2",  # the atoms do not move (no integrator): the bond is checked at the new state
+            'print "VALUE bonds $(bonds)"']) + "\n"
+        v = lammps_values(run_lammps(script, work, "pair_failure"))
+        kind = "tension" if normal > 0 else "compression"
+        load = f"shear {shear:g}" + (f" + {kind} {abs(normal):g}" if normal else "")
+        print(f"{load:44s} {'intact' if sim.bond_count() else 'broken':>13s} "
+              f"{'intact' if v['bonds'] else 'broken':>13s}", flush=True)
+
+
 # ----------------------------------------------------------------------------- 3
 def contact_pair(work: Path) -> None:
     import floes
@@ -198,6 +233,7 @@ def main(work: Path, bins: int = 32) -> None:
     print("\n## physics: the same samples in both codes")
     bonded_stiffness(work, bins)
     bonded_pair(work)
+    bond_failure(work)
     contact_pair(work)
 
 

@@ -131,8 +131,11 @@ print(json.dumps(dict(code="floes", workers=threads, grains=sim.n_grains, steps=
 """
 
 
-def bench_floes(case: str, pkl: Path, threads: int, steps: int, warm: int, contact: str) -> dict:
+def bench_floes(case: str, pkl: Path, threads: int, steps: int, warm: int, contact: str,
+                wait_policy: str | None = None) -> dict:
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
+    if wait_policy:
+        env["OMP_WAIT_POLICY"] = wait_policy
     load = LoadSampler()
     with load:
         p = subprocess.run([sys.executable, "-c", FLOES_CHILD, str(HERE), str(pkl), str(threads),
@@ -196,15 +199,18 @@ def benchmark(case: str, args) -> list:
             if code == "lammps" and ranks is not None:
                 r = bench_lammps(case, s, data, ranks, args.steps, args.warm)
             elif code == "floes" and threads is not None:
-                r = bench_floes(case, pkl, threads, args.steps, args.warm, args.contact)
+                r = bench_floes(case, pkl, threads, args.steps, args.warm, args.contact,
+                                args.omp_wait_policy)
             else:
                 continue
             r["case"] = case
             results.append(r)
             broken = (f"  broken {1 - r['bonds'] / r['bonds0']:6.1%}" if s.n_bonds else "")
-            print(f"{r['code']:>7} {r['workers']:>2} {'ranks' if r['code'] == 'LAMMPS' else 'threads':7}"
-                  f" {r['wall']:8.2f} s {r['rate']:12.4g} grain-steps/s  cpu/wall "
-                  f"{r['cpu_per_wall']:4.2f}  load {r['load']:5.2f}{broken}", flush=True)
+            unit = "ranks" if r["code"] == "LAMMPS" else "threads"
+            print(f"{r['code']:>7} {r['workers']:>2} {unit:7} {r['wall']:8.2f} s "
+                  f"{r['rate']:11.4g} grain-steps/s ({r['rate'] / max(r['cpu_per_wall'], 1e-9):9.3g}"
+                  f" per CPU-s)  cpu/wall {r['cpu_per_wall']:4.2f}  load {r['load']:5.2f}{broken}",
+                  flush=True)
     return results
 
 
@@ -247,6 +253,8 @@ def main(argv=None) -> None:
                     help="LAMMPS bond types: bins x bins cells in (R, b); 0: one type per bond")
     ap.add_argument("--contact", default="hertz-disk", choices=["hertz-disk", "hertz"],
                     help="floes's contact law in the benchmark (LAMMPS: hertz/material)")
+    ap.add_argument("--omp-wait-policy", default=None, choices=["active", "passive"],
+                    help="OMP_WAIT_POLICY of the floes runs (default: as in the environment)")
     ap.add_argument("--work", default="/tmp/floes_vs_lammps", help="folder for samples and logs")
     ap.add_argument("--json", default=None, help="also write the results to this file")
     args = ap.parse_args(argv)
@@ -257,8 +265,9 @@ def main(argv=None) -> None:
     with open("/proc/cpuinfo") as f:
         cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), "?")
     print(f"# floes {floes.__version__} ({Path(floes.__file__).parent}); LAMMPS from {VENV}; "
-          f"{cpu}, {os.cpu_count()} cpus; OMP_WAIT_POLICY="
-          f"{os.environ.get('OMP_WAIT_POLICY', '(default)')}; load {os.getloadavg()[0]:.2f}")
+          f"{cpu}, {os.cpu_count()} cpus; floes OMP_WAIT_POLICY="
+          f"{args.omp_wait_policy or os.environ.get('OMP_WAIT_POLICY', '(default)')}; "
+          f"load {os.getloadavg()[0]:.2f}; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
     results = []
     for case in args.cases:
         if case == "physics":
