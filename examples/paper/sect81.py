@@ -257,6 +257,11 @@ def summarize(s: dict, time, stress, stress_bonds, stress_contacts, broken_fract
     after = np.flatnonzero((np.arange(len(time)) > k) & (stress < 0.5 * peak))
     t_fail = float(time[after[0]]) if after.size else math.nan
     denom = abs(sb[k]) + abs(sc[k])
+    eps = strain_at(s, time)
+
+    def secant(frac):      # stress over strain where the stress first reaches frac * peak
+        i = int(np.argmax(stress >= frac * peak))
+        return float(stress[i] / eps[i]) if eps[i] > 0 else math.nan
     t_end = float(time[-1])
     ref_t = t_fail if np.isfinite(t_fail) else t_end
     return dict(
@@ -269,6 +274,8 @@ def summarize(s: dict, time, stress, stress_bonds, stress_contacts, broken_fract
         peak_stress_bonds=float(np.max(sb)),
         peak_stress_contacts=float(np.max(sc)),
         peak_stress_love_weber=float(np.max(sb + sc)),
+        secant_modulus=secant(0.5),
+        linearity=secant(0.5) / secant(0.25) if secant(0.25) > 0 else math.nan,
         broken_fraction_at_peak=float(broken_fraction[k]),
         broken_fraction_at_half_peak=float(np.asarray(broken_fraction)[np.argmax(stress >= 0.5 * peak)]),
         broken_fraction_end=float(broken_fraction[-1]),
