@@ -236,6 +236,7 @@ def run(a) -> dict:
         "converged": converged,
         "steps": int(sim.step),
         "wall_s": round(wall, 1),
+        "cpu_s": round(wallclock.process_time(), 1),  # of the whole process (a shared machine)
         "threads": int(floes.get_num_threads()),
         "settings": {
             "period_s": a.period, "amplitude_m": a.amplitude, "quasi3d": a.quasi3d,
