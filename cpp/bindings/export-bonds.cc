@@ -67,30 +67,52 @@ void export_bonds(py::module_& m) {
       .def("bond_neighbours", &Simulation::bond_neighbours)
       .def("schedule_bonding", &Simulation::schedule_bonding)
       .def("bond_count", &Simulation::bond_count)
-      .def("bonds",
+      .def("bonds_version",
            [](const Simulation& s) {
-             const Bonds& B = s.bonds();
-             py::dict d;
-             d["i"] = to_array(B.i);
-             d["j"] = to_array(B.j);
-             d["type"] = to_array(B.type);
-             d["thickness"] = to_array(B.h);
-             d["created"] = to_array(B.created);
-             d["normal_force"] = to_array(B.fn);
-             d["shear_force"] = to_array(B.ft);
-             d["vertical_shear"] = to_array(B.fz);
-             d["twist"] = to_array(B.mtw);
-             d["bend_horizontal"] = to_array(B.mbt);
-             d["bend_vertical"] = to_array(B.mbz);
-             std::vector<bool> intact(B.intact.begin(), B.intact.end());
-             py::array_t<bool> ia(static_cast<py::ssize_t>(B.size()));
-             auto w = ia.mutable_unchecked<1>();
-             for (size_t p = 0; p < B.size(); ++p) w(p) = B.intact[p] != 0;
-             d["intact"] = ia;
-             d["failure_time"] = to_array(B.failed);
-             d["failure_mode"] = to_array(B.mode);
-             return d;
+             // (generation, bond count, failure count, step): the bond table's columns change
+             // only when one of these does (python/floes/bonds.py caches its copies by them)
+             return py::make_tuple(s.bond_forces().generation(), s.bonds().size(),
+                                   s.failures().size(), s.step());
            })
+      .def(
+          "bonds",
+          [](const Simulation& s, const std::vector<std::string>& columns) {
+            // copies of the named columns of the bond table (all of them by default), each one
+            // allocation and one memcpy; read-only (floes.Table columns are snapshots)
+            const Bonds& B = s.bonds();
+            py::dict d;
+            for (const std::string& c : columns) {
+              py::array a;
+              if (c == "i") a = to_array(B.i);
+              else if (c == "j") a = to_array(B.j);
+              else if (c == "type") a = to_array(B.type);
+              else if (c == "thickness") a = to_array(B.h);
+              else if (c == "created") a = to_array(B.created);
+              else if (c == "normal_force") a = to_array(B.fn);
+              else if (c == "shear_force") a = to_array(B.ft);
+              else if (c == "vertical_shear") a = to_array(B.fz);
+              else if (c == "twist") a = to_array(B.mtw);
+              else if (c == "bend_horizontal") a = to_array(B.mbt);
+              else if (c == "bend_vertical") a = to_array(B.mbz);
+              else if (c == "intact") {
+                static_assert(sizeof(bool) == sizeof(std::uint8_t), "bool is one byte");
+                py::array_t<bool> ia(static_cast<py::ssize_t>(B.size()));
+                auto w = ia.mutable_unchecked<1>();
+                for (size_t p = 0; p < B.size(); ++p) w(p) = B.intact[p] != 0;
+                a = ia;
+              } else if (c == "failure_time") a = to_array(B.failed);
+              else if (c == "failure_mode") a = to_array(B.mode);
+              else throw ParameterError("bonds: unknown column '" + c + "'");
+              a.attr("setflags")(py::arg("write") = false);
+              d[py::str(c)] = a;
+            }
+            return d;
+          },
+          py::arg("columns") =
+              std::vector<std::string>{"i", "j", "type", "thickness", "created", "normal_force",
+                                       "shear_force", "vertical_shear", "twist",
+                                       "bend_horizontal", "bend_vertical", "intact",
+                                       "failure_time", "failure_mode"})
       .def("failures",
            [](const Simulation& s) {
              const auto& F = s.failures();
@@ -114,6 +136,7 @@ void export_bonds(py::module_& m) {
              d["y"] = to_array(y);
              d["mode"] = to_array(mode);
              d["bond"] = to_array(bond);
+             for (auto item : d) item.second.attr("setflags")(py::arg("write") = false);
              return d;
            })
       .def("prescribe_motion",

@@ -6,8 +6,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -18,6 +19,25 @@ from .table import Table
 
 FAILURE_MODES = {1: "tension", 2: "compression", 3: "shear"}
 _MODE_NAMES = np.array([FAILURE_MODES.get(k, "") for k in range(4)], dtype="<U11")  # by mode
+
+#: The columns of ``sim.bonds`` in their order, in groups that change at different times: identity and
+#: creation (fixed once a bond is made: a new copy when bonds are made or the state is put back),
+#: the bond state (changes every step) and the failure record (changes when bonds fail).
+_GROUPS = {
+    "identity": ["i", "j", "type", "thickness", "created"],
+    "state": ["normal_force", "shear_force", "vertical_shear", "twist", "bend_horizontal",
+              "bend_vertical"],
+    "status": ["intact", "failure_time", "failure_mode"],
+}
+#: When a group's copy is current: its key of the core's (generation, bonds, failures, step); the
+#: generation counts the puts-back of a state (``set_state``), the only change of the table that
+#: keeps the step and both counts.
+_GROUP_KEYS = {
+    "identity": lambda gen, nb, nf, step: (gen, nb),
+    "state": lambda gen, nb, nf, step: (gen, nb, step),
+    "status": lambda gen, nb, nf, step: (gen, nb, nf),
+    "failures": lambda gen, nb, nf, step: (gen, nf),
+}
 
 
 @dataclass(frozen=True)
@@ -62,22 +82,13 @@ class BondType:
         def put(name, value):
             object.__setattr__(self, name, value)
 
-        put("width_ratio", v.number("width_ratio", self.width_ratio, lo=0.0, hi=1.0, lo_open=True))
-        put("length_ratio", v.number("length_ratio", self.length_ratio, lo=0.0, hi=1.0, lo_open=True))
-        put("young", v.positive("young", self.young, "Pa"))
-        put("stiffness_ratio", v.positive("stiffness_ratio", self.stiffness_ratio))
-        put("tensile_strength", v.positive("tensile_strength", self.tensile_strength, "Pa"))
-        put("compressive_strength", v.positive("compressive_strength", self.compressive_strength, "Pa"))
-        put("shear_strength", v.positive("shear_strength", self.shear_strength, "Pa"))
-        put("thickness", v.positive("thickness", self.thickness, "m"))
-        put("thickness_spread", v.number("thickness_spread", self.thickness_spread, "m", lo=0.0,
-                                         hi=2.0 * self.thickness, hi_open=True))
         if self.retention is not None and self.relaxation_time is not None:
             raise ParameterError("BondType: give either retention (per step) or relaxation_time [s], not both")
-        if self.retention is not None:
-            put("retention", v.number("retention", self.retention, lo=0.0, hi=1.0, lo_open=True))
-        if self.relaxation_time is not None:
-            put("relaxation_time", v.positive("relaxation_time", self.relaxation_time, "s"))
+        for p in v.parameter_group("bond_type"):  # the ranges: the core's table, group "bond_type"
+            name, value = p["name"], getattr(self, p["name"])
+            if value is not None:  # retention, relaxation_time: None = not given
+                ref = getattr(self, p["hi_of"]["parameter"]) if p["hi_of"] else None
+                put(name, v.param("bond_type", name, value, ref=ref))
 
     def gamma(self, dt: float) -> float:
         """The retention factor γ_d per step of length dt [s]."""
@@ -134,6 +145,28 @@ def _time_function(name: str, value, n: int, unit: str):
     return ("constant", _vec3(name, np.atleast_1d(value), n, unit))
 
 
+def motion_functions(velocity, omega, time: float) -> tuple:
+    """The core's encoding of a prescribed motion (``prescribe_motion``; the prepared case of
+    floes-sim stores the same): (velocity function, omega function, omega_full, omega_free), the
+    functions as ``_time_function`` gives them; a callable omega is called at `time` [s] for its
+    size."""
+    vel = _time_function("velocity", velocity, 2, "m/s")
+
+    def size(x):
+        if isinstance(x, Ramp):
+            return np.size(x.start)
+        if callable(x):
+            return np.size(x(time))
+        return np.size(x)
+
+    free = omega is None
+    n_omega = 1 if free else size(omega)
+    if n_omega not in (1, 3):
+        raise ParameterError(f"omega: give a scalar omega_z or a 3-vector [rad/s], not {n_omega} values")
+    om = _time_function("omega", 0.0 if free else omega, n_omega, "rad/s")
+    return vel, om, n_omega == 3, free
+
+
 class BondConfig:
     """The bonds, prescribed motion and stress diagnostics of one simulation, bound to its core.
 
@@ -146,6 +179,7 @@ class BondConfig:
         self._core = core
         self._changed = changed
         self._types: dict[BondType, int] = {}  # the registered bond types and their indices
+        self._copies: dict[str, tuple] = {}  # column group -> (key, {column: read-only copy})
 
     def type_index(self, bond_type: BondType) -> int:
         """The index of `bond_type` in the core, registering it at its first use."""
@@ -228,6 +262,17 @@ class BondConfig:
                 raise ParameterError(f"at: times must be later than the current time {self._core.time:g} s")
             self._core.schedule_bonding(gap, k, 0.0, times.tolist())
 
+    def _columns(self, group: str, version: tuple) -> dict:
+        """The read-only copies of one column group, copied again only when its key changes."""
+        gen, n_bonds, n_failures, step = version
+        key = _GROUP_KEYS[group](gen, n_bonds, n_failures, step)
+        held = self._copies.get(group)
+        if held is None or held[0] != key:
+            cols = self._core.failures() if group == "failures" else self._core.bonds(_GROUPS[group])
+            held = (key, cols)
+            self._copies[group] = held
+        return held[1]
+
     def table(self) -> Table:
         """All bonds ever made (broken ones with intact = False and their last state).
 
@@ -237,8 +282,19 @@ class BondConfig:
         bending) [N m], bend_vertical (m_bz, about z: in-plane bending) [N m], intact (bool),
         failure_time [s] (NaN while intact), failure_mode (0 none, 1 tension, 2 compression,
         3 shear).
+
+        The columns are read-only snapshots of the table at the current step: a table taken
+        earlier stays valid and unchanged while the simulation runs, bonds or breaks bonds.
+        The copies are shared: a column group is copied from the core only when it can have
+        changed (the identity and creation columns when bonds are made, the failure columns when
+        bonds fail, the force and moment columns at each step), so several reads in one step
+        copy once (docs/design.md, "Bond tables").
         """
-        return Table(self._core.bonds())
+        version = tuple(self._core.bonds_version())
+        out = Table()
+        for group in _GROUPS:  # the columns in the documented order
+            out.update(self._columns(group, version))
+        return out
 
     @not_recorded
     def bond_count(self) -> int:
@@ -249,9 +305,12 @@ class BondConfig:
         """Bond failures in order: columns time [s], i, j (ids), x, y (bond point) [m], mode
         (1 tension, 2 compression, 3 shear), mode_name ("tension", "compression", "shear"),
         bond (index into ``sim.bonds``)."""
-        t = Table(self._core.failures())
-        t["mode_name"] = _MODE_NAMES[np.asarray(t["mode"], dtype=np.intp)]
-        return t
+        cols = self._columns("failures", tuple(self._core.bonds_version()))
+        if "mode_name" not in cols:
+            names = _MODE_NAMES[np.asarray(cols["mode"], dtype=np.intp)]
+            names.setflags(write=False)
+            cols["mode_name"] = names
+        return Table(cols)
 
     @recorded
     def prescribe_motion(self, ids, velocity=(0.0, 0.0), omega=0.0) -> None:
@@ -269,22 +328,9 @@ class BondConfig:
         a = self._ids("ids", ids)
         if a.size == 0:
             raise ParameterError("ids: the group names no grain")
-        vel = _time_function("velocity", velocity, 2, "m/s")
-
-        def size(x):
-            if isinstance(x, Ramp):
-                return np.size(x.start)
-            if callable(x):
-                return np.size(x(self._core.time))
-            return np.size(x)
-
-        free = omega is None
-        n_omega = 1 if free else size(omega)
-        if n_omega not in (1, 3):
-            raise ParameterError(f"omega: give a scalar omega_z or a 3-vector [rad/s], not {n_omega} values")
-        om = _time_function("omega", 0.0 if free else omega, n_omega, "rad/s")
+        vel, om, full, free = motion_functions(velocity, omega, self._core.time)
         self._changed()
-        self._core.prescribe_motion(a.tolist(), vel, om, n_omega == 3, free)
+        self._core.prescribe_motion(a.tolist(), vel, om, full, free)
 
     @recorded
     def release_motion(self, ids) -> None:

@@ -44,10 +44,13 @@ class BondForces final : public ForceComponent {
   void schedule_bonding(double max_gap, int type, double every, std::vector<double> at, double t);
 
   const Bonds& bonds() const { return bonds_; }
-  Bonds& mutable_bonds() { dirty_ = true; return bonds_; }
+  Bonds& mutable_bonds() { dirty_ = true; ++generation_; return bonds_; }
   const std::vector<BondType>& types() const { return types_; }
   const std::vector<Failure>& failures() const { return failures_; }
-  std::vector<Failure>& mutable_failures() { return failures_; }
+  std::vector<Failure>& mutable_failures() { ++generation_; return failures_; }
+  /// Counts the changes of the bonds and failures from outside (a restore): with the step, the
+  /// bond count and the failure count it tells a reader whether a copy it took is current.
+  std::uint64_t generation() const { return generation_; }
   const std::vector<BondingSchedule>& schedules() const { return schedules_; }
   std::vector<BondingSchedule>& mutable_schedules() { return schedules_; }
 
@@ -77,6 +80,7 @@ class BondForces final : public ForceComponent {
   std::vector<BondingSchedule> schedules_;
   std::vector<double> zdot_;  // the `heave` variant's heave rates of one evaluation
   bool dirty_ = true;         // storage positions and gather lists to refresh
+  std::uint64_t generation_ = 0;  // see generation()
   bool any_failing_ = false;  // some intact bond failed in the latest evaluation
 };
 
