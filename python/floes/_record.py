@@ -9,7 +9,8 @@ order, and their encodings (docs/design.md, "The Python package: layers").
 - ``record_entry`` makes the (method, args, kwargs) entry of one call, copied so that later
   changes by the caller cannot alter it.
 - ``encode_recipe`` / ``decode_recipe``: the record as JSON text plus arrays (the checkpoint
-  format), ``recipe_summary``: abbreviated for provenance.
+  and prepared-case format), ``recipe_summary``: abbreviated for provenance, ``bound_calls``:
+  every call with all its arguments by name (what the prepared case is translated from).
 - ``read_case``: the case (``floes.Case``) of a case's TOML text; the case layer registers its
   reader with ``register_case_reader``, so that the layers below it (checkpoints, restore) can
   give a case back without importing it.
@@ -24,7 +25,8 @@ import datetime
 import importlib
 import inspect
 import json
-from typing import Any, Callable, Optional
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -44,7 +46,7 @@ def not_recorded(fn):
     return fn
 
 
-def is_recorded(fn) -> Optional[bool]:
+def is_recorded(fn) -> bool | None:
     """True (``recorded``), False (``not_recorded``) or None (undeclared)."""
     return getattr(inspect.unwrap(fn), "_floes_recorded", getattr(fn, "_floes_recorded", None))
 
@@ -82,7 +84,7 @@ def _split(sig: inspect.Signature, bound: inspect.BoundArguments) -> tuple[list,
     return args, kwargs
 
 
-def record_entry(name: str, sig: inspect.Signature, obj, args, kwargs) -> Optional[tuple]:
+def record_entry(name: str, sig: inspect.Signature, obj, args, kwargs) -> tuple | None:
     """The record's entry (name, args, kwargs) of the call ``obj.name(*args, **kwargs)``, or None
     when the arguments do not bind (the call itself then raises its TypeError)."""
     try:
@@ -91,6 +93,25 @@ def record_entry(name: str, sig: inspect.Signature, obj, args, kwargs) -> Option
         return None
     a, k = _split(sig, bound)
     return (name, _snapshot(a), _snapshot(k))
+
+
+def bound_calls(recipe: list, cls) -> list:
+    """The record's calls as (method, {parameter: value}) with every parameter of the method of
+    `cls` (``floes.Simulation``) bound, defaults included: what each call did, however it was
+    spelled (positional or keyword, defaults given or not). The file layer reads configurations
+    through it (io/prepared.py)."""
+    out = []
+    for name, args, kwargs in recipe:
+        fn = getattr(cls, name, None)
+        if fn is None:
+            raise CheckpointError(f"the record names Simulation.{name}, which this floes has not")
+        sig = inspect.signature(inspect.unwrap(fn))
+        bound = sig.bind(None, *args, **kwargs)  # None: the object (self)
+        bound.apply_defaults()
+        arguments = dict(bound.arguments)
+        arguments.pop(next(iter(sig.parameters)))
+        out.append((name, arguments))
+    return out
 
 
 # ----------------------------------------------------------------------------- the case reader
@@ -266,13 +287,14 @@ def recipe_summary(recipe: list) -> list:
 
 
 __all__ = [
+    "bound_calls",
     "decode_recipe",
     "encode_recipe",
     "is_recorded",
     "not_recorded",
     "read_case",
-    "record_entry",
     "recipe_summary",
+    "record_entry",
     "recorded",
     "register_case_reader",
 ]

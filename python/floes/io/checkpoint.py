@@ -24,8 +24,8 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Optional, Sequence
 
 import h5py
 import numpy as np
@@ -35,6 +35,59 @@ from ..errors import CheckpointError, OutputError
 from .h5md import io_reason, open_for_reading, write_h5md_header
 
 CHECKPOINT_FORMAT = 1
+
+
+# ----------------------------------------------------------------------------- the groups
+# The record and the state are written by these functions into checkpoints and prepared cases
+# alike (io/prepared.py), and read back by the same pair.
+def encode_record(recipe: list) -> tuple[str, list]:
+    """The record as (JSON text, numeric arrays), checked before anything is written: raises
+    CheckpointError naming a Python callable or a non-numeric array."""
+    calls, arrays = encode_recipe(recipe)
+    for q, a in enumerate(arrays):
+        if np.asarray(a).dtype.kind in "OUS":
+            raise CheckpointError(
+                f"checkpoint: recorded array {q} has dtype {np.asarray(a).dtype}; only "
+                "numeric arrays can be checkpointed"
+            )
+    return calls, arrays
+
+
+def write_record(f: h5py.Group, encoded: tuple[str, list]) -> None:
+    """recipe/: the construction record (``encode_record``) as the dataset calls (JSON text) and
+    its arrays as datasets a0, a1, ..."""
+    calls, arrays = encoded
+    r = f.create_group("recipe")
+    r.create_dataset("calls", data=calls, dtype=h5py.string_dtype())
+    for q, a in enumerate(arrays):
+        r.create_dataset(f"a{q}", data=np.asarray(a))
+
+
+def read_record(f: h5py.Group) -> list:
+    """The construction record of a file's recipe/ group."""
+    r = f["recipe"]
+    arrays = {k: r[k][()] for k in r if k != "calls"}
+    return decode_recipe(_s(r["calls"][()]), arrays)
+
+
+def write_state(f: h5py.Group, state: dict) -> None:
+    """state/: the arrays of ``sim.state()`` as datasets, its scalars as attributes (rng_state
+    uint64, step int64), as floes-sim reads them (cpp/app/case_file.cc)."""
+    st = f.create_group("state")
+    for k, v in state.items():
+        if isinstance(v, np.ndarray):
+            st.create_dataset(k, data=v)
+        else:
+            st.attrs[k] = np.uint64(v) if k == "rng_state" else np.int64(v)
+
+
+def read_state(f: h5py.Group) -> dict:
+    """The state of a file's state/ group (the arrays and the scalars as ints)."""
+    st = f["state"]
+    state = {k: st[k][()] for k in st}
+    for k, v in st.attrs.items():
+        state[k] = int(v)
+    return state
 
 
 # ----------------------------------------------------------------------------- files
@@ -52,10 +105,10 @@ def write_checkpoint_file(
     time: float,
     dt: float,
     n_grains: int,
-    case: Optional[tuple] = None,
+    case: tuple | None = None,
     outputs: Sequence[dict] = (),
     checkpoints: Sequence[dict] = (),
-    group_labels: Optional[dict] = None,
+    group_labels: dict | None = None,
 ) -> Path:
     """Writes a checkpoint to `path` atomically (a temporary file, then a rename), so a kill
     during the write leaves the previous checkpoint intact. Returns the path.
@@ -74,7 +127,7 @@ def write_checkpoint_file(
             "checkpoint: this simulation has no construction record (was it made "
             "with floes.Simulation(...)?)"
         )
-    calls, arrays = encode_recipe(recipe)  # raises before anything is written
+    calls, arrays = encode_record(recipe)  # raises before anything is written
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
@@ -86,24 +139,8 @@ def write_checkpoint_file(
             f.attrs["time"] = float(time)
             f.attrs["dt"] = float(dt)
             f.attrs["n_grains"] = int(n_grains)
-            st = f.create_group("state")
-            for k, v in state.items():
-                if isinstance(v, np.ndarray):
-                    st.create_dataset(k, data=v)
-                elif k == "rng_state":
-                    st.attrs[k] = np.uint64(v)
-                else:
-                    st.attrs[k] = v
-            r = f.create_group("recipe")
-            r.create_dataset("calls", data=calls, dtype=h5py.string_dtype())
-            for q, a in enumerate(arrays):
-                a = np.asarray(a)
-                if a.dtype.kind in "OUS":
-                    raise CheckpointError(
-                        f"checkpoint: recorded array {q} has dtype {a.dtype}; only "
-                        "numeric arrays can be checkpointed"
-                    )
-                r.create_dataset(f"a{q}", data=a)
+            write_state(f, state)
+            write_record(f, (calls, arrays))
             if case is not None:
                 toml, base_dir, source = case
                 c = f.create_group("case")
@@ -177,13 +214,8 @@ class Checkpoint:
             self.time = float(f.attrs["time"])
             self.dt = float(f.attrs["dt"])
             self.n_grains = int(f.attrs["n_grains"])
-            st = f["state"]
-            self.state = {k: st[k][()] for k in st}
-            for k, v in st.attrs.items():
-                self.state[k] = int(v)
-            r = f["recipe"]
-            arrays = {k: r[k][()] for k in r if k != "calls"}
-            self.recipe = decode_recipe(_s(r["calls"][()]), arrays)
+            self.state = read_state(f)
+            self.recipe = read_record(f)
             self.case_toml = _s(f["case/toml"][()]) if "case" in f else None
             self.base_dir = _s(f["case"].attrs["base_dir"]) if "case" in f else None
             self.source = (
@@ -214,7 +246,12 @@ __all__ = [
     "CheckpointError",
     "decode_recipe",
     "encode_recipe",
+    "encode_record",
+    "read_record",
+    "read_state",
     "recipe_summary",
     "write_checkpoint",
     "write_checkpoint_file",
+    "write_record",
+    "write_state",
 ]

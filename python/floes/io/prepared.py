@@ -31,38 +31,85 @@ API, and the initial state exactly as ``floes run`` would start from it:
                  checkpoint_every, checkpoint_interval, checkpoint_at_end, checkpoint_path
                  ([checkpoint]; 0 or "" = unset; older files have none)
                  groups/<label>: ids of the prescribed groups (for the reaction forces)
-    state/       the state arrays as in a checkpoint (floes.io.checkpoint)
+    recipe/      the construction record, as in a checkpoint (floes.io.checkpoint)
+    state/       the state arrays, as in a checkpoint
+
+The file is written from plain data (``SimulationData``: the record, the state and what the
+calls registered), config/ translated from the record's calls; recipe/ and state/ by the functions
+that write them into checkpoints.
 """
 
 from __future__ import annotations
 
-import inspect
 import os
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import h5py
 import numpy as np
 
+from .. import _validate
+from .._record import bound_calls
 from ..errors import ParameterError
-from .checkpoint import CheckpointError
+from .checkpoint import CheckpointError, encode_record, write_record, write_state
 from .h5md import _sanitize, group_list, write_h5md_header, write_parameters
 
 # 1: every grid axis uniform; 2 (written only when needed): non-uniform axes as NAME_nodes
 PREPARED_FORMAT = 1
 
 
-def _bound(sim, name: str, args: list, kwargs: dict) -> dict:
-    fn = getattr(type(sim), name)
-    fn = getattr(fn, "__wrapped__", fn)
-    b = inspect.signature(fn).bind(sim, *args, **kwargs)
-    b.apply_defaults()
-    return dict(b.arguments)
+@dataclass(frozen=True)
+class SimulationData:
+    """The plain data a prepared case is written from, with no reference to a simulation: the
+    construction record (``recipe``, and ``calls``: each call with all its arguments by name,
+    ``floes._record.bound_calls``), the state (``sim.state()``), and what the calls registered:
+    the materials and bond types by index, the grains' fixed properties by id (radius, thickness,
+    material), the forcing as set (``sim.forcing``), the time origin, the prescribed groups'
+    labels and the case. ``SimulationData.of(sim)`` gathers it from a simulation's public API.
+    """
+
+    recipe: list
+    calls: list
+    state: dict
+    dt: float
+    seed: int
+    materials: list
+    bond_types: list
+    grains: dict
+    forcing: dict
+    time_origin: Any = None
+    group_labels: dict | None = None
+    case: Any = None
+
+    @classmethod
+    def of(cls, sim) -> SimulationData:
+        recipe = sim.recipe
+        if not recipe or recipe[0][0] != "__init__":
+            raise ParameterError("floes prepare: the simulation has no construction record")
+        g = sim.grains
+        return cls(
+            recipe=recipe,
+            calls=bound_calls(recipe, type(sim)),
+            state=sim.state(),
+            dt=float(sim.dt),
+            seed=int(sim.seed),
+            materials=list(sim.materials),
+            bond_types=list(sim.bond_types),
+            grains={
+                "radius": np.asarray(g.radius, float),
+                "thickness": np.asarray(g.thickness, float),
+                "material": np.asarray(g.material, np.int32),
+            },
+            forcing=dict(sim.forcing),
+            time_origin=sim.time_origin,
+            group_labels=dict(sim.group_labels),
+            case=sim.case,
+        )
 
 
-def _time_function(name: str, value, n: int, unit: str) -> tuple:
-    from ..bonds import _time_function as encode
-
-    spec = encode(name, value, n, unit)
+def _time_function(spec: tuple, name: str) -> tuple:
+    """(kind, start, end, t0, t1) of an encoded time function (floes.bonds._time_function)."""
     if spec[0] == "callback":
         raise CheckpointError(
             f"floes prepare: prescribe_motion({name}=...) is a Python callable; "
@@ -73,15 +120,12 @@ def _time_function(name: str, value, n: int, unit: str) -> tuple:
     return 1, spec[1], spec[2], spec[3], spec[4]
 
 
-def _motion(sim, args, kwargs) -> dict:
-    from ..bonds import Ramp
+def _motion(a: dict, time: float) -> dict:
+    from ..bonds import motion_functions
 
-    a = _bound(sim, "prescribe_motion", args, kwargs)
-    omega = a["omega"]
-    free = omega is None
-    n_omega = 1 if free else (np.size(omega.start) if isinstance(omega, Ramp) else np.size(omega))
-    vk, vs, ve, v0, v1 = _time_function("velocity", a["velocity"], 2, "m/s")
-    ok, os_, oe, o0, o1 = _time_function("omega", 0.0 if free else omega, n_omega, "rad/s")
+    vel, om, full, free = motion_functions(a["velocity"], a["omega"], time)
+    vk, vs, ve, v0, v1 = _time_function(vel, "velocity")
+    ok, os_, oe, o0, o1 = _time_function(om, "omega")
     return {
         "action": "prescribe",
         "ids": np.atleast_1d(np.asarray(a["ids"], dtype=np.int64)),
@@ -95,23 +139,39 @@ def _motion(sim, args, kwargs) -> dict:
         "omega_end": oe,
         "omega_t0": o0,
         "omega_t1": o1,
-        "omega_full": int(n_omega == 3),
+        "omega_full": int(full),
         "omega_free": int(free),
     }
 
 
 def write_prepared(sim, case, path) -> Path:
-    """Writes the prepared case of a simulation built from `case` (before it has run)."""
+    """Writes the prepared case of a simulation built from `case` (before it has run):
+    ``write_prepared_file(path, SimulationData.of(sim), case)``."""
+    return write_prepared_file(path, SimulationData.of(sim), case)
+
+
+def write_prepared_file(path, data: SimulationData, case) -> Path:
+    """Writes a prepared case from plain data (atomically: a temporary file, then a rename).
+
+    Args:
+        path: the file.
+        data: the simulation's record, state and registries (``SimulationData``).
+        case (floes.Case): the run ([run], [output], [checkpoint]) that floes-sim performs.
+
+    The configuration (config/) is translated from the record's calls; the record itself and the
+    state are written by the functions that write them into checkpoints (io/checkpoint.py).
+    """
     path = Path(path)
-    recipe = sim.recipe
-    if not recipe or recipe[0][0] != "__init__":
+    calls = data.calls
+    if not calls or calls[0][0] != "__init__":
         raise ParameterError("floes prepare: the simulation has no construction record")
-    init = _bound(sim, "__init__", recipe[0][1], recipe[0][2])
+    encoded = encode_record(data.recipe)  # refuses callables before anything is written
+    init = calls[0][1]
     contact = init["contact"]
-    law = contact if isinstance(contact, str) else "linear"
+    law = contact if isinstance(contact, str) else _validate.law_of_class(type(contact))["name"]
     k_lin = 0.0 if isinstance(contact, str) else float(contact.stiffness)
-    state = sim.state()
-    g = sim.grains
+    mats, bts = data.materials, data.bond_types
+    time = int(data.state.get("step", 0)) * data.dt
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     path.parent.mkdir(parents=True, exist_ok=True)
     try:
@@ -119,7 +179,7 @@ def write_prepared(sim, case, path) -> Path:
             write_h5md_header(f)
             f.attrs["floes_kind"] = "prepared-case"
             f.attrs["floes_format"] = PREPARED_FORMAT
-            write_parameters(f, sim, group_list(sim))  # copied as is into floes-sim's output
+            write_parameters(f, data, group_list(data))  # copied as is into floes-sim's output
             c = f.create_group("config")
             c.attrs["dt"] = float(init["dt"])
             c.attrs["contact"] = law
@@ -139,7 +199,6 @@ def write_prepared(sim, case, path) -> Path:
             box.attrs["periodic"] = np.asarray(
                 b.periodic if b is not None else (False, False), dtype=np.int32
             )
-            mats = sim.materials
             c.create_dataset(
                 "materials",
                 data=np.array(
@@ -147,30 +206,20 @@ def write_prepared(sim, case, path) -> Path:
                     dtype=float,
                 ).reshape(len(mats), 5),
             )
-            walls = [_bound(sim, "add_wall", a, k) for n, a, k in recipe if n == "add_wall"]
+            walls = [a for n, a in calls if n == "add_wall"]
             w = c.create_group("walls")
-            w.create_dataset(
-                "start",
-                data=np.array([np.asarray(x["start"], float) for x in walls]).reshape(-1, 2),
-            )
-            w.create_dataset(
-                "end", data=np.array([np.asarray(x["end"], float) for x in walls]).reshape(-1, 2)
-            )
-            w.create_dataset(
-                "velocity",
-                data=np.array([np.asarray(x["velocity"], float) for x in walls]).reshape(-1, 2),
-            )
+            for key in ("start", "end", "velocity"):
+                w.create_dataset(
+                    key, data=np.array([np.asarray(x[key], float) for x in walls]).reshape(-1, 2)
+                )
             w.create_dataset(
                 "material",
-                data=np.array(
-                    [sim.materials.index(x["material"]) for x in walls], dtype=np.int32
-                ).reshape(-1),
+                data=np.array([mats.index(x["material"]) for x in walls], dtype=np.int32).reshape(-1),
             )
             w.create_dataset(
                 "infinite",
                 data=np.array([int(bool(x["infinite"])) for x in walls], dtype=np.int8).reshape(-1),
             )
-            bts = sim.bond_types
             c.create_dataset(
                 "bond_types",
                 data=np.array(
@@ -194,22 +243,20 @@ def write_prepared(sim, case, path) -> Path:
                 ).reshape(len(bts), 11),
             )
             gr = c.create_group("grains")
-            gr.create_dataset("radius", data=np.asarray(g.radius, float))
-            gr.create_dataset("thickness", data=np.asarray(g.thickness, float))
-            gr.create_dataset("material", data=np.asarray(g.material, np.int32))
+            for key, dtype in (("radius", float), ("thickness", float), ("material", np.int32)):
+                gr.create_dataset(key, data=np.asarray(data.grains[key], dtype))
             mo = c.create_group("motion")
             sc = c.create_group("schedules")
             k_mo = k_sc = 0
-            for name, args, kwargs in recipe[1:]:
+            for name, a in calls[1:]:
                 if name == "prescribe_motion":
-                    m = _motion(sim, args, kwargs)
+                    m = _motion(a, time)
                     grp = mo.create_group(str(k_mo))
                     grp.create_dataset("ids", data=m.pop("ids"))
                     for key, value in m.items():
                         grp.attrs[key] = value
                     k_mo += 1
                 elif name == "release_motion":
-                    a = _bound(sim, name, args, kwargs)
                     grp = mo.create_group(str(k_mo))
                     grp.attrs["action"] = "release"
                     grp.create_dataset(
@@ -217,16 +264,15 @@ def write_prepared(sim, case, path) -> Path:
                     )
                     k_mo += 1
                 elif name == "schedule_bonding":
-                    a = _bound(sim, name, args, kwargs)
                     grp = sc.create_group(str(k_sc))
                     grp.attrs["max_gap"] = float(a["max_gap"])
-                    grp.attrs["type"] = int(sim.bond_types.index(a["bond_type"]))
+                    grp.attrs["type"] = int(bts.index(a["bond_type"]))
                     grp.attrs["every"] = 0.0 if a["every"] is None else float(a["every"])
                     grp.create_dataset(
                         "at", data=np.asarray([] if a["at"] is None else a["at"], dtype=float)
                     )
                     k_sc += 1
-            _write_forcing(c, sim)
+            _write_forcing(c, data.forcing, data.time_origin)
             r = f.create_group("run")
             o = case.output
             every = o.every if o is not None else None
@@ -248,15 +294,11 @@ def write_prepared(sim, case, path) -> Path:
                 str(case.checkpoint_path(path)) if ck is not None and ck.path is not None else ""
             )
             groups = r.create_group("groups")
-            for q, (label, ids) in enumerate(group_list(sim)):
+            for q, (label, ids) in enumerate(group_list(data)):
                 d = groups.create_dataset(f"{q:04d}", data=ids)
                 d.attrs["label"] = _sanitize(label)
-            st = f.create_group("state")
-            for key, value in state.items():
-                if isinstance(value, np.ndarray):
-                    st.create_dataset(key, data=value)
-                else:
-                    st.attrs[key] = np.uint64(value) if key == "rng_state" else np.int64(value)
+            write_record(f, encoded)
+            write_state(f, data.state)
         os.replace(tmp, path)
     except BaseException:
         if tmp.exists():
@@ -265,13 +307,12 @@ def write_prepared(sim, case, path) -> Path:
     return path
 
 
-def _write_forcing(c: h5py.Group, sim) -> None:
+def _write_forcing(c: h5py.Group, cfg: dict, time_origin) -> None:
     """config/forcing/: the forcing as the C++ Forcing API takes it (drag parameters, constant or
     gridded wind, current and latitude fields, the wave components)."""
     from ..fields import Function, Grid
     from ..waves import Waves
 
-    cfg = getattr(sim, "forcing", None)
     if not cfg or not any(v is not None for v in cfg.values()):
         return
     fo = c.create_group("forcing")
@@ -290,7 +331,7 @@ def _write_forcing(c: h5py.Group, sim) -> None:
                 "floes-sim runs without Python: give a constant or a grid"
             )
         if isinstance(value, Grid):
-            axes, nodes = value._axis_spec(getattr(sim, "time_origin", None), what=which)
+            axes, nodes = value._axis_spec(time_origin, what=which)
             x0, dx, nx, y0, dy, ny, t0, dt, nt = axes
             g.attrs["kind"] = "grid"
             g.attrs["x"] = np.array([x0, dx, nx], dtype=float)
@@ -325,4 +366,4 @@ def _write_forcing(c: h5py.Group, sim) -> None:
         w.attrs["lattice_k"] = np.array([k0, dk], dtype=float)
 
 
-__all__ = ["write_prepared"]
+__all__ = ["SimulationData", "write_prepared", "write_prepared_file"]
