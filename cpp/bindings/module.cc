@@ -92,4 +92,5 @@ PYBIND11_MODULE(_core, m) {
   floes::bindings::export_bonds(m);
   floes::bindings::export_state(m);
   floes::bindings::export_forcing(m);
+  floes::bindings::export_profile(m);
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <ctime>
 #include <limits>
 
 #ifdef _OPENMP
@@ -185,10 +186,28 @@ void Simulation::compute_forces(bool increment) {
                                      : verlet_.needs_rebuild(grains_, box_, walls_, time()));
   moved_known_ = false;
   if (rebuild) rebuild_lists(false);
+  mark(StepProfile::Neighbours);
   const ForceContext ctx = context(increment);
-  for (ForceComponent* c : components_) c->compute(ctx);
+  for (ForceComponent* c : components_) {
+    c->compute(ctx);
+    mark(phase_of(c));
+  }
   gather(ctx);
+  mark(StepProfile::Gather);
   forces_valid_ = true;
+}
+
+double Simulation::process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+int Simulation::phase_of(const ForceComponent* c) const {
+  if (c == contacts_.get()) return StepProfile::Contacts;
+  if (c == wall_contacts_.get()) return StepProfile::Walls;
+  if (c == &bonds_) return StepProfile::Bonds;
+  return StepProfile::Other;
 }
 
 
@@ -211,21 +230,37 @@ void Simulation::run(std::int64_t steps) {
   ensure_forces();
   const double h = 0.5 * opt_.dt;
   const bool prescribed = !groups_.empty();
+  timing_ = profile_.enabled;
+  struct TimingOff {  // also when a step throws
+    bool& on;
+    ~TimingOff() { on = false; }
+  } timing_off{timing_};
+  const size_t builds0 = verlet_.builds;
+  if (timing_) {
+    mark_ = std::chrono::steady_clock::now();
+    if (profile_.cpu) cpu_mark_ = process_cpu_seconds();
+  }
   for (std::int64_t s = 0; s < steps; ++s) {
     VelocityVerlet::kick(grains_, h);
     if (prescribed) apply_prescribed(time() + h);  // the half-step velocity drives the drift
+    mark(StepProfile::Kick1);
     const size_t n = grains_.size();
     const int flags = VelocityVerlet::drift(grains_, box_, opt_.dt, verlet_.x0(n), verlet_.y0(n),
                                             0.25 * opt_.skin * opt_.skin);
     moved_ = (flags & VelocityVerlet::kMoved) != 0 || verlet_.x0(n) == nullptr;
     moved_known_ = true;
     ++step_;
+    mark(StepProfile::Drift);
     compute_forces(true);
     const bool finite = VelocityVerlet::kick(grains_, h);
     if (prescribed) apply_prescribed(time());
     if (!finite || (flags & VelocityVerlet::kNonFinite)) check_finite();
+    mark(StepProfile::Kick2);
     end_of_step();
+    mark(StepProfile::EndOfStep);
+    if (timing_) ++profile_.steps;
   }
+  if (timing_) profile_.rebuilds += static_cast<std::int64_t>(verlet_.builds - builds0);
 }
 
 void Simulation::check_finite() const {

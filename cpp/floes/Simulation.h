@@ -19,6 +19,7 @@
 #include "floes/state/Walls.h"
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -42,6 +43,38 @@ struct SimulationOptions {
 };
 
 enum class StressSource { Contacts, Bonds, All };
+
+/// Wall time of run()'s steps by phase (docs/benchmarks.md, "Where a step goes"). Off by
+/// default; when on, one steady_clock read per phase per step (about 10 per step), and with
+/// `cpu` also the process's CPU time (all threads; a system call, about 1 us a read).
+struct StepProfile {
+  enum Phase {
+    Kick1,       // first half kick (and prescribed velocities)
+    Drift,       // drift with the neighbour-list displacement check
+    Neighbours,  // the rebuild rule's wall part and list rebuilds (sort, cells, pairs, gather lists)
+    Contacts,    // grain-grain pair stage
+    Walls,       // grain-wall pair stage
+    Bonds,       // bond pair stage
+    Other,       // pair stages of the other components (forcing: none; added components)
+    Gather,      // the per-grain sums of all components, with the external forcing
+    Kick2,       // second half kick (prescribed velocities, finiteness check)
+    EndOfStep,   // bond failures, scheduled bondings
+    kPhases
+  };
+  static constexpr const char* kNames[kPhases] = {"kick1",  "drift", "neighbours", "contacts",
+                                                  "walls",  "bonds", "other",      "gather",
+                                                  "kick2",  "end_of_step"};
+  bool enabled = false, cpu = false;
+  std::array<double, kPhases> seconds{};      // wall time [s], summed over the profiled steps
+  std::array<double, kPhases> cpu_seconds{};  // CPU time of all threads [s] (with `cpu`)
+  std::int64_t steps = 0;                 // steps profiled
+  std::int64_t rebuilds = 0;              // neighbour-list builds in them
+  void reset() {
+    seconds.fill(0.0);
+    cpu_seconds.fill(0.0);
+    steps = rebuilds = 0;
+  }
+};
 
 struct KineticEnergy {
   double translational = 0, rotational = 0;  // [J]
@@ -142,6 +175,14 @@ class Simulation {
   void ensure_forces();
   void set_num_threads(int n);
 
+  // ---- profile of run() by phase (StepProfile)
+  const StepProfile& profile() const { return profile_; }
+  void set_profiling(bool on, bool cpu = false) {
+    profile_.enabled = on;
+    profile_.cpu = on && cpu;
+  }
+  void reset_profile() { profile_.reset(); }
+
   // ---- forcing (docs/model.md §5)
   Forcing& forcing() { invalidate(); return forcing_.forcing(); }
   const Forcing& forcing() const { return forcing_.forcing(); }
@@ -158,6 +199,20 @@ class Simulation {
   void check_finite() const;
   void apply_prescribed(double t);
   void end_of_step();
+  /// Charges the time since the previous mark to phase `p` (only inside a profiled step).
+  void mark(int p) {
+    if (!timing_) return;
+    const auto t = std::chrono::steady_clock::now();
+    profile_.seconds[p] += std::chrono::duration<double>(t - mark_).count();
+    mark_ = t;
+    if (profile_.cpu) {
+      const double c = process_cpu_seconds();
+      profile_.cpu_seconds[p] += c - cpu_mark_;
+      cpu_mark_ = c;
+    }
+  }
+  static double process_cpu_seconds();
+  int phase_of(const ForceComponent* c) const;
 
   SimulationOptions opt_;
   Box box_;
@@ -179,6 +234,10 @@ class Simulation {
   std::int64_t step_ = 0;
   bool forces_valid_ = false;
   bool lists_valid_ = false;
+  StepProfile profile_;
+  bool timing_ = false;  // inside a step of run() with profile_.enabled
+  std::chrono::steady_clock::time_point mark_;
+  double cpu_mark_ = 0.0;
 };
 
 }  // namespace floes

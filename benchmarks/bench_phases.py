@@ -1,0 +1,313 @@
+"""Where a step goes: the time per grain-step of each phase of a step, against the memory traffic
+that phase must move at least, on this machine's measured memory bandwidth (docs/benchmarks.md,
+"Where a step goes").
+
+Two cases, each at N = 1e4, 1e5, 1e6 grains, 1 and 2 OpenMP threads, each (case, N, threads) in
+its own process so that its peak RSS is its own:
+  contacts  the squeezed periodic triangular lattice of benchmarks/bench_contacts.py (Table 1 ice,
+            `hertz-disk`, overlap 1 % of the radius, six contacts per grain, small random velocities);
+  bonded    the Table 2 sample of benchmarks/bench_bonds.py (floes.sample.dense_packing, radii
+            [12.5, 37.5] m, bonded at gaps below 0.36 r_min: 4.9 bonds per grain) on a square
+            scaled to N, under slow uniaxial compression (bottom band held, top band driven at
+            1e-5 side/s). Samples are cached (--cache) since 1e6 grains take minutes to pack.
+
+The phases are the core's own timers (Simulation.set_profiling: one steady_clock read per phase
+per step): kick1, drift (with the neighbour-list displacement check), neighbours (list rebuilds,
+amortised over the steps), contacts, walls, bonds (the pair stages), gather (every component's
+per-grain sums, with the forcing), kick2, end_of_step (bond failures, scheduled bondings).
+
+Bytes: the compulsory traffic of each phase, counted from the code (TRAFFIC below): each array
+element the phase reads or writes, once per step, as STREAM counts (no write-allocate traffic,
+gathers of grain data assumed to hit cache: the grains are Morton-sorted). The bandwidth is a
+STREAM triad (a = b + s c, 3 x 8 bytes per element, 2**25 doubles per array) run by the core
+(floes._core.stream_triad) with the same thread count. "x limit" is the measured time over the
+time that traffic takes at that bandwidth: 1 means the phase runs at the memory-bandwidth limit.
+
+    python benchmarks/bench_phases.py                         # everything (about 15 minutes)
+    python benchmarks/bench_phases.py --sizes 1e4 1e5 --cases contacts --threads 1
+    python benchmarks/bench_phases.py --overhead              # cost of the timers themselves
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+PHASES = ["kick1", "drift", "neighbours", "contacts", "walls", "bonds", "other", "gather", "kick2",
+          "end_of_step"]
+
+# Compulsory bytes and flops of each phase, counted from the code (cpp/floes/...), as
+# (per grain, per candidate contact pair, per touching contact, per bond). Doubles are 8 bytes,
+# storage positions (Index) 4, flags 1. See docs/benchmarks.md, "Where a step goes".
+TRAFFIC = {
+    # integrate/VelocityVerlet.cc kick: reads prescribed (4), prescribed_omega (1), m, fx, fy, vx,
+    # vy, wx, wy, wz, Ix, Iz, mx, my, mz (13 doubles); writes vx, vy, wx, wy, wz (5 doubles)
+    "kick1": dict(bytes=(4 + 1 + 13 * 8 + 5 * 8, 0, 0, 0), flops=(26, 0, 0, 0)),
+    "kick2": dict(bytes=(4 + 1 + 13 * 8 + 5 * 8, 0, 0, 0), flops=(26, 0, 0, 0)),
+    # drift: reads x, y, vx, vy, wx, wy, wz, tx, ty, phi, x0, y0 (12); writes x, y, tx, ty, phi (5)
+    "drift": dict(bytes=(12 * 8 + 5 * 8, 0, 0, 0), flops=(17, 0, 0, 0)),
+    # contact/GrainContacts.h compute: per grain (gathered, once) x, y, r, vx, vy, wz, m, h (8
+    # doubles) and material (4); per candidate pair a, b (2 x 4), xi (read + write), on (1),
+    # fx, fy, ta, tb (4 doubles written); flops: 8 per candidate (distance test), 77 more per
+    # touching contact (9 divisions, 3 square roots)
+    "contacts": dict(bytes=(8 * 8 + 4, 2 * 4 + 2 * 8 + 1 + 4 * 8, 0, 0), flops=(0, 8, 77, 0)),
+    # bond/BondKernels.inc (planar): per grain (gathered, once) x, y, vx, vy, wx, wy, wz; per bond
+    # a, b (2 x 4), intact (1), type (4), 10 precomputed constants, the 6 state scalars (read +
+    # write), the 8 results fx .. mjz (read + write: broken bonds keep theirs), failing (r + w);
+    # flops 114 per bond (5 divisions, 2 square roots)
+    "bonds": dict(bytes=(7 * 8, 0, 0, 2 * 4 + 1 + 4 + 10 * 8 + 2 * 6 * 8 + 2 * 8 * 8 + 2),
+                  flops=(0, 0, 0, 114)),
+    # Simulation::gather + the components' gather_block: per grain the offsets of the contact and
+    # bond lists (2 x 8) and 7 doubles written (pfx, pfy, fx, fy, mx, my, mz); per candidate
+    # contact pair 2 entries (2 x 8), on (1), fx, fy, ta, tb (4 doubles); per bond 2 entries,
+    # intact (1) and the 8 results; flops: 6 per touching contact, 10 per bond
+    "gather": dict(bytes=(2 * 8 + 7 * 8, 2 * 8 + 1 + 4 * 8, 0, 2 * 8 + 1 + 8 * 8),
+                   flops=(0, 0, 6, 10)),
+}
+
+SIDE_TABLE2 = 8700.0  # bench_bonds.py's Table 2 sample: 30 147 grains on this square side [m]
+TABLE2_BOND = dict(width_ratio=1.0, length_ratio=0.4, young=9e9, stiffness_ratio=2.0,
+                   tensile_strength=5e4, compressive_strength=5e5, shear_strength=5e4,
+                   thickness=0.5, retention=0.995)
+DEFAULT_STEPS = {"contacts": {10_000: 400, 100_000: 60, 1_000_000: 12},
+                 "bonded": {10_000: 400, 100_000: 60, 1_000_000: 12}}
+
+
+def build_contacts(floes, n: int):
+    """bench_contacts.py's squeezed lattice (its Python child, packing 'lattice')."""
+    r0, squeeze = 50.0, 0.01
+    a = 2 * r0 * (1 - squeeze)
+    ratio = np.sqrt(3) / 2
+    cols = max(4, int(np.sqrt(n / ratio)))
+    cols += cols % 2
+    rows = max(4, n // cols)
+    rows += rows % 2
+    box = floes.Box(lo=(0.0, 0.0), hi=(cols * a, rows * a * ratio), periodic=(True, True))
+    r, c = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+    x = (c + 0.5 * (r % 2)) * a
+    y = r * a * ratio
+    rng = np.random.default_rng(1)
+    pos = np.stack([x.ravel() % box.hi[0], y.ravel() % box.hi[1]], 1)
+    sim = floes.Simulation(dt=5e-4, box=box)
+    sim.add_grains(position=pos, radius=np.full(x.size, r0), thickness=1.5,
+                   material=floes.Material(), velocity=rng.uniform(-0.01, 0.01, pos.shape))
+    return sim
+
+
+def table2_sample(floes, n: int, cache: Path):
+    side = SIDE_TABLE2 * np.sqrt(n / 30_147)
+    path = cache / f"table2_{n}.npz"
+    if path.exists():
+        d = np.load(path)
+        return float(d["side"]), d["pos"], d["rad"]
+    pos, rad = floes.sample.dense_packing(size=(side, side), radius=(12.5, 37.5), seed=1)
+    cache.mkdir(parents=True, exist_ok=True)
+    np.savez(path, side=side, pos=pos, rad=rad)
+    return side, pos, rad
+
+
+def build_bonded(floes, n: int, cache: Path):
+    """bench_bonds.py's Table 2 case on a square scaled to about n grains."""
+    side, pos, rad = table2_sample(floes, n, cache)
+    sim = floes.Simulation(dt=5e-4, seed=1)
+    sim.add_grains(position=pos, radius=rad, thickness=1.5, material=floes.Material())
+    sim.bond_neighbours(max_gap=0.36 * 12.5, bond_type=floes.BondType(**TABLE2_BOND))
+    y = sim.grains.position[:, 1]
+    band = 2 * 37.5
+    sim.prescribe_motion(np.flatnonzero(y < band), velocity=(0.0, 0.0), omega=0.0)
+    sim.prescribe_motion(np.flatnonzero(y > side - band), velocity=(0.0, -side * 1e-5), omega=0.0)
+    return sim
+
+
+def peak_rss() -> int:
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) * 1024
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bool) -> dict:
+    import floes
+    from floes import _core
+
+    floes.set_num_threads(threads)
+    sim = build_contacts(floes, n) if case == "contacts" else build_bonded(floes, n, cache)
+    core = sim._cpp
+    sim.run(steps=5)  # lists built, caches warm
+    out = dict(case=case, grains=sim.n_grains, threads=threads, steps=steps)
+    if overhead:  # rounds alternating timers off / on; best CPU time of each
+        best = {False: np.inf, True: np.inf}
+        for _ in range(5):
+            for on in (False, True):
+                core.set_profiling(on)
+                c = time.process_time()
+                sim.run(steps=steps)
+                best[on] = min(best[on], time.process_time() - c)
+        out.update(cpu_off=best[False], cpu_on=best[True])
+        # the cost of one mark, read off the empty phases (walls, other: no walls, no added
+        # component), with the wall clock only and with the CPU clock too
+        for cpu in (False, True):
+            core.set_profiling(True, cpu=cpu)
+            core.reset_profile()
+            sim.run(steps=steps)
+            p = core.profile()
+            t = p["cpu_seconds"] if cpu else p["seconds"]  # CPU: no preemption counted
+            out["mark_cpu" if cpu else "mark_wall"] = 0.5 * (t["walls"] + t["other"]) / p["steps"]
+            out["step_cpu" if cpu else "step_wall"] = sum(t.values()) / p["steps"]
+        return out
+    core.set_profiling(True, cpu=True)
+    core.reset_profile()
+    rb = resource.getrusage(resource.RUSAGE_SELF)
+    t0 = time.perf_counter()
+    sim.run(steps=steps)
+    wall = time.perf_counter() - t0
+    ra = resource.getrusage(resource.RUSAGE_SELF)
+    prof = core.profile()
+    out.update(
+        wall=wall, cpu=(ra.ru_utime - rb.ru_utime) + (ra.ru_stime - rb.ru_stime),
+        seconds=prof["seconds"], cpu_seconds=prof["cpu_seconds"], rebuilds=prof["rebuilds"],
+        candidates=int(core.candidate_pair_count()),
+        contacts=int(sim.contact_count()), bonds=int(sim.bond_count()),
+        core_bytes=int(core.memory_bytes()), peak_rss=peak_rss(),
+        load=os.getloadavg()[0],
+        bandwidth=_core.stream_triad(1 << 23, 20))
+    return out
+
+
+def model(phase: str, r: dict) -> tuple[float, float]:
+    """Compulsory bytes and flops per grain-step of a phase."""
+    t = TRAFFIC.get(phase)
+    if t is None:
+        return float("nan"), float("nan")
+    n = r["grains"]
+    cand = r["candidates"]
+    counts = (1.0, cand / n, r["contacts"] / n, r["bonds"] / n)
+    if phase == "contacts" and r["candidates"] == 0:
+        counts = (0.0, 0.0, 0.0, 0.0)
+    if phase == "bonds" and r["bonds"] == 0:
+        counts = (0.0, 0.0, 0.0, 0.0)
+    if phase == "gather":  # a list with no pairs is skipped (its offsets not read)
+        b = t["bytes"]
+        per_grain = 7 * 8 + (8 if cand else 0) + (8 if r["bonds"] else 0)
+        return (per_grain + b[1] * counts[1] + b[3] * counts[3],
+                sum(f * c for f, c in zip(t["flops"], counts)))
+    return (sum(b * c for b, c in zip(t["bytes"], counts)),
+            sum(f * c for f, c in zip(t["flops"], counts)))
+
+
+def report(results: list[dict]) -> None:
+    """Per phase: wall and CPU time per grain-step (CPU of all threads over the thread count:
+    the time the phase takes when its threads have the cores), the compulsory traffic and flops,
+    the time that traffic takes at the measured triad bandwidth, and the ratio (x limit)."""
+    for r in results:
+        n, steps, thr = r["grains"], r["steps"], r["threads"]
+        gs = n * steps
+        # each phase's time includes one mark (a clock read); the empty phases (walls, other:
+        # no walls, no added component) measure it: it is subtracted from every phase
+        mark = min(r["cpu_seconds"]["walls"], r["cpu_seconds"]["other"])
+        r = dict(r, cpu_seconds={k: max(0.0, v - mark) for k, v in r["cpu_seconds"].items()})
+        wall_total = sum(r["seconds"].values())
+        cpu_total = sum(r["cpu_seconds"].values())
+        bw = r["bandwidth"]
+        print(f"\n## {r['case']}  N = {n}  threads {thr}  steps {steps}  rebuilds {r['rebuilds']}  "
+              f"load {r['load']:.2f}  cpu/wall {r['cpu'] / r['wall']:.2f}  "
+              f"timer {1e6 * mark / steps:.1f} us/mark (subtracted)")
+        print(f"# candidate pairs/grain {r['candidates'] / n:.2f}  "
+              f"contacts/grain {2 * r['contacts'] / n:.2f}  bonds/grain {2 * r['bonds'] / n:.2f}  "
+              f"triad {bw / 1e9:.1f} GB/s  grain-steps/s {gs / r['wall']:.3g} (wall), "
+              f"{gs * thr / cpu_total:.3g} (CPU / threads)  core {r['core_bytes'] / n:.0f} B/grain  "
+              f"peak RSS {r['peak_rss'] / n:.0f} B/grain")
+        print(f"{'phase':>12} {'wall ns/gs':>10} {'CPU ns/gs':>9} {'share':>6} {'B/gs':>6} "
+              f"{'flop/gs':>7} {'ns at BW':>8} {'x limit':>7} {'GB/s':>6} {'Gflop/s':>7}")
+        tb = tf = tl = 0.0
+        for p in PHASES:
+            s, c = r["seconds"][p], r["cpu_seconds"][p]
+            if p in ("walls", "other", "bonds", "end_of_step") and s < 2e-3 * wall_total:
+                continue  # nothing to do in this case: the timers' own cost
+            ns_w, ns = 1e9 * s / gs, 1e9 * c / thr / gs
+            b, f = model(p, r)
+            lim = 1e9 * b / bw if b == b else float("nan")
+            if b == b:
+                tb, tf, tl = tb + b, tf + f, tl + lim
+            ratio = ns / lim if lim == lim and lim > 0 else float("nan")
+            print(f"{p:>12} {ns_w:>10.1f} {ns:>9.1f} {100 * c / cpu_total:>5.1f}% {b:>6.0f} "
+                  f"{f:>7.0f} {lim:>8.1f} {ratio:>7.2f} {b / ns if ns > 0 else float('nan'):>6.1f} "
+                  f"{f / ns if ns > 0 else 0:>7.2f}")
+        ns_w, ns = 1e9 * wall_total / gs, 1e9 * cpu_total / thr / gs
+        print(f"{'step':>12} {ns_w:>10.1f} {ns:>9.1f} {100.0:>5.1f}% {tb:>6.0f} {tf:>7.0f} "
+              f"{tl:>8.1f} {ns / tl:>7.2f} {tb / ns:>6.1f} {tf / ns:>7.2f}")
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--sizes", nargs="+", type=float, default=[1e4, 1e5, 1e6])
+    ap.add_argument("--cases", nargs="+", default=["contacts", "bonded"],
+                    choices=["contacts", "bonded"])
+    ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
+    ap.add_argument("--steps", type=int, default=None, help="steps per case (default by size)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="best (least total CPU time) of this many runs per case")
+    ap.add_argument("--cache", default="/tmp/floes_bench_phases", help="sample cache folder")
+    ap.add_argument("--overhead", action="store_true",
+                    help="instead: CPU time of runs with the timers off and on, alternating")
+    ap.add_argument("--json", default=None, help="also write the results to this file")
+    ap.add_argument("--child", nargs=3, metavar=("CASE", "N", "THREADS"))
+    args = ap.parse_args(argv)
+    cache = Path(args.cache)
+    if args.child:
+        case, n, threads = args.child[0], int(args.child[1]), int(args.child[2])
+        print(json.dumps(child(case, n, threads, args.steps, cache, args.overhead)))
+        return
+    import floes
+
+    print(f"# bench_phases: cpus {os.cpu_count()}; floes {floes.__file__}; "
+          f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY', '(default)')}")
+    results = []
+    for case in args.cases:
+        for size in args.sizes:
+            n = int(size)
+            steps = args.steps or DEFAULT_STEPS[case].get(n, max(10, int(4e6 / n)))
+            for threads in args.threads:
+                best = None
+                for _ in range(args.repeat):
+                    p = subprocess.run([sys.executable, __file__, "--child", case, str(n),
+                                        str(threads), "--steps", str(steps), "--cache",
+                                        str(cache)] + (["--overhead"] if args.overhead else []),
+                                       capture_output=True, text=True)
+                    if p.returncode != 0:
+                        sys.exit(p.stderr)
+                    r = json.loads(p.stdout.strip().splitlines()[-1])
+                    if args.overhead:
+                        marks = len(PHASES)  # clock reads per step
+                        print(f"{case:>8} N {r['grains']:>8} thr {threads}  CPU s timers off "
+                              f"{r['cpu_off']:.4f} on {r['cpu_on']:.4f} "
+                              f"({100 * (r['cpu_on'] / r['cpu_off'] - 1):+.2f} %); one mark "
+                              f"{1e9 * r['mark_wall']:.0f} ns (wall clock: "
+                              f"{100 * marks * r['mark_wall'] / r['step_wall']:.3f} % of a step), "
+                              f"{1e9 * r['mark_cpu']:.0f} ns (with the CPU clock, its CPU time: "
+                              f"{100 * marks * r['mark_cpu'] / r['step_cpu']:.2f} %)", flush=True)
+                        best = r
+                        break
+                    if best is None or r["cpu"] < best["cpu"]:
+                        best = r
+                results.append(best)
+                if not args.overhead:
+                    report([best])
+                    sys.stdout.flush()
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    t0 = time.time()
+    main()
+    if "--child" not in sys.argv:
+        print(f"# total {time.time() - t0:.0f} s")

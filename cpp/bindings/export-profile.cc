@@ -1,0 +1,84 @@
+// Profiling hooks for benchmarks/bench_phases.py (docs/benchmarks.md, "Where a step goes"): the
+// wall time of run()'s steps by phase (StepProfile), and a STREAM-like triad that measures the
+// machine's memory bandwidth with the core's compiler flags and OpenMP threads.
+#include "bindings/exports.h"
+
+#include "floes/Simulation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+
+namespace py = pybind11;
+
+namespace floes::bindings {
+
+namespace {
+
+/// a = b + s c over n doubles, `repeats` times; returns the best rate in bytes/s counted as
+/// STREAM does (24 bytes per element: two reads and one write, no write-allocate traffic).
+double stream_triad(std::int64_t n, int repeats) {
+  require(n >= 1, cat("n = ", n, " is not allowed; it must be >= 1"));
+  require(repeats >= 1, cat("repeats = ", repeats, " is not allowed; it must be >= 1"));
+  std::unique_ptr<double[]> a(new double[n]), b(new double[n]), c(new double[n]);
+#pragma omp parallel for schedule(static)  // first touch by the thread that uses the page
+  for (std::int64_t i = 0; i < n; ++i) {
+    a[i] = 0.0;
+    b[i] = 1.0;
+    c[i] = 2.0;
+  }
+  double* __restrict pa = a.get();
+  const double* __restrict pb = b.get();
+  const double* __restrict pc = c.get();
+  double best = 0.0;
+  volatile double sink = 0.0;
+  for (int r = 0; r < repeats; ++r) {
+    const double s = 0.5 + 1e-3 * r;
+    const auto t0 = std::chrono::steady_clock::now();
+#pragma omp parallel for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) pa[i] = pb[i] + s * pc[i];
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    sink = sink + pa[n / 2];
+    best = std::max(best, 24.0 * static_cast<double>(n) / t);
+  }
+  return best;
+}
+
+}  // namespace
+
+void export_profile(py::module_& m) {
+  auto cls = py::class_<Simulation>(m.attr("Simulation"));
+  cls.def("set_profiling", &Simulation::set_profiling, py::arg("on"), py::arg("cpu") = false,
+          "Times run()'s steps by phase (off by default; see profile()); cpu: also the "
+          "process's CPU time (a system call per phase, about 1 us).");
+  cls.def("reset_profile", &Simulation::reset_profile);
+  cls.def(
+      "profile",
+      [](const Simulation& s) {
+        const StepProfile& p = s.profile();
+        py::dict seconds;
+        for (int k = 0; k < StepProfile::kPhases; ++k) seconds[StepProfile::kNames[k]] = p.seconds[k];
+        py::dict cpu;
+        for (int k = 0; k < StepProfile::kPhases; ++k) cpu[StepProfile::kNames[k]] = p.cpu_seconds[k];
+        py::dict d;
+        d["seconds"] = seconds;
+        d["cpu_seconds"] = cpu;
+        d["steps"] = p.steps;
+        d["rebuilds"] = p.rebuilds;
+        d["enabled"] = p.enabled;
+        return d;
+      },
+      "Time [s] by phase summed over the profiled steps: {'seconds': {phase: wall s}, "
+      "'cpu_seconds': {phase: CPU s of all threads (set_profiling(cpu=True))}, 'steps', "
+      "'rebuilds' (neighbour-list builds in them), 'enabled'}.");
+  cls.def(
+      "candidate_pair_count",
+      [](const Simulation& s) { return static_cast<std::int64_t>(s.neighbours().contacts.size()); },
+      "Grain pairs in the neighbour list (within the contact distance plus the skin).");
+  m.def("stream_triad", &stream_triad, py::arg("n"), py::arg("repeats") = 10,
+        "Memory bandwidth [bytes/s] of a = b + s c over n doubles with the current OpenMP "
+        "threads, best of `repeats` (24 bytes per element, as STREAM counts).");
+}
+
+}  // namespace floes::bindings
