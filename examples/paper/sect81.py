@@ -24,6 +24,7 @@ and the figures DIR/<mode>_*.png. `--write-case DIR` writes only the case (for t
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import math
 import sys
@@ -95,7 +96,7 @@ thickness_spread = {s['delta_h']!r}     # delta_h [m]
 def ramp_velocity(s: dict, L0: float) -> tuple:
     dx, dy = DIRECTION[s["mode"]]
     v0, v1 = L0 * s["eps0"], L0 * s["eps_e"]
-    return (v0 * dx, v0 * dy), (v1 * dx, v1 * dy)
+    return (v0 * dx + 0.0, v0 * dy + 0.0), (v1 * dx + 0.0, v1 * dy + 0.0)      # + 0.0: no -0.0
 
 
 def case_text(s: dict, sample_name: str, side: float, max_gap: float, L0: float, t_end: float,
@@ -191,13 +192,13 @@ def time_at_strain(s: dict, eps: float) -> float:
     return hi
 
 
-STUDY_GRAINS, STUDY_T_RUN = 500, 4.9e4
-STUDY_T_END = {"compression": 350.0, "shear": 400.0, "tension": 200.0}
+STUDY_GRAINS, STUDY_T_RUN = 300, 4.9e4
+STUDY_T_END = {"compression": 300.0, "shear": 350.0, "tension": 150.0}
 
 
 def write_study_cases(folder: Path) -> list:
     """The base cases of the study files examples/paper/sect81_<mode>_<parameter>.toml: the
-    reference setting on 500 grains with T_run = 4.9e4 s, a frame every second, one sample file."""
+    reference setting on 300 grains with T_run = 4.9e4 s, a frame every second, one sample file."""
     paths = []
     for mode in MODES:
         s = dict(REFERENCE, mode=mode, grains=STUDY_GRAINS, t_run=STUDY_T_RUN)
@@ -465,6 +466,76 @@ def plot(mode: str, series: dict, final: dict, summ: dict, out: Path) -> None:
     plt.close(fig)
 
 
+# ---------------------------------------------------------------------------- the studies
+def study_report(folders, out: Path) -> str:
+    """For each `floes sweep` output folder of a Sect. 8.1 study: the metrics of every finished
+    point, recomputed from its out.h5 (sect81_metrics.sect81), as a Markdown table, and a figure of
+    the bonds' stress against time and the broken fraction against time, a line per point
+    (Figs. 6-9). Returns the Markdown."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    sys.modules.setdefault("sect81", sys.modules[__name__])
+    spec = importlib.util.spec_from_file_location("sect81_metrics", Path(__file__).with_name("sect81_metrics.py"))
+    metrics = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(metrics)
+    out.mkdir(parents=True, exist_ok=True)
+    md = []
+    for folder in map(Path, folders):
+        table = pd.read_csv(folder / "results.csv")
+        params = [c for c in table.columns if "." in c or "[" in c]      # the key paths
+        fig, ax = plt.subplots(1, 2, figsize=(10, 3.4))
+        rows = []
+        for _, row in table.iterrows():
+            if row["status"] != "done":
+                continue
+            traj = floes.load(folder / "runs" / row["key"] / "out.h5")
+            m = metrics.sect81(traj)
+            s, _ = metrics.settings_of(traj)
+            label = ", ".join(x for x in (_short(p, row[p], s) for p in params) if x)
+            sb = component(s["mode"], traj.observables["stress_bonds"])
+            ax[0].plot(traj.time, sb / 1e3, lw=0.9, label=label)
+            ax[1].plot(traj.time, 100 * np.asarray(traj.observables["broken_fraction"]), lw=0.9, label=label)
+            rows.append((label, m, row["wall_s"]))
+        mode = s["mode"] if rows else "?"
+        ax[0].set_xlabel("time [s]")
+        ax[0].set_ylabel(("|shear|" if mode == "shear" else "normal") + " stress, bonds [kPa]")
+        ax[1].set_xlabel("time [s]")
+        ax[1].set_ylabel("broken bonds [%]")
+        ax[0].legend(fontsize=7)
+        fig.suptitle(f"{folder.name} (Figs. {'7, 9' if mode == 'shear' else '6, 8'})", fontsize=9)
+        fig.tight_layout()
+        fig.savefig(out / f"{folder.name}.png", dpi=75)
+        plt.close(fig)
+        md.append(f"\n**{folder.name}** ({len(rows)} points)\n")
+        md.append("| point | peak stress [kPa] | secant modulus [GPa] | peak strain | failure time [s] | "
+                  "contact share | broken at half peak | broken at end | events | wall [s] |")
+        md.append("|---|---|---|---|---|---|---|---|---|---|")
+        for label, m, wall in rows:
+            md.append(f"| {label} | {m['peak_stress'] / 1e3:.1f} | {m['secant_modulus'] / 1e9:.2f} | "
+                      f"{m['peak_strain']:.2e} | {m['failure_time']:.1f} | {m['contact_share_at_peak']:.3f} | "
+                      f"{100 * m['broken_fraction_at_half_peak']:.1f} % | {100 * m['broken_fraction_end']:.0f} % | "
+                      f"{m['events']:.0f} | {wall:.0f} |")
+    text = "\n".join(md) + "\n"
+    (out / "studies.md").write_text(text)
+    return text
+
+
+def _short(param: str, value, s: dict) -> str:
+    names = {"bond_types.ice.thickness": "h_m", "bond_types.ice.young": "E_b",
+             "bond_types.ice.thickness_spread": "delta_h", "bond_types.ice.stiffness_ratio": "lambda_ns",
+             "run.time": None, "output.every": None}
+    if param.startswith("prescribe_motion"):
+        return f"eps_0 = {s['eps0']:.3g} 1/s"
+    name = names.get(param, param)
+    if name is None:
+        return ""
+    return f"{name} = {float(value):.3g}"
+
+
 # ---------------------------------------------------------------------------- the command line
 def settings_from_args(a) -> dict:
     s = dict(REFERENCE)
@@ -508,9 +579,11 @@ def main(argv=None):
     p.add_argument("--until-end", action="store_true",
                    help="run to --t-end instead of stopping shortly after the terminal failure")
     p.add_argument("--write-study-cases", type=Path, default=None, metavar="FOLDER",
-                   help="write the study files' base cases sect81_case_<mode>.toml (500 grains) to FOLDER")
+                   help="write the study files' base cases sect81_case_<mode>.toml (300 grains) to FOLDER")
     p.add_argument("--wall-limit", type=float, default=None,
                    help="stop after this many seconds of wall time [s], writing the summary and figures")
+    p.add_argument("--study-report", type=Path, nargs="+", default=None, metavar="SWEEP_DIR",
+                   help="tables and figures of finished `floes sweep` folders of the study files, to --out")
     p.add_argument("--no-figures", action="store_true", help="write no figures")
     p.add_argument("--out", type=Path, default=None, help="output folder (required to run)")
     a = p.parse_args(argv)
@@ -522,6 +595,9 @@ def main(argv=None):
         return 0
     if a.out is None:
         p.error("--out DIR is required")
+    if a.study_report:
+        print(study_report(a.study_report, a.out))
+        return 0
     s = settings_from_args(a)
     if a.write_case:
         path, _ = prepare(s, a.out, t_end=a.t_end)
