@@ -194,15 +194,15 @@ def benchmark(case: str, args) -> list:
     print(f"\n## {case}: {s.n_grains} grains{extra}; {args.steps} steps after {args.warm}, "
           f"dt = {s.dt:g} s", flush=True)
     results = []
-    for ranks, threads in zip_longest_workers(args.ranks, args.threads):
-        for code in ("lammps", "floes"):
-            if code == "lammps" and ranks is not None:
-                r = bench_lammps(case, s, data, ranks, args.steps, args.warm)
-            elif code == "floes" and threads is not None:
-                r = bench_floes(case, pkl, threads, args.steps, args.warm, args.contact,
-                                args.omp_wait_policy)
+    runs = [(code, n) for ranks, threads in zip_longest_workers(args.ranks, args.threads)
+            for code, n in (("LAMMPS", ranks), ("floes", threads)) if n is not None]
+    for _ in range(args.repeat):  # rounds, the codes interleaved in each
+        for code, n in runs:
+            if code == "LAMMPS":
+                r = bench_lammps(case, s, data, n, args.steps, args.warm)
             else:
-                continue
+                r = bench_floes(case, pkl, n, args.steps, args.warm, args.contact,
+                                args.omp_wait_policy)
             r["case"] = case
             results.append(r)
             broken = (f"  broken {1 - r['bonds'] / r['bonds0']:6.1%}" if s.n_bonds else "")
@@ -220,8 +220,20 @@ def zip_longest_workers(ranks, threads):
             for k in range(n)]
 
 
+def best(results: list) -> list:
+    """The fastest run of each (case, code, workers)."""
+    out: dict = {}
+    for r in results:
+        key = (r["case"], r["code"], r["workers"])
+        if key not in out or r["rate"] > out[key]["rate"]:
+            out[key] = r
+    return list(out.values())
+
+
 def summary(results: list) -> None:
-    print("\n## floes / LAMMPS (grain-steps/s at equal worker counts: threads vs ranks)")
+    print("\n## floes / LAMMPS (grain-steps/s at equal worker counts: threads vs ranks; "
+          "best of the rounds)")
+    results = best(results)
     for case in dict.fromkeys(r["case"] for r in results):
         rows = [r for r in results if r["case"] == case]
         for w in sorted({r["workers"] for r in rows}):
@@ -242,6 +254,7 @@ def main(argv=None) -> None:
                     choices=["bonded", "fracture", "contacts", "physics"])
     ap.add_argument("--steps", type=int, default=300, help="timed steps per run")
     ap.add_argument("--warm", type=int, default=20, help="untimed steps before them")
+    ap.add_argument("--repeat", type=int, default=1, help="rounds of runs (the best is summed up)")
     ap.add_argument("--ranks", type=int, nargs="*", default=[1, 2], help="LAMMPS MPI ranks")
     ap.add_argument("--threads", type=int, nargs="*", default=[1, 2], help="floes threads")
     ap.add_argument("--side", type=float, default=8700.0,
