@@ -16,37 +16,111 @@
 #include <map>
 #include <set>
 
+#include <pwd.h>
+
 
 namespace floes::app {
 
 namespace {
 
-constexpr hsize_t kChunkBytes = 1 << 20;
-
-hsize_t rows_per_chunk(size_t n, size_t per) {
-  return std::max<hsize_t>(1, std::min<hsize_t>(n, kChunkBytes / (8 * std::max<size_t>(1, per))));
-}
-
 std::string build_info() { return build_info_json(); }
 
-struct FieldSpec {
-  const char* name;
-  int comps;
-  const char* unit;
-};
-const FieldSpec kFields[] = {{"position", 2, "m"}, {"velocity", 2, "m s-1"}, {"omega", 3, "rad s-1"},
-                             {"tilt", 2, "rad"},   {"angle", 1, "rad"},      {"force", 2, "N"},
-                             {"moment", 3, "N m"}};
-
-const FieldSpec& field_spec(const std::string& name) {
-  for (const auto& f : kFields)
-    if (name == f.name) return f;
-  throw ParameterError("unknown output field '" + name + "'");
+/// The file type of a layout dtype.
+hid_t file_type_of(const std::string& dtype) {
+  if (dtype == "f8") return H5T_IEEE_F64LE;
+  if (dtype == "i8") return H5T_STD_I64LE;
+  if (dtype == "i4") return H5T_STD_I32LE;
+  if (dtype == "i1") return H5T_STD_I8LE;
+  throw H5Error("H5MD layout: no file type for dtype " + dtype);
 }
 
+std::vector<hsize_t> dims_of(const std::vector<std::int64_t>& v) { return {v.begin(), v.end()}; }
+
+/// A link creation list that makes the missing groups of a path (as h5py does).
+Handle intermediate_groups() {
+  Handle l(H5Pcreate(H5P_LINK_CREATE), "link creation list");
+  check(H5Pset_create_intermediate_group(l, 1), "setting a link creation list");
+  return l;
+}
+
+/// Creates the layout's dataset `d` at `path` with n grains (k of its group): its dtype, shape,
+/// chunks, compression (gzip with shuffle for series) and unit. A fixed dataset is written from
+/// `data` (memory type `mem`, as many values as its shape holds).
+Handle create_from_layout(hid_t file, const std::string& path, const h5md::Dataset& d, hsize_t n,
+                          hsize_t k = 0, const void* data = nullptr, hid_t mem = -1, size_t count = 0) {
+  auto dims = dims_of(h5md::initial_shape(d, static_cast<std::int64_t>(n), static_cast<std::int64_t>(k)));
+  auto maxdims = dims;
+  if (h5md::extendible(d)) maxdims[0] = H5S_UNLIMITED;
+  Handle s(dims.empty() ? H5Screate(H5S_SCALAR)
+                        : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
+           "dataspace of " + path);
+  Handle p(H5Pcreate(H5P_DATASET_CREATE), "property list");
+  const auto chunk = dims_of(h5md::chunks(d, static_cast<std::int64_t>(n), static_cast<std::int64_t>(k)));
+  if (!chunk.empty()) check(H5Pset_chunk(p, static_cast<int>(chunk.size()), chunk.data()), "setting chunks of " + path);
+  if (h5md::compressed(d)) {
+    check(H5Pset_shuffle(p), "setting the shuffle filter of " + path);
+    check(H5Pset_deflate(p, h5md::kGzipLevel), "setting the gzip filter of " + path);
+  }
+  Handle lcpl = intermediate_groups();
+  Handle out(H5Dcreate2(file, path.c_str(), file_type_of(d.dtype), s, lcpl, p, H5P_DEFAULT), "dataset " + path);
+  if (data) {
+    hsize_t want = 1;
+    for (hsize_t x : dims) want *= x;
+    if (count != want) throw H5Error(cat("H5MD layout: ", path, " holds ", want, " values, not ", count));
+    if (count) check(H5Dwrite(out, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "writing " + path);
+  }
+  if (*d.unit) write_attr_string(out, "unit", d.unit);
+  return out;
+}
+
+template <class T>
+Handle create_fixed(hid_t file, const std::string& path, const h5md::Dataset& d, hsize_t n, const std::vector<T>& v) {
+  static const T none{};
+  return create_from_layout(file, path, d, n, 0, v.empty() ? &none : v.data(), native_type<T>(), v.size());
+}
+
+/// Attribute `name` of the object at layout path `path` ("" the root) with the layout's dtype and
+/// size: a string, strings, or numbers.
+void put_attr(hid_t obj, const std::string& path, const std::string& name, const std::string& v) {
+  const auto& a = h5md::attribute(path, name);
+  if (std::string(a.dtype) != "str" || a.size != 0) throw H5Error("H5MD layout: attribute " + name + " is not a string");
+  write_attr_string(obj, name, v);
+}
+
+void put_attr(hid_t obj, const std::string& path, const std::string& name, const std::vector<std::string>& v) {
+  const auto& a = h5md::attribute(path, name);
+  if (std::string(a.dtype) != "str" || a.size != static_cast<int>(v.size()))
+    throw H5Error("H5MD layout: attribute " + name + " is not " + std::to_string(v.size()) + " strings");
+  write_attr_strings(obj, name, v);
+}
+
+template <class T>
+void put_attr(hid_t obj, const std::string& path, const std::string& name, const std::vector<T>& v) {
+  const auto& a = h5md::attribute(path, name);
+  const bool scalar = a.size == 0;
+  if ((scalar && v.size() != 1) || (a.size > 0 && static_cast<int>(v.size()) != a.size))
+    throw H5Error("H5MD layout: attribute " + name + " has the wrong size");
+  const hsize_t n = v.size();
+  Handle s(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &n, nullptr), "dataspace");
+  if (H5Aexists(obj, name.c_str()) > 0) check(H5Adelete(obj, name.c_str()), "replacing attribute " + name);
+  Handle at(H5Acreate2(obj, name.c_str(), file_type_of(a.dtype), s, H5P_DEFAULT, H5P_DEFAULT), "attribute " + name);
+  check(H5Awrite(at, native_type<T>(), v.data()), "writing attribute " + name);
+}
+
+/// The user's name, found as Python's getpass.getuser finds it (the Python writer's author).
+std::string user_name() {
+  for (const char* var : {"LOGNAME", "USER", "LNAME", "USERNAME"}) {
+    const char* v = std::getenv(var);
+    if (v && *v) return v;
+  }
+  if (const passwd* pw = ::getpwuid(::getuid())) return pw->pw_name;
+  return "unknown";
+}
+
+/// A per-grain field by id (the layout's particles/ice/NAME/value), from the storage-ordered
+/// columns.
 std::vector<double> field_by_id(const Grains& g, const std::string& name) {
   const size_t n = g.size();
-  const FieldSpec& spec = field_spec(name);
   std::vector<const std::vector<double>*> cols;
   if (name == "position") cols = {&g.x, &g.y};
   else if (name == "velocity") cols = {&g.vx, &g.vy};
@@ -54,10 +128,12 @@ std::vector<double> field_by_id(const Grains& g, const std::string& name) {
   else if (name == "tilt") cols = {&g.tx, &g.ty};
   else if (name == "angle") cols = {&g.phi};
   else if (name == "force") cols = {&g.fx, &g.fy};
-  else cols = {&g.mx, &g.my, &g.mz};
-  std::vector<double> out(n * spec.comps);
+  else if (name == "moment") cols = {&g.mx, &g.my, &g.mz};
+  else throw ParameterError("unknown output field '" + name + "'");
+  const size_t comps = cols.size();
+  std::vector<double> out(n * comps);
   for (size_t k = 0; k < n; ++k)
-    for (int c = 0; c < spec.comps; ++c) out[k * spec.comps + c] = (*cols[c])[g.index_of[k]];
+    for (size_t c = 0; c < comps; ++c) out[k * comps + c] = (*cols[c])[g.index_of[k]];
   return out;
 }
 
@@ -68,29 +144,6 @@ std::vector<double> stress_by_id(const Grains& g, const std::vector<double>& s) 
     for (int c = 0; c < 4; ++c) out[4 * k + c] = s[4 * g.index_of[k] + c];
   return out;
 }
-
-/// Volume-weighted mean of per-grain tensors (by id), V_i = pi r_i^2 h_i.
-std::vector<double> volume_average(const Grains& g, const std::vector<double>& s_by_id) {
-  double w = 0, a[4] = {0, 0, 0, 0};
-  for (size_t k = 0; k < g.size(); ++k) {
-    const Index i = g.index_of[k];
-    const double v = kPi * g.r[i] * g.r[i] * g.h[i];
-    w += v;
-    for (int c = 0; c < 4; ++c) a[c] += v * s_by_id[4 * k + c];
-  }
-  return {a[0] / w, a[1] / w, a[2] / w, a[3] / w};
-}
-
-const std::pair<const char*, const char*> kScalars[] = {
-    {"kinetic_energy_translational", "J"}, {"kinetic_energy_rotational", "J"},
-    {"contact_count", "1"}, {"bond_count", "1"}, {"failure_count", "1"},
-    {"broken_fraction", "1"}, {"breaking_rate", "s-1"}};
-const char* const kTensors[] = {"stress", "stress_bonds", "stress_contacts"};
-const std::pair<const char*, hid_t> kFailureColumns[] = {
-    {"time", H5T_IEEE_F64LE}, {"i", H5T_STD_I64LE}, {"j", H5T_STD_I64LE}, {"x", H5T_IEEE_F64LE},
-    {"y", H5T_IEEE_F64LE},    {"mode", H5T_STD_I8LE}, {"bond", H5T_STD_I64LE}};
-const char* const kBondTables[] = {"bonds", "bond_type", "bond_thickness", "bond_created",
-                                   "bond_failure_time", "bond_failure_mode"};
 
 /// The paths (from `loc`) of every dataset below it whose name is `leaf` or in `leaves`.
 std::vector<std::string> datasets_named(hid_t loc, const std::set<std::string>& leaves) {
@@ -122,12 +175,6 @@ std::string stack_text() {
       },
       &out);
   return out;
-}
-
-std::string sanitize(const std::string& label) {
-  std::string out;
-  for (char c : label) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.') ? c : '_';
-  return out.empty() ? "group" : out;
 }
 
 }  // namespace
@@ -208,138 +255,135 @@ H5mdWriter::H5mdWriter(const std::string& path, const std::string& case_path, Si
   }
 }
 
+std::vector<H5mdWriter::Active> H5mdWriter::active(const Simulation& sim) const {
+  std::vector<Active> out;
+  for (const auto& d : h5md::kDatasets) {
+    const std::string path = d.path;
+    if (path.rfind("parameters/", 0) == 0) continue;  // copied from the prepared case
+    bool on = false;
+    switch (d.when) {
+      case h5md::When::Always: on = true; break;
+      case h5md::When::Bounded: on = sim.box().bounded; break;
+      case h5md::When::DefaultField:
+      case h5md::When::Field:
+        on = std::find(run_.fields.begin(), run_.fields.end(), d.name) != run_.fields.end();
+        break;
+      case h5md::When::Stress: on = !run_.stress.empty(); break;
+      case h5md::When::Observables: on = true; break;  // floes-sim always writes them
+      case h5md::When::Case: on = false; break;
+      case h5md::When::Group:
+      case h5md::When::GroupObservables:
+        for (size_t q = 0; q < run_.group_labels.size(); ++q)
+          out.push_back({&d, h5md::with_group(path, run_.group_labels[q]),
+                         h5md::with_group(d.name, run_.group_labels[q]), static_cast<int>(q)});
+        continue;
+    }
+    if (on) out.push_back({&d, path, d.name, -1});
+  }
+  return out;
+}
+
+Handle& H5mdWriter::ds(const std::string& path) {
+  for (auto& o : open_)
+    if (o.path == path) return o.h;
+  throw H5Error("H5MD writer: no open dataset " + path);
+}
+
 void H5mdWriter::create(const std::string& file, const std::string& case_path, Simulation& sim) {
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), "file access list");
   check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110), "setting the file format");
   file_ = Handle(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "output file " + file);
-  write_attr_string(file_, "floes_kind", "output");
-  write_attr<std::int64_t>(file_, "floes_format", 1);
   {
     Handle h5md = create_group(file_, "h5md");
-    write_attr<std::int32_t>(h5md, "version", std::vector<std::int32_t>{1, 1});
+    put_attr(h5md, "h5md", "version", std::vector<std::int32_t>{h5md::kVersion[0], h5md::kVersion[1]});
     Handle author = create_group(h5md, "author");
-    const char* user = std::getenv("USER");
-    write_attr_string(author, "name", user ? user : "unknown");
+    put_attr(author, "h5md/author", "name", user_name());
     Handle creator = create_group(h5md, "creator");
-    write_attr_string(creator, "name", "floes-sim");
-    write_attr_string(creator, "version", FLOES_VERSION);
-    write_attr_string(creator, "git_revision", run_.creator_git.empty() ? "unknown" : run_.creator_git);
-    write_attr_string(creator, "build_info", build_info());
+    put_attr(creator, "h5md/creator", "name", std::string("floes-sim"));
+    put_attr(creator, "h5md/creator", "version", std::string(FLOES_VERSION));
+    put_attr(creator, "h5md/creator", "git_revision", run_.creator_git.empty() ? std::string("unknown") : run_.creator_git);
+    put_attr(creator, "h5md/creator", "build_info", build_info());
   }
+  put_attr(file_, "", "floes_kind", std::string("output"));
+  put_attr(file_, "", "floes_format", std::vector<std::int64_t>{h5md::kFormat});
   {
-    // the parameters exactly as the prepared case holds them
+    // the parameters exactly as the prepared case holds them (written there by the Python writer's
+    // write_parameters)
     Handle src(H5Fopen(case_path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "prepared case " + case_path);
     check(H5Ocopy(src, "parameters", file_, "parameters", H5P_DEFAULT, H5P_DEFAULT),
           "copying parameters/ from " + case_path);
   }
   const Grains& g = sim.grains();
+  const Box& b = sim.box();
   const size_t n = g.size();
-  Handle ice = create_group(file_, "particles");
-  ice = create_group(ice, "ice");
-  {
-    std::vector<std::int64_t> id(n);
-    std::vector<std::int32_t> mat(n);
-    std::vector<double> r(n), h(n), m(n);
-    for (size_t k = 0; k < n; ++k) {
-      const Index i = g.index_of[k];
-      id[k] = static_cast<std::int64_t>(k);
-      mat[k] = g.material[i];
-      r[k] = g.r[i];
-      h[k] = g.h[i];
-      m[k] = g.m[i];
-    }
-    write_dataset(ice, "id", id);
-    write_dataset(ice, "radius", r, 0, "m");
-    write_dataset(ice, "thickness", h, 0, "m");
-    write_dataset(ice, "material", mat);
-    write_dataset(ice, "mass", m, 0, "kg");
+  // the fixed grain properties by id
+  std::vector<std::int64_t> id(n);
+  std::vector<std::int32_t> mat(n);
+  std::vector<double> r(n), h(n), m(n);
+  for (size_t k = 0; k < n; ++k) {
+    const Index i = g.index_of[k];
+    id[k] = static_cast<std::int64_t>(k);
+    mat[k] = g.material[i];
+    r[k] = g.r[i];
+    h[k] = g.h[i];
+    m[k] = g.m[i];
   }
-  {
-    Handle box = create_group(ice, "box");
-    write_attr<std::int32_t>(box, "dimension", 2);
-    const Box& b = sim.box();
-    if (!b.bounded) {
-      write_attr_strings(box, "boundary", {"none", "none"});
-    } else {
-      write_attr_strings(box, "boundary", {b.periodic[0] ? "periodic" : "none", b.periodic[1] ? "periodic" : "none"});
-      write_dataset(box, "edges", std::vector<double>{b.length(0), b.length(1)}, 0, "m");
-      write_attr(box, "lower", std::vector<double>{b.lo[0], b.lo[1]});
+  const auto list = active(sim);
+  for (const auto& a : list) {
+    const auto& d = *a.spec;
+    if (d.role == h5md::Role::Fixed) {
+      const std::string name = d.name;
+      if (name == "id") create_fixed(file_, a.path, d, n, id);
+      else if (name == "material") create_fixed(file_, a.path, d, n, mat);
+      else if (name == "radius") create_fixed(file_, a.path, d, n, r);
+      else if (name == "thickness") create_fixed(file_, a.path, d, n, h);
+      else if (name == "mass") create_fixed(file_, a.path, d, n, m);
+      else if (name == "edges") create_fixed(file_, a.path, d, n, std::vector<double>{b.length(0), b.length(1)});
+      else throw H5Error("H5MD writer: no values for " + a.path);
+    } else if (d.role != h5md::Role::Record) {  // the record: make_commit_record
+      const hsize_t k = a.group < 0 ? 0 : run_.group_ids[a.group].size();
+      open_.push_back({a.path, a.spec, create_from_layout(file_, a.path, d, n, k)});
     }
   }
-  Handle pos = create_group(ice, "position");
-  step_ = create_extendible(pos, "step", H5T_STD_I64LE, {}, 1024, false);
-  time_ = create_extendible(pos, "time", H5T_IEEE_F64LE, {}, 1024, false, "s");
-  auto link_step_time = [&](hid_t grp) {
-    check(H5Lcreate_hard(pos, "step", grp, "step", H5P_DEFAULT, H5P_DEFAULT), "linking step");
-    check(H5Lcreate_hard(pos, "time", grp, "time", H5P_DEFAULT, H5P_DEFAULT), "linking time");
-  };
-  for (const auto& name : run_.fields) {
-    const FieldSpec& spec = field_spec(name);
-    std::vector<hsize_t> inner{n};
-    if (spec.comps > 1) inner.push_back(spec.comps);
-    // chunks of one frame, split along the grains when large, as the Python writer does
-    const hsize_t rows = rows_per_chunk(n, spec.comps);
-    if (name == "position") {
-      series_.emplace_back(name, create_extendible(pos, "value", H5T_IEEE_F64LE, inner, 1, true, spec.unit, rows));
-    } else {
-      Handle grp = create_group(ice, name);
-      series_.emplace_back(name, create_extendible(grp, "value", H5T_IEEE_F64LE, inner, 1, true, spec.unit, rows));
-      link_step_time(grp);
+  for (const auto& a : list) {
+    const std::string grp = h5md::parent(a.path);
+    if (h5md::links_clock(*a.spec)) {
+      for (const auto& c : list) {
+        if (c.spec->role != h5md::Role::Clock) continue;
+        const std::string link = grp + "/" + c.name;
+        check(H5Lcreate_hard(file_, c.path.c_str(), file_, link.c_str(), H5P_DEFAULT, H5P_DEFAULT), "linking " + link);
+      }
     }
+    if (a.group >= 0 && a.path.rfind("observables/", 0) == 0) {
+      Handle gr = open_group(file_, grp);
+      const auto& ids = run_.group_ids[a.group];
+      put_attr(gr, h5md::parent(a.spec->path), "ids", std::vector<std::int64_t>(ids.begin(), ids.end()));
+    }
+  }
+  {
+    Handle box = exists(file_, "particles/ice/box") ? open_group(file_, "particles/ice/box")
+                                                    : Handle(H5Gcreate2(file_, "particles/ice/box", intermediate_groups(), H5P_DEFAULT, H5P_DEFAULT), "group box");
+    put_attr(box, "particles/ice/box", "dimension", std::vector<std::int32_t>{2});
+    const bool px = b.bounded && b.periodic[0], py = b.bounded && b.periodic[1];
+    put_attr(box, "particles/ice/box", "boundary", std::vector<std::string>{px ? "periodic" : "none", py ? "periodic" : "none"});
+    if (b.bounded) put_attr(box, "particles/ice/box", "lower", std::vector<double>{b.lo[0], b.lo[1]});
   }
   if (!run_.stress.empty()) {
-    Handle grp = create_group(ice, "stress");
-    stress_ = create_extendible(grp, "value", H5T_IEEE_F64LE, {n, 2, 2}, 1, true, "Pa", rows_per_chunk(n, 4));
-    write_attr_string(grp, "source", run_.stress);
-    link_step_time(grp);
+    Handle grp = open_group(file_, "particles/ice/stress");
+    put_attr(grp, "particles/ice/stress", "source", run_.stress);
   }
-  Handle con = create_group(file_, "connectivity");
-  bonds_ = create_extendible(con, "bonds", H5T_STD_I64LE, {2}, 4096, false);
   {
+    h5md::attribute("connectivity/bonds", "particles_group");  // in the layout
     hobj_ref_t ref;
     check(H5Rcreate(&ref, file_, "/particles/ice", H5R_OBJECT, -1), "referencing /particles/ice");
     Handle s(H5Screate(H5S_SCALAR), "dataspace");
-    Handle a(H5Acreate2(bonds_, "particles_group", H5T_STD_REF_OBJ, s, H5P_DEFAULT, H5P_DEFAULT), "attribute");
+    Handle a(H5Acreate2(ds("connectivity/bonds"), "particles_group", H5T_STD_REF_OBJ, s, H5P_DEFAULT, H5P_DEFAULT), "attribute");
     check(H5Awrite(a, H5T_STD_REF_OBJ, &ref), "writing attribute particles_group");
   }
-  bond_type_ = create_extendible(con, "bond_type", H5T_STD_I32LE, {}, 4096, false);
-  bond_h_ = create_extendible(con, "bond_thickness", H5T_IEEE_F64LE, {}, 4096, false, "m");
-  bond_created_ = create_extendible(con, "bond_created", H5T_IEEE_F64LE, {}, 4096, false, "s");
-  bond_failed_ = create_extendible(con, "bond_failure_time", H5T_IEEE_F64LE, {}, 4096, false, "s");
-  bond_mode_ = create_extendible(con, "bond_failure_mode", H5T_STD_I8LE, {}, 4096, false);
-  {
-    Handle fl = create_group(con, "failures");
-    for (const auto& c : kFailureColumns) {
-      const std::string name = c.first;
-      const std::string unit = name == "time" ? "s" : (name == "x" || name == "y") ? "m" : "";
-      failures_.emplace_back(name, create_extendible(fl, name, c.second, {}, 4096, false, unit));
-    }
-  }
-  {
-    Handle obs = create_group(file_, "observables");
-    for (const auto& sc : kScalars) {
-      const std::string name = sc.first;
-      const bool count = name == "contact_count" || name == "bond_count" || name == "failure_count";
-      Handle grp = create_group(obs, name);
-      obs_.emplace_back(name, create_extendible(grp, "value", count ? H5T_STD_I64LE : H5T_IEEE_F64LE, {}, 64,
-                                                true, sc.second));
-      link_step_time(grp);
-    }
-    for (const char* name : kTensors) {
-      Handle grp = create_group(obs, name);
-      obs_.emplace_back(name, create_extendible(grp, "value", H5T_IEEE_F64LE, {2, 2}, 1, true, "Pa"));
-      link_step_time(grp);
-    }
-    if (!run_.group_labels.empty()) {
-      Handle rf = create_group(obs, "reaction_force");
-      for (size_t q = 0; q < run_.group_labels.size(); ++q) {
-        Handle grp = create_group(rf, sanitize(run_.group_labels[q]));
-        reaction_.push_back(create_extendible(grp, "value", H5T_IEEE_F64LE, {2}, 1, true, "N"));
-        link_step_time(grp);
-        write_attr(grp, "ids", std::vector<std::int64_t>(run_.group_ids[q].begin(), run_.group_ids[q].end()));
-      }
-    }
-  }
+  for (const auto& a : list)
+    if (a.spec->role == h5md::Role::Series) series_.push_back(a);
+  step_ = open_dataset(file_, h5md::clock("step").path);
+  time_ = open_dataset(file_, h5md::clock("time").path);
   sync_bonds(sim);
   make_commit_record();
   commit(0);
@@ -357,8 +401,8 @@ void H5mdWriter::open_append(Simulation& sim) {
   if (ids.size() != sim.grains().size())
     refuse(cat("the file holds ", ids.size(), " grains, the simulation ", sim.grains().size(), "; cannot append"));
   std::set<std::string> have, want(run_.fields.begin(), run_.fields.end());
-  for (const auto& f : kFields)
-    if (exists(file_, std::string("particles/ice/") + f.name + "/value")) have.insert(f.name);
+  for (const auto& d : h5md::kDatasets)
+    if ((d.when == h5md::When::Field || d.when == h5md::When::DefaultField) && exists(file_, d.path)) have.insert(d.name);
   if (have != want || exists(file_, "particles/ice/stress") != !run_.stress.empty() || !exists(file_, "observables")) {
     std::string list;
     for (const auto& h : have) list += (list.empty() ? "" : ", ") + h;
@@ -377,25 +421,17 @@ void H5mdWriter::open_append(Simulation& sim) {
         groups.insert(name);
       }
     }
-    for (const auto& l : run_.group_labels) labels.insert(sanitize(l));
+    for (const auto& l : run_.group_labels) labels.insert(h5md::sanitize(l));
     if (groups != labels) refuse("the file's prescribed groups differ from the simulation's; cannot append");
   }
-  step_ = open_dataset(file_, "particles/ice/position/step");
-  time_ = open_dataset(file_, "particles/ice/position/time");
-  for (const auto& name : run_.fields) series_.emplace_back(name, open_dataset(file_, "particles/ice/" + name + "/value"));
-  if (!run_.stress.empty()) stress_ = open_dataset(file_, "particles/ice/stress/value");
-  for (const auto& sc : kScalars) obs_.emplace_back(sc.first, open_dataset(file_, std::string("observables/") + sc.first + "/value"));
-  for (const char* name : kTensors) obs_.emplace_back(name, open_dataset(file_, std::string("observables/") + name + "/value"));
-  for (const auto& l : run_.group_labels)
-    reaction_.push_back(open_dataset(file_, "observables/reaction_force/" + sanitize(l) + "/value"));
-  bonds_ = open_dataset(file_, "connectivity/bonds");
-  bond_type_ = open_dataset(file_, "connectivity/bond_type");
-  bond_h_ = open_dataset(file_, "connectivity/bond_thickness");
-  bond_created_ = open_dataset(file_, "connectivity/bond_created");
-  bond_failed_ = open_dataset(file_, "connectivity/bond_failure_time");
-  bond_mode_ = open_dataset(file_, "connectivity/bond_failure_mode");
-  for (const auto& c : kFailureColumns)
-    failures_.emplace_back(c.first, open_dataset(file_, std::string("connectivity/failures/") + c.first));
+  step_ = open_dataset(file_, h5md::clock("step").path);
+  time_ = open_dataset(file_, h5md::clock("time").path);
+  for (const auto& a : active(sim)) {
+    const auto role = a.spec->role;
+    if (role == h5md::Role::Series) series_.push_back(a);
+    if (role == h5md::Role::Series || role == h5md::Role::Table || role == h5md::Role::Clock)
+      open_.push_back({a.path, a.spec, open_dataset(file_, a.path)});
+  }
   // the complete frames: the commit record (capped by the shortest series), or for files without
   // one (older floes) the shortest series; a frame a kill cut short goes with the later ones
   std::vector<std::string> values, series;
@@ -406,8 +442,8 @@ void H5mdWriter::open_append(Simulation& sim) {
   }
   hsize_t complete = rows_of(step_);
   for (const auto& p : series) complete = std::min(complete, rows_of(open_dataset(file_, p)));
-  if (exists(file_, "floes/committed")) {
-    const auto c = read_vector<std::int64_t>(file_, "floes/committed");
+  if (exists(file_, h5md::kCommitPath)) {
+    const auto c = read_vector<std::int64_t>(file_, h5md::kCommitPath);
     if (!c.empty()) complete = std::min<hsize_t>(complete, static_cast<hsize_t>(std::max<std::int64_t>(0, c[0])));
   }
   auto steps = read_vector<std::int64_t>(file_, "particles/ice/position/step");
@@ -422,12 +458,12 @@ void H5mdWriter::open_append(Simulation& sim) {
     last_step_ = steps[keep - 1];
     last_time_ = times[keep - 1];
     prev_time_ = last_time_;
-    prev_failures_ = read_vector<std::int64_t>(file_, "observables/failure_count/value").at(keep - 1);
+    prev_failures_ = read_vector<std::int64_t>(file_, h5md::dataset("observables/failure_count/value").path).at(keep - 1);
     have_prev_ = true;
   }
   // the bond and failure tables as the simulation has them now
-  for (Handle* d : {&bonds_, &bond_type_, &bond_h_, &bond_created_, &bond_failed_, &bond_mode_}) set_rows(*d, 0);
-  for (auto& [name, d] : failures_) set_rows(d, 0);
+  for (auto& o : open_)
+    if (o.spec->role == h5md::Role::Table) set_rows(o.h, 0);
   n_bonds_ = n_failures_ = 0;
   sync_bonds(sim);
   make_commit_record();
@@ -435,16 +471,13 @@ void H5mdWriter::open_append(Simulation& sim) {
 }
 
 void H5mdWriter::make_commit_record() {
-  if (exists(file_, "floes/committed")) {
-    commit_ = open_dataset(file_, "floes/committed");
+  const std::string path = h5md::kCommitPath;
+  if (exists(file_, path)) {
+    commit_ = open_dataset(file_, path);
     return;
   }
-  Handle g = exists(file_, "floes") ? open_group(file_, "floes") : create_group(file_, "floes");
-  const hsize_t n = 3;
-  Handle s(H5Screate_simple(1, &n, nullptr), "dataspace");
-  commit_ = Handle(H5Dcreate2(g, "committed", H5T_STD_I64LE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                   "dataset floes/committed");
-  write_attr_strings(commit_, "columns", {"frames", "bond_rows", "failure_rows"});
+  commit_ = create_from_layout(file_, path, h5md::dataset(path), 0);
+  put_attr(commit_, path, "columns", std::vector<std::string>(std::begin(h5md::kCommitColumns), std::end(h5md::kCommitColumns)));
 }
 
 void H5mdWriter::commit(std::int64_t frames) {
@@ -482,12 +515,8 @@ void H5mdWriter::abandon() {
 
 void H5mdWriter::close_datasets() {
   series_.clear();
-  obs_.clear();
-  reaction_.clear();
-  failures_.clear();
-  for (Handle* h : {&stress_, &bonds_, &bond_type_, &bond_h_, &bond_created_, &bond_failed_, &bond_mode_,
-                    &step_, &time_, &commit_})
-    h->reset();
+  open_.clear();
+  for (Handle* h : {&step_, &time_, &commit_}) h->reset();
 }
 
 void H5mdWriter::release() {
@@ -499,54 +528,73 @@ void H5mdWriter::release() {
 }
 
 void H5mdWriter::sync_bonds(Simulation& sim) {
+  // the layout's bond table (connectivity/ tables) and failure records (connectivity/failures/),
+  // each column from the simulation's by the layout's name
   const Bonds& B = sim.bonds();
   const size_t nb = B.size();
-  if (nb > n_bonds_) {
-    const hsize_t row = n_bonds_, rows = nb - n_bonds_;
-    std::vector<std::int64_t> ij;
-    std::vector<std::int32_t> type;
-    std::vector<std::int8_t> mode;
-    for (size_t p = n_bonds_; p < nb; ++p) {
-      ij.push_back(B.i[p]);
-      ij.push_back(B.j[p]);
-      type.push_back(B.type[p]);
-      mode.push_back(B.mode[p]);
-    }
-    write_rows(bonds_, row, rows, ij.data());
-    write_rows(bond_type_, row, rows, type.data());
-    write_rows(bond_h_, row, rows, B.h.data() + n_bonds_);
-    write_rows(bond_created_, row, rows, B.created.data() + n_bonds_);
-    write_rows(bond_failed_, row, rows, B.failed.data() + n_bonds_);
-    write_rows(bond_mode_, row, rows, mode.data());
-    n_bonds_ = nb;
-  }
   const auto& F = sim.failures();
+  std::string time_path, mode_path;  // the bond table's failure_time and failure_mode columns
+  for (auto& o : open_) {
+    const std::string& path = o.path;
+    const auto& spec = *o.spec;
+    Handle& d = o.h;
+    if (spec.role != h5md::Role::Table) continue;
+    const std::string name = spec.name;
+    const bool failures = path.rfind("connectivity/failures/", 0) == 0;
+    if (!failures) {
+      if (name == "failure_time") time_path = path;
+      if (name == "failure_mode") mode_path = path;
+    }
+    if (!failures && nb > n_bonds_) {
+      const hsize_t row = n_bonds_, rows = nb - n_bonds_;
+      if (name == "bonds") {
+        std::vector<std::int64_t> ij;
+        for (size_t p = n_bonds_; p < nb; ++p) {
+          ij.push_back(B.i[p]);
+          ij.push_back(B.j[p]);
+        }
+        write_rows(d, row, rows, ij.data());
+      } else if (name == "type") {
+        write_rows(d, row, rows, B.type.data() + n_bonds_);
+      } else if (name == "thickness") {
+        write_rows(d, row, rows, B.h.data() + n_bonds_);
+      } else if (name == "created") {
+        write_rows(d, row, rows, B.created.data() + n_bonds_);
+      } else if (name == "failure_time") {
+        write_rows(d, row, rows, B.failed.data() + n_bonds_);
+      } else if (name == "failure_mode") {
+        write_rows(d, row, rows, B.mode.data() + n_bonds_);
+      } else {
+        throw H5Error("H5MD writer: no bond column for " + path);
+      }
+    } else if (failures && F.size() > n_failures_) {
+      const hsize_t row = n_failures_, rows = F.size() - n_failures_;
+      if (name == "time" || name == "x" || name == "y") {
+        std::vector<double> v;
+        for (size_t k = n_failures_; k < F.size(); ++k)
+          v.push_back(name == "time" ? F[k].time : name == "x" ? F[k].x : F[k].y);
+        write_rows(d, row, rows, v.data());
+      } else if (name == "i" || name == "j" || name == "bond") {
+        std::vector<std::int64_t> v;
+        for (size_t k = n_failures_; k < F.size(); ++k)
+          v.push_back(name == "i" ? F[k].i : name == "j" ? F[k].j : F[k].bond);
+        write_rows(d, row, rows, v.data());
+      } else if (name == "mode") {
+        std::vector<std::int8_t> v;
+        for (size_t k = n_failures_; k < F.size(); ++k) v.push_back(static_cast<std::int8_t>(F[k].mode));
+        write_rows(d, row, rows, v.data());
+      } else {
+        throw H5Error("H5MD writer: no failure column for " + path);
+      }
+    }
+  }
+  n_bonds_ = std::max(n_bonds_, nb);
   if (F.size() > n_failures_) {
-    const hsize_t row = n_failures_, rows = F.size() - n_failures_;
-    std::vector<double> t, x, y;
-    std::vector<std::int64_t> i, j, b;
-    std::vector<std::int8_t> m;
+    // a bond's failure_time and failure_mode are its first failure record's
     std::map<hsize_t, std::pair<double, std::int8_t>> fixes;  // bond row -> failure record
-    for (size_t k = n_failures_; k < F.size(); ++k) {
-      t.push_back(F[k].time);
-      i.push_back(F[k].i);
-      j.push_back(F[k].j);
-      x.push_back(F[k].x);
-      y.push_back(F[k].y);
-      m.push_back(static_cast<std::int8_t>(F[k].mode));
-      b.push_back(F[k].bond);
+    for (size_t k = n_failures_; k < F.size(); ++k)
       if (F[k].bond >= 0 && static_cast<size_t>(F[k].bond) < n_bonds_ && !fixes.count(F[k].bond))
         fixes[F[k].bond] = {F[k].time, static_cast<std::int8_t>(F[k].mode)};
-    }
-    for (auto& [name, d] : failures_) {
-      if (name == "time") write_rows(d, row, rows, t.data());
-      else if (name == "i") write_rows(d, row, rows, i.data());
-      else if (name == "j") write_rows(d, row, rows, j.data());
-      else if (name == "x") write_rows(d, row, rows, x.data());
-      else if (name == "y") write_rows(d, row, rows, y.data());
-      else if (name == "mode") write_rows(d, row, rows, m.data());
-      else write_rows(d, row, rows, b.data());
-    }
     std::vector<hsize_t> at;
     std::vector<double> ft;
     std::vector<std::int8_t> fm;
@@ -555,8 +603,8 @@ void H5mdWriter::sync_bonds(Simulation& sim) {
       ft.push_back(v.first);
       fm.push_back(v.second);
     }
-    write_points(bond_failed_, at, ft);
-    write_points(bond_mode_, at, fm);
+    write_points(ds(time_path), at, ft);
+    write_points(ds(mode_path), at, fm);
     n_failures_ = F.size();
   }
 }
@@ -569,47 +617,56 @@ void H5mdWriter::write(Simulation& sim) {
   const double t = sim.time();
   try {
     const Grains& g = sim.grains();
-    for (auto& [name, d] : series_) {
-      const auto v = field_by_id(g, name);
-      write_rows(d, k, 1, v.data());
-    }
+    const size_t n = g.size();
     const auto sb = stress_by_id(g, sim.grain_stress(StressSource::Bonds));
     const auto sc = stress_by_id(g, sim.grain_stress(StressSource::Contacts));
-    if (!run_.stress.empty()) {
-      std::vector<double> s;
-      if (run_.stress == "bonds") s = sb;
-      else if (run_.stress == "contacts") s = sc;
-      else s = stress_by_id(g, sim.grain_stress(StressSource::All));
-      write_rows(stress_, k, 1, s.data());
+    // the frame's per-grain series, then the tables, then the observables (the Python writer's order)
+    for (const auto& a : series_) {
+      if (a.path.rfind("particles/", 0) != 0) continue;
+      std::vector<double> v;
+      if (a.name == "stress")
+        v = run_.stress == "bonds" ? sb : run_.stress == "contacts" ? sc : stress_by_id(g, sim.grain_stress(StressSource::All));
+      else
+        v = field_by_id(g, a.name);
+      write_rows(ds(a.path), k, 1, v.data());
     }
     sync_bonds(sim);
     const auto ke = sim.kinetic_energy();
     const std::int64_t nf = static_cast<std::int64_t>(n_failures_);
     const std::int64_t intact = sim.bond_count();
     const double rate = (!have_prev_ || t <= prev_time_) ? 0.0 : (nf - prev_failures_) / (t - prev_time_);
-    const auto avg_b = volume_average(g, sb), avg_c = volume_average(g, sc);
-    std::vector<double> avg(4);
-    for (int c = 0; c < 4; ++c) avg[c] = avg_b[c] + avg_c[c];
-    for (auto& [name, d] : obs_) {
-      if (name == "kinetic_energy_translational") write_rows(d, k, 1, &ke.translational);
-      else if (name == "kinetic_energy_rotational") write_rows(d, k, 1, &ke.rotational);
-      else if (name == "contact_count") {
-        const std::int64_t v = sim.contact_count();
-        write_rows(d, k, 1, &v);
-      } else if (name == "bond_count") write_rows(d, k, 1, &intact);
-      else if (name == "failure_count") write_rows(d, k, 1, &nf);
-      else if (name == "broken_fraction") {
-        const double v = n_bonds_ ? static_cast<double>(n_bonds_ - intact) / n_bonds_ : 0.0;
-        write_rows(d, k, 1, &v);
-      } else if (name == "breaking_rate") write_rows(d, k, 1, &rate);
-      else if (name == "stress") write_rows(d, k, 1, avg.data());
-      else if (name == "stress_bonds") write_rows(d, k, 1, avg_b.data());
-      else if (name == "stress_contacts") write_rows(d, k, 1, avg_c.data());
+    std::vector<double> r(n), h(n);
+    for (size_t q = 0; q < n; ++q) {
+      r[q] = g.r[g.index_of[q]];
+      h[q] = g.h[g.index_of[q]];
     }
-    for (size_t q = 0; q < reaction_.size(); ++q) {
-      const Vec2 f = sim.group_force(run_.group_ids[q]);
-      const double v[2] = {f.x(), f.y()};
-      write_rows(reaction_[q], k, 1, v);
+    const auto avg_b = h5md::volume_average(r.data(), h.data(), sb.data(), n);
+    const auto avg_c = h5md::volume_average(r.data(), h.data(), sc.data(), n);
+    std::array<double, 4> avg;
+    for (int c = 0; c < 4; ++c) avg[c] = avg_b[c] + avg_c[c];
+    const std::map<std::string, std::vector<double>> f64 = {
+        {"kinetic_energy_translational", {ke.translational}},
+        {"kinetic_energy_rotational", {ke.rotational}},
+        {"broken_fraction", {n_bonds_ ? static_cast<double>(n_bonds_ - intact) / n_bonds_ : 0.0}},
+        {"breaking_rate", {rate}},
+        {"stress", {avg.begin(), avg.end()}},
+        {"stress_bonds", {avg_b.begin(), avg_b.end()}},
+        {"stress_contacts", {avg_c.begin(), avg_c.end()}}};
+    const std::map<std::string, std::int64_t> i64 = {
+        {"contact_count", sim.contact_count()}, {"bond_count", intact}, {"failure_count", nf}};
+    for (const auto& a : series_) {
+      if (a.path.rfind("particles/", 0) == 0) continue;
+      if (a.group >= 0) {
+        const Vec2 f = sim.group_force(run_.group_ids[a.group]);
+        const double v[2] = {f.x(), f.y()};
+        write_rows(ds(a.path), k, 1, v);
+      } else if (f64.count(a.name)) {
+        write_rows(ds(a.path), k, 1, f64.at(a.name).data());
+      } else if (i64.count(a.name)) {
+        write_rows(ds(a.path), k, 1, &i64.at(a.name));
+      } else {
+        throw H5Error("H5MD writer: no value for " + a.path);
+      }
     }
     prev_time_ = t;
     prev_failures_ = nf;

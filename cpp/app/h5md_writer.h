@@ -10,6 +10,8 @@
 #include "case_file.h"
 #include "hdf5_util.h"
 
+#include "floes/io/H5mdLayout.h"
+
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -58,11 +60,20 @@ class H5mdWriter {
   const std::string& path() const { return path_; }
 
  private:
+  /// One dataset of the layout (floes/io/H5mdLayout.h) that this output holds: its entry, its
+  /// path and name with "<group>" resolved, the index of its prescribed group (-1 none).
+  struct Active {
+    const h5md::Dataset* spec;
+    std::string path, name;
+    int group = -1;
+  };
+  std::vector<Active> active(const Simulation& sim) const;
   void create(const std::string& file, const std::string& case_path, Simulation& sim);
   void open_append(Simulation& sim);
   void make_commit_record();
   void commit(std::int64_t frames);
   void sync_bonds(Simulation& sim);
+  Handle& ds(const std::string& path);  // an open dataset of the layout, by path
   [[noreturn]] void fail(const std::string& reason, const std::string& what);
   void abandon();
   void close_datasets();  // the dataset handles, before the file
@@ -71,12 +82,13 @@ class H5mdWriter {
   std::string path_;
   Handle file_;
   Handle step_, time_, commit_;
-  std::vector<std::pair<std::string, Handle>> series_;  // field name -> value dataset
-  Handle stress_;
-  std::vector<std::pair<std::string, Handle>> obs_;     // observable name -> value dataset
-  std::vector<Handle> reaction_;
-  Handle bonds_, bond_type_, bond_h_, bond_created_, bond_failed_, bond_mode_;
-  std::vector<std::pair<std::string, Handle>> failures_;
+  std::vector<Active> series_;                            // the series this output writes, in order
+  struct Open {
+    std::string path;  // "<group>" resolved
+    const h5md::Dataset* spec;
+    Handle h;
+  };
+  std::vector<Open> open_;  // the open datasets of the layout
   RunSettings run_;
   std::int64_t period_ = 1;
   std::int64_t frames_ = 0;

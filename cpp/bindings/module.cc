@@ -92,5 +92,6 @@ PYBIND11_MODULE(_core, m) {
   floes::bindings::export_bonds(m);
   floes::bindings::export_state(m);
   floes::bindings::export_forcing(m);
+  floes::bindings::export_layout(m);
   floes::bindings::export_profile(m);
 }

@@ -35,50 +35,105 @@ from typing import Iterable, Optional
 import h5py
 import numpy as np
 
+from .. import _core
 from .._record import recipe_summary
 from .._validate import number
 from ..errors import ParameterError
 from ..table import Table
 
-H5MD_VERSION = (1, 1)
+# The layout of outputs, one description for this writer and floes-sim's (cpp/floes/io/H5mdLayout.h,
+# docs/output.md "Layout"): every dataset with its role, dtype, shape per frame, unit and when it
+# is written; every attribute with its dtype. The writer creates what it lists, nothing else.
+LAYOUT = _core.h5md_layout()
+DATASETS = {d["path"]: d for d in LAYOUT["datasets"]}
+ATTRIBUTES = {(a["path"], a["name"]): a for a in LAYOUT["attributes"]}
+H5MD_VERSION = tuple(LAYOUT["version"])
 LIBVER = ("v110", "v110")  # SWMR needs >= v110; readable by HDF5 1.10 tools and floes-sim
-FORMAT_VERSION = 1
+FORMAT_VERSION = LAYOUT["format"]
 
+
+def _section(prefix: str, role: str) -> list:
+    """The layout's datasets of one role whose path starts with `prefix`, in layout order."""
+    return [d for d in LAYOUT["datasets"] if d["path"].startswith(prefix) and d["role"] == role]
+
+
+_FIELD_SPECS = [
+    d for d in _section("particles/ice/", "series") if d["when"] in ("field", "default_field")
+]
 FIELDS = {  # name: (components, unit)
-    "position": (2, "m"),
-    "velocity": (2, "m s-1"),
-    "omega": (3, "rad s-1"),
-    "tilt": (2, "rad"),
-    "angle": (1, "rad"),
-    "force": (2, "N"),
-    "moment": (3, "N m"),
+    d["name"]: (int(np.prod(d["shape"][1:], dtype=np.int64)), d["unit"]) for d in _FIELD_SPECS
 }
-DEFAULT_FIELDS = ("position", "velocity", "omega", "tilt")
+DEFAULT_FIELDS = tuple(d["name"] for d in _FIELD_SPECS if d["when"] == "default_field")
 STRESS_SOURCES = ("all", "bonds", "contacts")
+_OBSERVABLE_SPECS = [d for d in _section("observables/", "series") if d["when"] == "observables"]
 SCALAR_OBSERVABLES = {  # name: (unit, dtype)
-    "kinetic_energy_translational": ("J", "f8"),
-    "kinetic_energy_rotational": ("J", "f8"),
-    "contact_count": ("1", "i8"),
-    "bond_count": ("1", "i8"),
-    "failure_count": ("1", "i8"),
-    "broken_fraction": ("1", "f8"),
-    "breaking_rate": ("s-1", "f8"),
+    d["name"]: (d["unit"], d["dtype"]) for d in _OBSERVABLE_SPECS if not d["shape"]
 }
-TENSOR_OBSERVABLES = ("stress", "stress_bonds", "stress_contacts")
-FAILURE_COLUMNS = {
-    "time": ("f8", "s"),
-    "i": ("i8", ""),
-    "j": ("i8", ""),
-    "x": ("f8", "m"),
-    "y": ("f8", "m"),
-    "mode": ("i1", ""),
-    "bond": ("i8", ""),
-}
-_CHUNK_BYTES = 1 << 20
+TENSOR_OBSERVABLES = tuple(d["name"] for d in _OBSERVABLE_SPECS if d["shape"] == (2, 2))
+_BOND_SPECS = [d for d in _section("connectivity/", "table") if "/failures/" not in d["path"]]
+_BOND_COLUMN = {d["name"]: d["path"] for d in _BOND_SPECS}  # sim.bonds' column -> its path
+_FAILURE_SPECS = _section("connectivity/failures/", "table")
+FAILURE_COLUMNS = {d["name"]: (d["dtype"], d["unit"]) for d in _FAILURE_SPECS}
 # The commit record: (complete frames, bond rows, failure rows), rewritten after each frame is
 # flushed whole. Readers trust it over the lengths of the series (docs/output.md, "Kill safety").
-COMMIT_PATH = "floes/committed"
-COMMIT_COLUMNS = ("frames", "bond_rows", "failure_rows")
+COMMIT_PATH = LAYOUT["commit_path"]
+COMMIT_COLUMNS = tuple(LAYOUT["commit_columns"])
+_NUMPY_DTYPES = {"f8": "<f8", "i8": "<i8", "i4": "<i4", "i1": "|i1"}
+
+
+def _dtype(code: str):
+    if code == "str":
+        return h5py.string_dtype()
+    if code == "ref":
+        return h5py.ref_dtype
+    return np.dtype(_NUMPY_DTYPES[code])
+
+
+def put_attr(obj, path: str, name: str, value) -> None:
+    """Writes attribute `name` of the object at layout path `path` ("" the root, "<group>" for a
+    group's) with the layout's dtype and size."""
+    spec = ATTRIBUTES[(path, name)]
+    dt = _dtype(spec["dtype"])
+    if spec["dtype"] == "ref":
+        obj.attrs.create(name, value, dtype=dt)
+        return
+    if spec["size"] == 0:
+        data = value if spec["dtype"] == "str" else np.asarray(value, dtype=dt)
+        obj.attrs.create(name, data, dtype=dt)
+        return
+    data = np.asarray(value, dtype=dt if spec["dtype"] != "str" else object)
+    if data.ndim != 1 or (spec["size"] != "K" and len(data) != spec["size"]):
+        raise ValueError(f"H5MD layout: attribute {name} of {path or '/'} must have {spec['size']} values")
+    obj.attrs.create(name, data, dtype=dt)
+
+
+def create_dataset(f: h5py.File, path: str, spec: dict, n: int = 0, k: int = 0, data=None,
+                   compression: bool = True) -> h5py.Dataset:
+    """Creates the layout's dataset `spec` at `path` (its "<group>" resolved) with n grains (k of
+    its group): its dtype, shape, chunks, compression and unit; a fixed one holds `data`."""
+    shape, _, chunks = _core.h5md_shape(spec["path"], n, k)
+    dt = _dtype(spec["dtype"])
+    if spec["extendible"]:
+        comp = (
+            dict(compression="gzip", compression_opts=LAYOUT["gzip_level"], shuffle=True)
+            if compression and spec["compressed"]
+            else {}
+        )
+        d = f.create_dataset(
+            path, shape=shape, maxshape=(None,) + tuple(shape[1:]), dtype=dt, chunks=chunks, **comp
+        )
+    elif data is None:
+        d = f.create_dataset(path, shape=shape, dtype=dt)
+    else:
+        data = data if spec["dtype"] == "str" else np.asarray(data, dtype=dt)
+        if spec["dtype"] != "str" and data.shape != tuple(shape):
+            raise ValueError(f"H5MD layout: {path} must have shape {tuple(shape)}, not {data.shape}")
+        d = f.create_dataset(path, data=data, dtype=dt)
+    if spec["unit"]:
+        d.attrs["unit"] = spec["unit"]
+    return d
+
+
 _OPEN_WRITERS: "weakref.WeakSet" = weakref.WeakSet()  # the writers of this process
 
 
@@ -127,19 +182,24 @@ def provenance() -> dict:
     }
 
 
+def author() -> str:
+    """The user's name for h5md/author (as floes-sim finds it: LOGNAME, USER, LNAME, USERNAME,
+    then the password database)."""
+    try:
+        return getpass.getuser()
+    except Exception:  # no user name in some containers
+        return "unknown"
+
+
 def write_h5md_header(f: h5py.File) -> None:
     """The h5md/ group: version, author and creator (with floes' provenance)."""
     g = f.require_group("h5md")
-    g.attrs["version"] = np.array(H5MD_VERSION, dtype=np.int32)
+    put_attr(g, "h5md", "version", H5MD_VERSION)
     a = g.require_group("author")
-    try:
-        user = getpass.getuser()
-    except Exception:  # no user name in some containers
-        user = "unknown"
-    a.attrs["name"] = user
+    put_attr(a, "h5md/author", "name", author())
     c = g.require_group("creator")
     for k, v in provenance().items():
-        c.attrs[k] = v
+        put_attr(c, "h5md/creator", k, v)
 
 
 # ----------------------------------------------------------------------------- opening files
@@ -480,7 +540,12 @@ def group_list(sim) -> list:
 
 
 def _sanitize(label: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_." else "_" for c in label) or "group"
+    """A prescribed group's label as an HDF5 name (the layout's rule, as floes-sim's)."""
+    return _core.h5md_sanitize(label)
+
+
+def _group_path(path: str, label: str) -> str:
+    return path.replace("<group>", _sanitize(label))
 
 
 def _attr_value(v):
@@ -525,18 +590,28 @@ def write_parameters(f: h5py.File, sim, groups: list) -> h5py.Group:
     types, the prescribed groups, and for a case its TOML text (dataset case_toml) and its keys
     as groups and attributes (parameters/case/...)."""
     p = f.create_group("parameters")
-    p.attrs["dt"] = float(sim.dt)
-    p.attrs["seed"] = int(sim.seed)
-    p.create_dataset("recipe", data=json.dumps(recipe_summary(sim.recipe)), dtype=h5py.string_dtype())
+    put_attr(p, "parameters", "dt", float(sim.dt))
+    put_attr(p, "parameters", "seed", int(sim.seed))
+    data = {"recipe": json.dumps(recipe_summary(sim.recipe))}
     case = sim.case
     if case is not None:
-        p.create_dataset("case_toml", data=case.to_toml(), dtype=h5py.string_dtype())
+        data["case_toml"] = case.to_toml()
+    for spec in _section("parameters/", "fixed"):
+        if spec["when"] == "group":
+            for label, ids in groups:
+                create_dataset(f, _group_path(spec["path"], label), spec, k=len(ids), data=ids)
+        elif spec["name"] in data:
+            create_dataset(f, spec["path"], spec, data=data[spec["name"]])
+    if case is not None:
         write_structured(p.create_group("case"), case.full_dict())
-    p.attrs["materials"] = json.dumps([m.__dict__ for m in sim.materials])
-    p.attrs["bond_types"] = json.dumps([bt.__dict__ for bt in getattr(sim, "bond_types", [])])
-    g = p.create_group("groups")
-    for label, ids in groups:
-        g.create_dataset(_sanitize(label), data=ids)
+    put_attr(p, "parameters", "materials", json.dumps([m.__dict__ for m in sim.materials]))
+    put_attr(
+        p,
+        "parameters",
+        "bond_types",
+        json.dumps([bt.__dict__ for bt in getattr(sim, "bond_types", [])]),
+    )
+    p.require_group("groups")
     return p
 
 
@@ -659,39 +734,35 @@ class H5mdWriter:
             "compression": self.compression,
         }
 
-    # ---- file structure
-    def _value_dataset(self, g: h5py.Group, name: str, shape: tuple, dtype, unit: str):
-        per = int(np.prod(shape[1:])) if len(shape) > 1 else 1
-        rows = max(1, min(shape[0], _CHUNK_BYTES // (8 * per))) if shape else 1
-        chunks = (1, rows) + tuple(shape[1:]) if shape else (64,)
-        comp = (
-            dict(compression="gzip", compression_opts=1, shuffle=True) if self.compression else {}
-        )
-        d = g.create_dataset(
-            name,
-            shape=(0,) + tuple(shape),
-            maxshape=(None,) + tuple(shape),
-            dtype=dtype,
-            chunks=chunks,
-            **comp,
-        )
-        if unit:
-            d.attrs["unit"] = unit
-        return d
-
-    def _series(self, parent: h5py.Group, name: str, shape: tuple, dtype, unit: str) -> None:
-        g = parent.create_group(name)
-        self._value_dataset(g, "value", shape, dtype, unit)
-        g["step"] = self._step_ds
-        g["time"] = self._time_ds
-
-    def _table(self, g: h5py.Group, name: str, dtype, unit: str = "", cols: tuple = ()):
-        d = g.create_dataset(
-            name, shape=(0,) + cols, maxshape=(None,) + cols, dtype=dtype, chunks=(4096,) + cols
-        )
-        if unit:
-            d.attrs["unit"] = unit
-        return d
+    # ---- file structure (the layout's datasets: LAYOUT, cpp/floes/io/H5mdLayout.h)
+    def _active(self, sim) -> list:
+        """The layout's datasets this output holds, in layout order: (spec, path, name, ids),
+        "<group>" resolved (ids: the group's, else None); parameters/ is write_parameters'."""
+        ok = {
+            "always": True,
+            "bounded": sim.box is not None,
+            "stress": self.stress is not None,
+            "observables": self.observables,
+            "case": sim.case is not None,
+        }
+        out = []
+        for spec in LAYOUT["datasets"]:
+            when = spec["when"]
+            if spec["path"].startswith("parameters/"):
+                continue
+            if when in ("group", "group_observables"):
+                if when == "group" or self.observables:
+                    for label, ids in self._groups:
+                        out.append(
+                            (spec, _group_path(spec["path"], label),
+                             _group_path(spec["name"], label), ids)
+                        )
+            elif when in ("field", "default_field"):
+                if spec["name"] in self.fields:
+                    out.append((spec, spec["path"], spec["name"], None))
+            elif ok[when]:
+                out.append((spec, spec["path"], spec["name"], None))
+        return out
 
     def _open(self, sim) -> None:
         if self.schedule.dt is None:
@@ -704,6 +775,7 @@ class H5mdWriter:
             )
         self._n0 = n
         self._groups = group_list(sim)
+        self._frame_specs = [e for e in self._active(sim) if e[0]["role"] == "series"]
         for w in list(_OPEN_WRITERS):
             if w is not self and w.f is not None and w.path.resolve() == self.path.resolve():
                 raise ParameterError(
@@ -735,73 +807,40 @@ class H5mdWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         f = self.f = h5py.File(tmp, "w", libver=LIBVER)
         write_h5md_header(f)
-        f.attrs["floes_kind"] = "output"
-        f.attrs["floes_format"] = FORMAT_VERSION
+        put_attr(f, "", "floes_kind", "output")
+        put_attr(f, "", "floes_format", FORMAT_VERSION)
         write_parameters(f, sim, self._groups)
         g = sim.grains
-        ice = f.create_group("particles/ice")
-        for name, dtype, unit in (
-            ("id", np.int64, ""),
-            ("radius", np.float64, "m"),
-            ("thickness", np.float64, "m"),
-            ("material", np.int32, ""),
-            ("mass", np.float64, "kg"),
-        ):
-            d = ice.create_dataset(name, data=np.asarray(g[name], dtype=dtype))
-            if unit:
-                d.attrs["unit"] = unit
-        box = ice.create_group("box")
-        box.attrs["dimension"] = np.int32(2)
         b = sim.box
-        if b is None:
-            box.attrs["boundary"] = np.array(["none", "none"], dtype=h5py.string_dtype())
-        else:
-            box.attrs["boundary"] = np.array(
-                ["periodic" if p else "none" for p in b.periodic], dtype=h5py.string_dtype()
-            )
-            e = box.create_dataset("edges", data=np.asarray(b.length, dtype=np.float64))
-            e.attrs["unit"] = "m"
-            box.attrs["lower"] = np.asarray(b.lo, dtype=np.float64)
         n = self._n0
-        pos = ice.create_group("position")
-        self._step_ds = pos.create_dataset(
-            "step", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(1024,)
-        )
-        self._time_ds = pos.create_dataset(
-            "time", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(1024,)
-        )
-        self._time_ds.attrs["unit"] = "s"
-        if "position" in self.fields:
-            self._value_dataset(pos, "value", (n, 2), np.float64, "m")
-        for name in self.fields:
-            if name != "position":
-                comps, unit = FIELDS[name]
-                self._series(ice, name, (n,) if comps == 1 else (n, comps), np.float64, unit)
+        active = self._active(sim)
+        for spec, path, _, ids in active:
+            if spec["role"] == "fixed":  # grain properties by id, the box's edges
+                data = b.length if spec["name"] == "edges" else g[spec["name"]]
+                create_dataset(f, path, spec, n, data=data)
+            elif spec["role"] != "record":  # the record: _make_commit_record
+                k = 0 if ids is None else len(ids)
+                create_dataset(f, path, spec, n, k, compression=self.compression is not None)
+        clock = {d["name"]: f[d["path"]] for d in _section("particles/", "clock")}
+        self._step_ds, self._time_ds = clock["step"], clock["time"]
+        for spec, path, _, ids in active:
+            if spec["links_clock"]:
+                grp = f[path.rsplit("/", 1)[0]]
+                for name, ds in clock.items():
+                    grp[name] = ds
+            if ids is not None and spec["path"].startswith("observables/"):
+                put_attr(f[path.rsplit("/", 1)[0]], spec["path"].rsplit("/", 1)[0], "ids", ids)
+        box = f.require_group("particles/ice/box")
+        put_attr(box, "particles/ice/box", "dimension", 2)
+        periodic = [False, False] if b is None else list(b.periodic)
+        put_attr(box, "particles/ice/box", "boundary", ["periodic" if p else "none" for p in periodic])
+        if b is not None:
+            put_attr(box, "particles/ice/box", "lower", b.lo)
         if self.stress is not None:
-            self._series(ice, "stress", (n, 2, 2), np.float64, "Pa")
-            ice["stress"].attrs["source"] = self.stress
-        con = f.create_group("connectivity")
-        bonds = self._table(con, "bonds", np.int64, cols=(2,))
-        bonds.attrs["particles_group"] = ice.ref
-        self._table(con, "bond_type", np.int32)
-        self._table(con, "bond_thickness", np.float64, "m")
-        self._table(con, "bond_created", np.float64, "s")
-        self._table(con, "bond_failure_time", np.float64, "s")
-        self._table(con, "bond_failure_mode", np.int8)
-        fail = con.create_group("failures")
-        for name, (dtype, unit) in FAILURE_COLUMNS.items():
-            self._table(fail, name, dtype, unit)
-        if self.observables:
-            obs = f.create_group("observables")
-            for name, (unit, dtype) in SCALAR_OBSERVABLES.items():
-                self._series(obs, name, (), dtype, unit)
-            for name in TENSOR_OBSERVABLES:
-                self._series(obs, name, (2, 2), np.float64, "Pa")
-            if self._groups:
-                rf = obs.create_group("reaction_force")
-                for label, ids in self._groups:
-                    self._series(rf, _sanitize(label), (2,), np.float64, "N")
-                    rf[_sanitize(label)].attrs["ids"] = ids
+            put_attr(f["particles/ice/stress"], "particles/ice/stress", "source", self.stress)
+        put_attr(
+            f["connectivity/bonds"], "connectivity/bonds", "particles_group", f["particles/ice"].ref
+        )
         self._n_bonds = 0
         self._n_failures = 0
         self._prev = None
@@ -813,8 +852,8 @@ class H5mdWriter:
         if COMMIT_PATH in self.f:
             self._commit_ds = self.f[COMMIT_PATH]
         else:
-            self._commit_ds = self.f.create_dataset(COMMIT_PATH, shape=(3,), dtype=np.int64)
-            self._commit_ds.attrs["columns"] = np.array(COMMIT_COLUMNS, dtype=h5py.string_dtype())
+            self._commit_ds = create_dataset(self.f, COMMIT_PATH, DATASETS[COMMIT_PATH])
+            put_attr(self._commit_ds, COMMIT_PATH, "columns", COMMIT_COLUMNS)
         self._commit(frames)
 
     def _commit(self, frames: int) -> None:
@@ -864,21 +903,11 @@ class H5mdWriter:
         self._last_step = int(steps[keep - 1]) if keep else None
         self._on_disk = (keep, self._last_step, float(self._time_ds[keep - 1]) if keep else None)
         if "observables" in f and keep:
-            obs = f["observables"]
-            self._prev = (float(self._time_ds[keep - 1]), int(obs["failure_count/value"][keep - 1]))
+            count = DATASETS["observables/failure_count/value"]["path"]
+            self._prev = (float(self._time_ds[keep - 1]), int(f[count][keep - 1]))
         # the bond tables as the simulation has them now
-        con = f["connectivity"]
-        for name in (
-            "bonds",
-            "bond_type",
-            "bond_thickness",
-            "bond_created",
-            "bond_failure_time",
-            "bond_failure_mode",
-        ):
-            con[name].resize(0, axis=0)
-        for name in FAILURE_COLUMNS:
-            con["failures"][name].resize(0, axis=0)
+        for spec in _BOND_SPECS + _FAILURE_SPECS:
+            f[spec["path"]].resize(0, axis=0)
         self._n_bonds = 0
         self._n_failures = 0
         self._rows = [0, 0]
@@ -920,7 +949,7 @@ class H5mdWriter:
         ds[k] = value
 
     def _gather_bonds(self, sim, force: bool = False) -> dict:
-        """The bond rows and failure rows that are new since the last frame."""
+        """The bond rows and failure rows that are new since the last frame, by layout path."""
         job: dict = {}
         fl = sim.failures
         # every bond ever made is intact or has failed once: the bond table (all its columns, a
@@ -930,82 +959,68 @@ class H5mdWriter:
             nb = len(b)
             if nb > self._n_bonds:
                 s = slice(self._n_bonds, nb)
-                job["bonds"] = (
-                    self._n_bonds,
-                    nb,
-                    {
-                        "bonds": np.column_stack([b["i"][s], b["j"][s]]).astype(np.int64),
-                        "bond_type": b["type"][s],
-                        "bond_thickness": b["thickness"][s],
-                        "bond_created": b["created"][s],
-                        "bond_failure_time": b["failure_time"][s],
-                        "bond_failure_mode": b["failure_mode"][s],
-                    },
-                )
+                cols = {}
+                for spec in _BOND_SPECS:  # the layout's bond table: sim.bonds' columns by name
+                    if spec["name"] == "bonds":  # (B, 2): the columns i, j
+                        cols[spec["path"]] = np.column_stack([b["i"][s], b["j"][s]])
+                    else:
+                        cols[spec["path"]] = b[spec["name"]][s]
+                job["bonds"] = (self._n_bonds, nb, cols)
                 self._n_bonds = nb
         nf = len(fl)
         if nf > self._n_failures:
             s = slice(self._n_failures, nf)
-            rows = {name: np.asarray(fl[name][s]) for name in FAILURE_COLUMNS}
-            bonds = rows["bond"].astype(np.int64)
+            rows = {spec["path"]: np.asarray(fl[spec["name"]][s]) for spec in _FAILURE_SPECS}
+            bonds = np.asarray(fl["bond"][s]).astype(np.int64)
             order = np.argsort(bonds, kind="stable")
             idx = bonds[order]
             ok = idx < self._n_bonds
             uniq, first = np.unique(idx[ok], return_index=True)  # h5py needs increasing indices
-            job["failures"] = (
-                self._n_failures,
-                nf,
-                rows,
-                uniq,
-                rows["time"][order][ok][first],
-                rows["mode"][order][ok][first],
-            )
+            # a bond's failure_time and failure_mode columns are its first failure record's
+            fixes = {
+                _BOND_COLUMN[name]: np.asarray(fl[col][s])[order][ok][first]
+                for name, col in (("failure_time", "time"), ("failure_mode", "mode"))
+            }
+            job["failures"] = (self._n_failures, nf, rows, uniq, fixes)
             self._n_failures = nf
         return job
 
     def _apply_bonds(self, job: dict) -> None:
         if "bonds" in job:
             lo, hi, cols = job["bonds"]
-            for name, values in cols.items():
-                d = self._ds(f"connectivity/{name}")
+            for path, values in cols.items():
+                d = self._ds(path)
                 d.resize(hi, axis=0)
                 d[lo:hi] = values
             self._rows[0] = hi
         if "failures" in job:
-            lo, hi, rows, uniq, times, modes = job["failures"]
-            for name, values in rows.items():
-                d = self._ds(f"connectivity/failures/{name}")
+            lo, hi, rows, uniq, fixes = job["failures"]
+            for path, values in rows.items():
+                d = self._ds(path)
                 d.resize(hi, axis=0)
                 d[lo:hi] = values
             self._rows[1] = hi
             if len(uniq):
-                self._ds("connectivity/bond_failure_time")[uniq] = times
-                self._ds("connectivity/bond_failure_mode")[uniq] = modes
+                for path, values in fixes.items():
+                    self._ds(path)[uniq] = values
 
     def _sync_bonds(self, sim, force: bool = False) -> None:
         self._apply_bonds(self._gather_bonds(sim, force))
 
     def _gather(self, sim) -> dict:
-        from ..analysis import volume_averaged_stress
-
+        """One frame: the values of every series of the layout this output holds, by path."""
         k = self.frames_written
         step, time = int(sim.step), float(sim.time)
         g = sim.grains
-        job: dict = {"k": k, "step": step, "time": time, "fields": {}}
-        for name in self.fields:
-            a = _grain_field(g, name)
-            job["fields"][name] = a[:, 0].copy() if name == "angle" else a.copy()
-        sig_b = sig_c = None
+        job: dict = {"k": k, "step": step, "time": time, "series": {}}
+        stress: dict = {}
         if self.stress is not None or self.observables:
-            sig_b = sim.grain_stress("bonds")
-            sig_c = sim.grain_stress("contacts")
-        if self.stress is not None:
-            job["stress"] = (
-                sim.grain_stress("all")
-                if self.stress == "all"
-                else (sig_b if self.stress == "bonds" else sig_c)
-            )
+            stress["bonds"] = sim.grain_stress("bonds")
+            stress["contacts"] = sim.grain_stress("contacts")
+        if self.stress == "all":
+            stress["all"] = sim.grain_stress("all")
         job["connectivity"] = self._gather_bonds(sim)
+        obs: dict = {}
         if self.observables:
             ke = sim.kinetic_energy()
             nf, nb = self._n_failures, self._n_bonds
@@ -1015,9 +1030,10 @@ class H5mdWriter:
                 if self._prev is None or time <= self._prev[0]
                 else (nf - self._prev[1]) / (time - self._prev[0])
             )
-            sb = volume_averaged_stress(sig_b, g.radius, g.thickness)
-            sc = volume_averaged_stress(sig_c, g.radius, g.thickness)
-            job["observables"] = {
+            r, h = np.asarray(g.radius), np.asarray(g.thickness)
+            sb = _core.h5md_volume_average(stress["bonds"], r, h)
+            sc = _core.h5md_volume_average(stress["contacts"], r, h)
+            obs = {
                 "kinetic_energy_translational": ke["translational"],
                 "kinetic_energy_rotational": ke["rotational"],
                 "contact_count": sim.contact_count(),
@@ -1028,12 +1044,16 @@ class H5mdWriter:
                 "stress_bonds": sb,
                 "stress_contacts": sc,
                 "stress": sb + sc,
-                **{
-                    f"reaction_force/{_sanitize(label)}": sim.group_force(ids)
-                    for label, ids in self._groups
-                },
             }
             self._prev = (time, nf)
+        for spec, path, name, ids in self._frame_specs:
+            if not path.startswith("particles/"):
+                job["series"][path] = sim.group_force(ids) if ids is not None else obs[name]
+            elif name == "stress":
+                job["series"][path] = stress[self.stress]
+            else:
+                a = _grain_field(g, name)
+                job["series"][path] = a[:, 0].copy() if name == "angle" else a.copy()
         return job
 
     def _apply(self, job: dict) -> None:
@@ -1055,14 +1075,12 @@ class H5mdWriter:
 
     def _apply_frame(self, job: dict) -> None:
         k = job["k"]
-        for name, a in job["fields"].items():
-            self._append(self._ds(f"particles/ice/{name}/value"), k, a)
-        if "stress" in job:
-            self._append(self._ds("particles/ice/stress/value"), k, job["stress"])
+        series = job["series"]
+        for path in (p for p in series if p.startswith("particles/")):
+            self._append(self._ds(path), k, series[path])
         self._apply_bonds(job["connectivity"])
-        if "observables" in job:
-            for name, value in job["observables"].items():
-                self._append(self._ds(f"observables/{name}/value"), k, value)
+        for path in (p for p in series if not p.startswith("particles/")):
+            self._append(self._ds(path), k, series[path])
         self._append(self._step_ds, k, job["step"])
         self._append(self._time_ds, k, job["time"])
         # The frame is complete only once all of it is on disk: flush, then count it, flush again.
@@ -1444,6 +1462,54 @@ def file_kind(path) -> str:
         return kind or "hdf5"
 
 
+# ----------------------------------------------------------------------------- the layout in words
+_WHEN_WORDS = {
+    "always": "always",
+    "bounded": "with a box",
+    "default_field": "in `fields` (default)",
+    "field": "in `fields`",
+    "stress": "`stress` given",
+    "observables": "observables on",
+    "group": "per group",
+    "group_observables": "per group, observables on",
+    "case": "from a case",
+}
+
+
+def _shape_words(spec: dict) -> str:
+    dims = [str(x) for x in spec["shape"]]
+    if spec["role"] in ("series", "clock"):
+        dims = ["T", *dims]
+    elif spec["role"] == "table":
+        dims = ["R", *dims]
+    return "(" + ", ".join(dims) + ("," if len(dims) == 1 else "") + ")"
+
+
+def layout_table() -> str:
+    """docs/output.md's layout tables (markdown), generated from the layout (LAYOUT)."""
+    lines = [
+        "| dataset | role | dtype | shape | unit | written | description |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for d in LAYOUT["datasets"]:
+        lines.append(
+            f"| `{d['path']}` | {d['role']} | {d['dtype']} | {_shape_words(d)} | "
+            f"{d['unit'] or '-'} | {_WHEN_WORDS[d['when']]} | {d['description']} |"
+        )
+    lines += [
+        "",
+        "| object | attribute | dtype | size | written | description |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    for a in LAYOUT["attributes"]:
+        size = "scalar" if a["size"] == 0 else str(a["size"])
+        lines.append(
+            f"| `/{a['path']}` | `{a['name']}` | {a['dtype']} | {size} | {_WHEN_WORDS[a['when']]} | "
+            f"{a['description'].replace('|', '&#124;')}{' (provenance)' if a['provenance'] else ''} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 __all__ = [
     "H5mdWriter",
     "Schedule",
@@ -1460,3 +1526,4 @@ __all__ = [
     "write_h5md_header",
     "write_structured",
 ]
+
