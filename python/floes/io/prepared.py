@@ -165,7 +165,6 @@ def write_prepared_file(path, data: SimulationData, case) -> Path:
     calls = data.calls
     if not calls or calls[0][0] != "__init__":
         raise ParameterError("floes prepare: the simulation has no construction record")
-    encoded = encode_record(data.recipe)  # refuses callables before anything is written
     init = calls[0][1]
     contact = init["contact"]
     law = contact if isinstance(contact, str) else _validate.law_of_class(type(contact))["name"]
@@ -297,7 +296,9 @@ def write_prepared_file(path, data: SimulationData, case) -> Path:
             for q, (label, ids) in enumerate(group_list(data)):
                 d = groups.create_dataset(f"{q:04d}", data=ids)
                 d.attrs["label"] = _sanitize(label)
-            write_record(f, encoded)
+            # after config/, whose refusals of what floes-sim cannot run (a Python function as
+            # forcing or motion) say so; the record's refusal of any other callable is generic
+            write_record(f, encode_record(data.recipe))
             write_state(f, data.state)
         os.replace(tmp, path)
     except BaseException:
