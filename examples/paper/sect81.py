@@ -381,6 +381,17 @@ def run(s: dict, out: Path, quiet: bool = False, stop_after: float = 0.1, t_end:
 
 
 # ---------------------------------------------------------------------------- the figures
+def _save(fig, path: Path, dpi: int, limit: int = 150_000) -> None:
+    """Saves a figure; a PNG over `limit` bytes is quantised to 128 colours (the figures are
+    committed: docs/validation.md)."""
+    fig.savefig(path, dpi=dpi)
+    if path.stat().st_size > limit:
+        from PIL import Image
+
+        with Image.open(path) as im:
+            im.convert("RGB").quantize(colors=128).save(path, optimize=True)
+
+
 def plot(mode: str, series: dict, final: dict, summ: dict, out: Path) -> None:
     import matplotlib
 
@@ -414,7 +425,7 @@ def plot(mode: str, series: dict, final: dict, summ: dict, out: Path) -> None:
     ax[2].set_ylabel("stress [kPa]")
     ax[2].set_title("stress against broken fraction (Figs. 8-9b)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out / f"{mode}_stress.png", dpi=80)
+    _save(fig, out / f"{mode}_stress.png", 80)
     plt.close(fig)
 
     pos, rad = final["position"], final["radius"]
@@ -442,7 +453,7 @@ def plot(mode: str, series: dict, final: dict, summ: dict, out: Path) -> None:
     ax.add_collection(LineCollection(segs[intact], colors="0.25", linewidths=0.4))
     ax.set_title(f"{mode}: intact bonds at t = {t[-1]:.0f} s (Fig. 5)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out / f"{mode}_damage.png", dpi=90)
+    _save(fig, out / f"{mode}_damage.png", 90)
     plt.close(fig)
 
     # Fig. 10: per-grain normal stress (mean of the principal stresses, compression > 0)
@@ -452,7 +463,7 @@ def plot(mode: str, series: dict, final: dict, summ: dict, out: Path) -> None:
     disks(ax, normal, vmax=float(np.percentile(np.abs(normal), 98)) or 1.0, label="normal stress [Pa]")
     ax.set_title(f"{mode}: per-grain normal stress, t = {t[-1]:.0f} s (Fig. 10)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out / f"{mode}_normal_stress.png", dpi=80)
+    _save(fig, out / f"{mode}_normal_stress.png", 80)
     plt.close(fig)
 
     # Fig. 11: per-grain shear stress sigma_xy from bonds and from contacts, apart
@@ -462,8 +473,25 @@ def plot(mode: str, series: dict, final: dict, summ: dict, out: Path) -> None:
         disks(a, sxy, vmax=float(np.percentile(np.abs(sxy), 98)) or 1.0, label="shear stress [Pa]")
         a.set_title(f"{mode}: shear stress from {src}, t = {t[-1]:.0f} s (Fig. 11)", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out / f"{mode}_shear_stress.png", dpi=80)
+    _save(fig, out / f"{mode}_shear_stress.png", 80)
     plt.close(fig)
+
+
+def resummarize(out: Path, figures: bool = True) -> dict:
+    """Recomputes out/summary.json's numbers from out/series.npz with this summarize (the run's
+    sample, steps and wall time are kept) and redraws the figures."""
+    old = json.loads((out / "summary.json").read_text())
+    s = old["settings"]
+    z = dict(np.load(out / "series.npz"))
+    summ = summarize(s, z["time"], z["stress"], z["stress_bonds"], z["stress_contacts"],
+                     z["broken_fraction"], z["failure_times"], old["n_bonds"])
+    old.update(summ)
+    (out / "summary.json").write_text(json.dumps(old, indent=2, default=float) + "\n")
+    if figures:
+        series = {k: z[k] for k in ("time", "strain", "stress", "stress_bonds", "stress_contacts",
+                                    "broken_fraction", "contacts")}
+        plot(s["mode"], series, z, old, out)
+    return old
 
 
 # ---------------------------------------------------------------------------- the studies
@@ -584,6 +612,8 @@ def main(argv=None):
                    help="stop after this many seconds of wall time [s], writing the summary and figures")
     p.add_argument("--study-report", type=Path, nargs="+", default=None, metavar="SWEEP_DIR",
                    help="tables and figures of finished `floes sweep` folders of the study files, to --out")
+    p.add_argument("--resummarize", action="store_true",
+                   help="recompute DIR/summary.json from DIR/series.npz and redraw the figures")
     p.add_argument("--no-figures", action="store_true", help="write no figures")
     p.add_argument("--out", type=Path, default=None, help="output folder (required to run)")
     a = p.parse_args(argv)
@@ -595,6 +625,9 @@ def main(argv=None):
         return 0
     if a.out is None:
         p.error("--out DIR is required")
+    if a.resummarize:
+        resummarize(a.out, figures=not a.no_figures)
+        return 0
     if a.study_report:
         print(study_report(a.study_report, a.out))
         return 0
