@@ -2,6 +2,7 @@
 // the core's exceptions onto floes.errors.
 #include "bindings/exports.h"
 
+#include "floes/Parameters.h"
 #include "floes/common.h"
 #include "floes/contact/Registry.h"
 #include "floes/forcing/Simd.h"
@@ -16,6 +17,34 @@ namespace {
 void raise_as(const char* name, const char* what) {
   py::object cls = py::module_::import("floes.errors").attr(name);
   PyErr_SetString(cls.ptr(), what);
+}
+
+py::object relative_end(const floes::RelativeEnd& e) {
+  if (e.parameter.empty()) return py::none();
+  py::dict d;
+  d["parameter"] = e.parameter;
+  d["factor"] = e.factor;
+  return d;
+}
+
+// One entry of the parameter table (floes/Parameters.h) as a dict.
+py::dict parameter_dict(const floes::Parameter& p) {
+  py::dict d;
+  d["group"] = p.group;
+  d["name"] = p.name;
+  d["unit"] = p.unit;
+  d["symbol"] = p.symbol;
+  d["description"] = p.description;
+  d["lo"] = p.lo;
+  d["hi"] = p.hi;
+  d["lo_open"] = p.lo_open;
+  d["hi_open"] = p.hi_open;
+  d["lo_of"] = relative_end(p.lo_of);
+  d["hi_of"] = relative_end(p.hi_of);
+  d["integer"] = p.integer;
+  d["choices"] = p.choices;
+  d["range"] = p.choices.empty() ? py::object(py::str(p.range_symbolic())) : py::object(py::none());
+  return d;
 }
 }  // namespace
 
@@ -70,14 +99,7 @@ PYBIND11_MODULE(_core, m) {
         py::list out;
         for (const auto& law : floes::contact_laws()) {
           py::list params;
-          for (const auto& p : law.parameters) {
-            py::dict d;
-            d["name"] = p.name;
-            d["unit"] = p.unit;
-            d["description"] = p.description;
-            d["range"] = p.range;
-            params.append(d);
-          }
+          for (const auto& p : law.parameters) params.append(parameter_dict(p));
           py::dict d;
           d["name"] = law.name;
           d["description"] = law.description;
@@ -87,7 +109,18 @@ PYBIND11_MODULE(_core, m) {
         return out;
       },
       "The contact laws of the core (contact/Registry.h), in order: a list of dicts with name, "
-      "description and parameters (each a dict of name, unit, description, range).");
+      "description and parameters (each an entry of parameter_ranges()).");
+  m.def(
+      "parameter_ranges",
+      []() {
+        py::list out;
+        for (const auto& p : floes::parameter_table()) out.append(parameter_dict(p));
+        return out;
+      },
+      "The table of validated parameters (floes/Parameters.h), in documentation order: a list of "
+      "dicts with group, name, unit, symbol, description, lo, hi, lo_open, hi_open, lo_of / hi_of "
+      "(None, or {parameter, factor}: that end is factor x another parameter of the group), "
+      "integer, choices (names allowed; then no numeric range) and range (the docs' text).");
   floes::bindings::export_simulation(m);
   floes::bindings::export_bonds(m);
   floes::bindings::export_state(m);

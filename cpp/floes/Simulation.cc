@@ -1,5 +1,6 @@
 #include "floes/Simulation.h"
 
+#include "floes/Parameters.h"
 #include "floes/neighbor/SpatialSort.h"
 
 #include <algorithm>
@@ -19,15 +20,12 @@ Quasi3D quasi3d_of(const std::string& name) {
 }
 }  // namespace
 
-void SimulationOptions::validate() const {
-  require_positive(dt, "dt", "s");
-  require(std::isfinite(dt_safety) && dt_safety > 0.0 && dt_safety <= 1.0,
-          cat("dt_safety = ", dt_safety, " is not allowed; it must lie in (0, 1]"));
-  require(std::isfinite(skin) && (skin < 0.0 || skin > 0.0),
-          cat("skin = ", skin, " m is not allowed; give a length > 0 (or < 0 for the default)"));
-  require(sort_every >= 1, cat("sort_every = ", sort_every, " is not allowed; it must be >= 1"));
-  require(quasi3d == "planar" || quasi3d == "design" || quasi3d == "heave",
-          cat("quasi3d = '", quasi3d, "' is not allowed; choose 'planar', 'design' or 'heave'"));
+void SimulationOptions::validate() const {  // the ranges: Parameters.cc, group "simulation"
+  parameter("simulation", "dt").check(dt);
+  parameter("simulation", "dt_safety").check(dt_safety);
+  if (!(skin < 0.0 && std::isfinite(skin))) parameter("simulation", "skin").check(skin);  // < 0: default
+  parameter("simulation", "sort_every").check(sort_every);
+  parameter("simulation", "quasi3d").check_choice(quasi3d);
 }
 
 Simulation::Simulation(const SimulationOptions& options, const Box& box)

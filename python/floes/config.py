@@ -17,13 +17,23 @@ from __future__ import annotations
 
 import datetime
 import difflib
+import re
 import typing
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationError,
+    create_model,
+    field_validator,
+)
 
+from . import _validate
 from ._record import register_case_reader
 from .errors import ParameterError
 
@@ -54,6 +64,23 @@ def num(default: Any = ..., *, unit: str = "", doc: str = "", gt=None, ge=None, 
     return Field(default, gt=gt, ge=ge, lt=lt, le=le, description=doc, json_schema_extra=extra)
 
 
+def param(group: str, name: str, default: Any = ..., *, doc: str | None = None):
+    """A number field whose unit and range are the core's (the parameter table, floes._validate):
+    pydantic checks the fixed ends; a relative end (thickness_spread < 2 × thickness) is a cross
+    check in Case._check."""
+    p = _validate.parameter_info(group, name)
+    extra = {"unit": p["unit"], "range": p["range"]}
+    text = doc or p["description"]
+    if p["symbol"] and p["symbol"] not in re.split(r"[\s(),;:=/]+", text):
+        text += f" {p['symbol']}"  # "time step Δt"
+    return Field(
+        default,
+        description=text,
+        json_schema_extra=extra,
+        **_validate.field_bounds(group, name),
+    )
+
+
 def opt(default: Any = ..., *, unit: str = "", doc: str = "", range: str | None = None):
     """A non-numeric (or compound) field with its unit and allowed values for the reference."""
     extra = {"unit": unit}
@@ -76,34 +103,52 @@ class _Model(BaseModel):
 
 
 # ----------------------------------------------------------------------------- the tables
-class LinearContact(_Model):
-    """``contact = {law = "linear", stiffness = k_n}`` → ``floes.Linear(stiffness=k_n)``."""
+def _law_model(law: dict) -> type:
+    """The table of a contact law with parameters, ``contact = {law = NAME, PARAMETER = ...}`` →
+    ``floes.Name(PARAMETER=...)``, made from the core's registry and parameter table."""
+    name, cls = law["name"], _validate.law_class_name(law["name"])
+    fields: dict = {
+        "law": (
+            Literal[name],
+            opt(doc=f'the law "{name}": {law["description"]}', range=f'"{name}"'),
+        )
+    }
+    for p in law["parameters"]:
+        fields[p["name"]] = (float, param(p["group"], p["name"]))
+    model = create_model(f"{cls}Contact", __base__=_Model, **fields)
+    model.__doc__ = (
+        f"``contact = {_validate.law_form(law, python=False)}`` → "
+        f"``{_validate.law_form(law)}``."
+    )
+    return model
 
-    law: Literal["linear"] = opt(unit="", doc='the verification law "linear"', range='"linear"')
-    stiffness: float = num(unit="N/m", gt=0, doc="normal stiffness k_n")
+
+# one table per law with parameters (the laws without are given by name: contact = "hertz")
+LAW_MODELS = {law["name"]: _law_model(law) for law in _validate.contact_laws() if law["parameters"]}
+LinearContact = LAW_MODELS[_validate.law_of_class_name("Linear")["name"]]  # floes.Linear's table
+_LAW_TABLES = tuple(LAW_MODELS.values())
+_QUASI3D = tuple(_validate.parameter_info("simulation", "quasi3d")["choices"])
 
 
 class SimulationTable(_Model):
     """``[simulation]`` → ``floes.Simulation(dt, contact, box, ...)``."""
 
-    dt: float = num(unit="s", gt=0, doc="time step Δt")
-    contact: Union[str, LinearContact] = opt(
-        "hertz-disk",
+    dt: float = param("simulation", "dt")
+    contact: Union[(str, *_LAW_TABLES)] = opt(  # type: ignore[valid-type]
+        _validate.contact_laws()[0]["name"],  # the registry's first law is the default
         doc="contact law (docs/model.md §3)",
-        range='"hertz-disk", "hertz" or {law = "linear", stiffness = k_n}',
+        range=_validate.law_forms(python=False),
     )
     check_dt: bool = opt(True, doc="refuse a dt above the stable estimate")
-    dt_safety: float = num(0.2, gt=0, le=1, doc="safety factor s of the stable time step")
+    dt_safety: float = param("simulation", "dt_safety", 0.2)
     limit_force: bool = opt(False, doc="clamp attractive normal damping forces at zero")
-    skin: Optional[float] = num(
-        None, unit="m", gt=0, doc="Verlet skin (default 0.1 × largest radius)"
-    )
-    sort_every: int = num(20, ge=1, doc="re-sort grains every this many list builds")
-    seed: int = num(0, ge=0, doc="seed of the simulation's generator (bond thicknesses)")
-    quasi3d: Literal["planar", "design", "heave"] = opt(
-        "planar",
-        doc="vertical bond shear variant (docs/model.md §4)",
-        range='"planar", "design", "heave"',
+    skin: Optional[float] = param("simulation", "skin", None)
+    sort_every: int = param("simulation", "sort_every", 20)
+    seed: int = param("simulation", "seed", 0)
+    quasi3d: Literal[_QUASI3D] = opt(  # type: ignore[valid-type]
+        _QUASI3D[0],
+        doc=_validate.parameter_info("simulation", "quasi3d")["description"],
+        range=", ".join(f'"{c}"' for c in _QUASI3D),
     )
     time_origin: Optional[Union[datetime.datetime, datetime.date, str]] = opt(
         None,
@@ -128,46 +173,47 @@ class SimulationTable(_Model):
     @field_validator("contact", mode="before")
     @classmethod
     def _contact(cls, value):
+        forms = _validate.law_forms(python=False)
         if isinstance(value, str):
-            if value not in ("hertz-disk", "hertz"):
+            if value not in _validate.plain_laws():
+                law = {law["name"]: law for law in _validate.contact_laws()}.get(value)
                 hint = (
-                    (
-                        ' (the linear law needs a stiffness: contact = {law = "linear", '
-                        "stiffness = k_n})"
-                    )
-                    if value == "linear"
+                    f" (the {value} law needs "
+                    + " and ".join(f"a {p['name']}" for p in law["parameters"])
+                    + f": contact = {_validate.law_form(law, python=False)})"
+                    if law is not None
                     else ""
                 )
-                raise ValueError(
-                    f'choose one of "hertz-disk", "hertz" or '
-                    f'{{law = "linear", stiffness = k_n [N/m]}}{hint}'
-                )
+                raise ValueError(f"choose one of {forms}{hint}")
             return value
         if isinstance(value, dict):
-            return LinearContact.model_validate(value)
-        if isinstance(value, LinearContact):
+            model = LAW_MODELS.get(value.get("law"), _LAW_TABLES[0])
+            return model.model_validate(value)
+        if isinstance(value, _LAW_TABLES):
             return value
-        raise ValueError(
-            'choose one of "hertz-disk", "hertz" or {law = "linear", stiffness = k_n [N/m]}'
-        )
+        raise ValueError(f"choose one of {forms}")
 
 
 class BoxTable(_Model):
     """``[box]`` → ``floes.Box(lo, hi, periodic)``; without it the plane is unbounded."""
 
     lo: Vec2 = opt([0.0, 0.0], unit="m", doc="lower corner", range="[x, y]")
-    hi: Vec2 = opt(unit="m", doc="upper corner", range="[x, y], > lo")
+    hi: Vec2 = opt(
+        unit=_validate.parameter_info("box", "hi")["unit"],
+        doc="upper corner",
+        range="[x, y], each in " + _validate.parameter_info("box", "hi")["range"],
+    )
     periodic: Bool2 = opt([False, False], doc="periodic along x1, x2", range="[bool, bool]")
 
 
 class MaterialTable(_Model):
     """``[materials.NAME]`` → ``floes.Material(...)``."""
 
-    density: float = num(910.0, unit="kg/m^3", gt=0, doc="density ρ")
-    young: float = num(6e9, unit="Pa", gt=0, doc="Young modulus E")
-    poisson: float = num(0.33, gt=-1, lt=0.5, doc="Poisson ratio ν")
-    friction: float = num(0.7, ge=0, doc="Coulomb friction coefficient μ (Eq. 10)")
-    restitution: float = num(0.5, gt=0, le=1, doc="restitution coefficient e")
+    density: float = param("material", "density", 910.0)
+    young: float = param("material", "young", 6e9)
+    poisson: float = param("material", "poisson", 0.33)
+    friction: float = param("material", "friction", 0.7)
+    restitution: float = param("material", "restitution", 0.5)
 
 
 class WallTable(_Model):
@@ -258,17 +304,17 @@ class GrainsTable(_Model):
 class BondTypeTable(_Model):
     """``[bond_types.NAME]`` → ``floes.BondType(...)``."""
 
-    width_ratio: float = num(1.0, gt=0, le=1, doc="λ_R: R = λ_R min(r_i, r_j)")
-    length_ratio: float = num(0.8, gt=0, le=1, doc="λ_b: b = λ_b (r_i + r_j)")
-    young: float = num(6e9, unit="Pa", gt=0, doc="bond Young modulus E_b")
-    stiffness_ratio: float = num(2.5, gt=0, doc="λ_ns = k_n / k_t")
-    tensile_strength: float = num(1e5, unit="Pa", gt=0, doc="σ_t,max")
-    compressive_strength: float = num(1e6, unit="Pa", gt=0, doc="σ_c,max")
-    shear_strength: float = num(1e6, unit="Pa", gt=0, doc="τ_max")
-    thickness: float = num(1.0, unit="m", gt=0, doc="mean bond thickness h_m")
-    thickness_spread: float = num(0.0, unit="m", ge=0, doc="δ_h, < 2 h_m")
-    retention: Optional[float] = num(None, gt=0, le=1, doc="γ_d per step (default 1: elastic)")
-    relaxation_time: Optional[float] = num(None, unit="s", gt=0, doc="τ_b instead of retention")
+    width_ratio: float = param("bond_type", "width_ratio", 1.0)
+    length_ratio: float = param("bond_type", "length_ratio", 0.8)
+    young: float = param("bond_type", "young", 6e9)
+    stiffness_ratio: float = param("bond_type", "stiffness_ratio", 2.5)
+    tensile_strength: float = param("bond_type", "tensile_strength", 1e5)
+    compressive_strength: float = param("bond_type", "compressive_strength", 1e6)
+    shear_strength: float = param("bond_type", "shear_strength", 1e6)
+    thickness: float = param("bond_type", "thickness", 1.0)
+    thickness_spread: float = param("bond_type", "thickness_spread", 0.0)
+    retention: Optional[float] = param("bond_type", "retention", None)
+    relaxation_time: Optional[float] = param("bond_type", "relaxation_time", None)
 
 
 class AddBonds(_Model):
@@ -402,14 +448,12 @@ class DragTable(_Model):
     """``[forcing.drag]`` → ``sim.set_drag(...)``: air and water drag (Eqs. 28–30). The coefficients
     have no default (docs/model.md §5); the examples use C_ha = 1.7e-3, C_hw = 5.5e-3, C_va = C_vw = 0.1."""
 
-    air_density: float = num(1.3, unit="kg/m^3", gt=0, doc="ρ_a")
-    water_density: float = num(
-        1025.0, unit="kg/m^3", gt=0, doc="ρ_w (also used by the wave torque)"
-    )
-    skin_air: float = num(unit="", ge=0, doc="C_ha")
-    skin_water: float = num(unit="", ge=0, doc="C_hw")
-    form_air: float = num(unit="", ge=0, doc="C_va")
-    form_water: float = num(unit="", ge=0, doc="C_vw")
+    air_density: float = param("drag", "air_density", 1.3)
+    water_density: float = param("drag", "water_density", 1025.0)
+    skin_air: float = param("drag", "skin_air")
+    skin_water: float = param("drag", "skin_water")
+    form_air: float = param("drag", "form_air")
+    form_water: float = param("drag", "form_water")
 
 
 class GridFile(_Model):
@@ -675,13 +719,16 @@ class Case(_Model):
                     + (f"(defined: {known})" if known else "(none is defined)")
                 )
 
+        def relative(group, name, value, ref, label, ref_label=None):
+            """A range with an end relative to another key (the core's table)."""
+            try:
+                _validate.param(group, name, value, label=label, ref=ref, ref_label=ref_label)
+            except ParameterError as e:
+                errors.append(str(e))
+
         if self.box is not None:
             for k in range(2):
-                if not self.box.hi[k] > self.box.lo[k]:
-                    errors.append(
-                        f"box.hi[{k}] = {self.box.hi[k]:g} m is not allowed; it must be > "
-                        f"box.lo[{k}] = {self.box.lo[k]:g} m"
-                    )
+                relative("box", "hi", self.box.hi[k], self.box.lo[k], f"box.hi[{k}]", f"box.lo[{k}]")
         for k, w in enumerate(self.walls):
             ref(f"walls[{k}].material", w.material, self.materials, "materials")
             if w.start == w.end:
@@ -741,11 +788,11 @@ class Case(_Model):
                     f"bond_types.{name}: give either retention (per step) or "
                     "relaxation_time [s], not both"
                 )
-            if not bt.thickness_spread < 2 * bt.thickness:
-                errors.append(
-                    f"bond_types.{name}.thickness_spread = {bt.thickness_spread:g} m is not "
-                    f"allowed; it must lie in [0, {2 * bt.thickness:g}) m (below 2 × thickness)"
-                )
+            p = f"bond_types.{name}"
+            relative(
+                "bond_type", "thickness_spread", bt.thickness_spread, bt.thickness,
+                f"{p}.thickness_spread",
+            )
         n_grains_known = all(g.position is not None for g in self.grains)
         n_explicit = sum(len(g.position) for g in self.grains if g.position is not None)
         for k, ab in enumerate(self.add_bonds):
@@ -849,16 +896,16 @@ class Case(_Model):
         [[grains]], add_bonds, bond_neighbours, schedule_bonding, prescribe_motion, forcing.
         """
         self._check()  # a Case made directly (not through from_dict) is checked here
+        from . import simulation as _simulation
         from .bonds import BondType, Ramp
         from .materials import Material
-        from .simulation import Box, Linear, Simulation
+        from .simulation import Box, Simulation
 
         s = self.simulation
-        contact = (
-            Linear(stiffness=s.contact.stiffness)
-            if isinstance(s.contact, LinearContact)
-            else s.contact
-        )
+        contact = s.contact
+        if isinstance(contact, _LAW_TABLES):  # {law = NAME, ...} -> floes.Name(...)
+            law_class = getattr(_simulation, _validate.law_class_name(contact.law))
+            contact = law_class(**contact.model_dump(exclude={"law"}))
         box = (
             None
             if self.box is None
@@ -1578,7 +1625,7 @@ def _split_path(p: str) -> list:
 
 
 _MODEL_NAMES = {
-    "LinearContact",
+    *(m.__name__ for m in _LAW_TABLES),
     "RampVec2",
     "RampOmega",
     "Band",
@@ -1598,7 +1645,7 @@ def reference_markdown() -> str:
     from the models themselves (docs/case-files.md includes it)."""
     sections = [
         ("[simulation]", SimulationTable),
-        ('contact = {law = "linear", ...}', LinearContact),
+        *((f'contact = {{law = "{name}", ...}}', m) for name, m in LAW_MODELS.items()),
         ("[box]", BoxTable),
         ("[materials.NAME]", MaterialTable),
         ("[[walls]]", WallTable),
@@ -1647,6 +1694,33 @@ def reference_markdown() -> str:
             )
         out.append("")
     return "\n".join(out)
+
+
+def parameter_markdown(block: str) -> str:
+    """A generated block of docs/contacts.md, from the core's law registry and parameter table:
+    "contact-laws", or a group of parameters ("material", "simulation", "linear", ...) with the
+    Python API's defaults (tests/python/test_parameter_table.py checks the page)."""
+    import dataclasses
+    import inspect
+
+    from . import forcing, materials, simulation
+    from .bonds import BondType
+
+    if block == "contact-laws":  # the page lives in docs/: its references to docs/*.md are relative
+        return _validate.markdown_laws().replace("docs/model.md", "model.md")
+    defaults: dict = {}
+    if block == "material":
+        defaults = {f.name: f.default for f in dataclasses.fields(materials.Material)}
+    elif block == "bond_type":
+        defaults = {f.name: f.default for f in dataclasses.fields(BondType)}
+    elif block in ("simulation", "drag"):
+        fn = simulation.Simulation.__init__ if block == "simulation" else forcing.Forcing.set_drag
+        defaults = {
+            k: p.default
+            for k, p in inspect.signature(fn).parameters.items()
+            if p.default is not inspect.Parameter.empty
+        }
+    return _validate.markdown_table(block, defaults).replace("docs/model.md", "model.md")
 
 
 def _toml_value(v) -> str:

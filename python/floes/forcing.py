@@ -81,17 +81,9 @@ class Forcing:
             >>> sim = floes.Simulation(dt=0.01)
             >>> sim.set_drag(skin_air=1.7e-3, skin_water=5.5e-3, form_air=0.1, form_water=0.1)
         """
-        p = dict(
-            air_density=v.positive("air_density", air_density, "kg/m^3"),
-            water_density=v.positive("water_density", water_density, "kg/m^3"),
-        )
-        for name, val in (
-            ("skin_air", skin_air),
-            ("skin_water", skin_water),
-            ("form_air", form_air),
-            ("form_water", form_water),
-        ):
-            p[name] = v.number(name, val, lo=0.0)
+        given = dict(air_density=air_density, water_density=water_density, skin_air=skin_air,
+                     skin_water=skin_water, form_air=form_air, form_water=form_water)
+        p = {k: v.param("drag", k, x) for k, x in given.items()}  # the core's table, group "drag"
         if self._cfg["drag"] == p:
             return  # the same drag: nothing changes (see _unchanged)
         self._core.forcing_set_drag(

@@ -30,11 +30,7 @@ class Material:
     friction: float = 0.7
     restitution: float = 0.5
 
-    def __post_init__(self):
-        object.__setattr__(self, "density", v.positive("density", self.density, "kg/m^3"))
-        object.__setattr__(self, "young", v.positive("young", self.young, "Pa"))
-        object.__setattr__(self, "poisson", v.number("poisson", self.poisson, lo=-1.0, hi=0.5,
-                                                     lo_open=True, hi_open=True))
-        object.__setattr__(self, "friction", v.number("friction", self.friction, lo=0.0))
-        object.__setattr__(self, "restitution", v.number("restitution", self.restitution, lo=0.0,
-                                                         hi=1.0, lo_open=True))
+    def __post_init__(self):  # the ranges: the core's table, group "material"
+        for p in v.parameter_group("material"):
+            name = p["name"]
+            object.__setattr__(self, name, v.param("material", name, getattr(self, name)))

@@ -29,7 +29,8 @@ from .materials import Material
 from .output import Outputs, run_length
 from .table import Table
 
-CONTACT_LAWS = ("hertz-disk", "hertz", "linear")
+CONTACT_LAWS = tuple(law["name"] for law in v.contact_laws())  # the core's registry; first: default
+_QUASI3D = tuple(v.parameter_info("simulation", "quasi3d")["choices"])  # the core's; first: default
 
 
 @dataclass(frozen=True)
@@ -51,12 +52,10 @@ class Box:
     periodic: tuple = (False, False)
 
     def __post_init__(self):
-        lo = tuple(v.number(f"box.lo[{k}]", x, "m") for k, x in enumerate(_pair("box.lo", self.lo)))
-        hi = tuple(v.number(f"box.hi[{k}]", x, "m") for k, x in enumerate(_pair("box.hi", self.hi)))
-        for k in range(2):
-            if not hi[k] > lo[k]:
-                raise ParameterError(
-                    f"box.hi[{k}] = {hi[k]:g} m is not allowed; it must be > box.lo[{k}] = {lo[k]:g} m")
+        # the ranges: the core's table, group "box" (hi > lo)
+        lo = tuple(v.param("box", "lo", x, label=f"box.lo[{k}]") for k, x in enumerate(_pair("box.lo", self.lo)))
+        hi = tuple(v.param("box", "hi", x, label=f"box.hi[{k}]", ref=lo[k], ref_label=f"box.lo[{k}]")
+                   for k, x in enumerate(_pair("box.hi", self.hi)))
         per = _pair("box.periodic", self.periodic)
         if not all(isinstance(p, (bool, np.bool_)) for p in per):
             raise ParameterError(f"box.periodic = {self.periodic!r} is not allowed; give two booleans")
@@ -80,8 +79,9 @@ class Linear:
 
     stiffness: float
 
-    def __post_init__(self):
-        object.__setattr__(self, "stiffness", v.positive("stiffness", self.stiffness, "N/m"))
+    def __post_init__(self):  # the law's parameters and ranges: the core's registry and table
+        for p in v.law_of_class(Linear)["parameters"]:
+            object.__setattr__(self, p["name"], v.param(p["group"], p["name"], getattr(self, p["name"])))
 
 
 def _per_grain(name: str, value: Any, n: int, width: int, unit: str) -> np.ndarray:
@@ -202,32 +202,27 @@ class Simulation:
     _record_depth = 0  # the depth of nested recorded calls (only top-level calls are recorded)
 
     @recorded
-    def __init__(self, dt: float, contact: str | Linear = "hertz-disk", box: Box | None = None, *,
+    def __init__(self, dt: float, contact: str | Linear = CONTACT_LAWS[0], box: Box | None = None, *,
                  check_dt: bool = True, dt_safety: float = 0.2, limit_force: bool = False,
                  skin: float | None = None, sort_every: int = 20, seed: int = 0,
-                 quasi3d: str = "planar", time_origin=None):
+                 quasi3d: str = _QUASI3D[0], time_origin=None):
         from .fields import as_time_origin
 
-        dt = v.positive("dt", dt, "s")
+        # the ranges and names: the core's table (group "simulation") and contact-law registry
+        dt = v.param("simulation", "dt", dt)
         origin = as_time_origin(time_origin)
-        if isinstance(contact, Linear):
-            law, k = "linear", contact.stiffness
-        elif contact == "linear":
-            raise ParameterError("contact = 'linear' needs a stiffness: use floes.Linear(stiffness=k_n)")
-        else:
-            law, k = v.choice("contact", contact, ("hertz-disk", "hertz")), 0.0
+        law, law_params = v.contact_law(contact, (Linear,))
+        k = float(law_params.get("stiffness", 0.0))
         if box is not None and not isinstance(box, Box):
             raise ParameterError(f"box = {box!r} is not allowed; give a floes.Box or None")
-        dt_safety = v.number("dt_safety", dt_safety, lo=0.0, hi=1.0, lo_open=True)
-        skin_value = -1.0 if skin is None else v.positive("skin", skin, "m")
-        if isinstance(sort_every, bool) or not isinstance(sort_every, (int, np.integer)) or sort_every < 1:
-            raise ParameterError(f"sort_every = {sort_every!r} is not allowed; it must be an integer >= 1")
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ParameterError(f"seed = {seed!r} is not allowed; it must be an integer >= 0")
+        dt_safety = v.param("simulation", "dt_safety", dt_safety)
+        skin_value = -1.0 if skin is None else v.param("simulation", "skin", skin)
+        sort_every = v.param("simulation", "sort_every", sort_every)
+        seed = v.param("simulation", "seed", seed)
         self.box = box
         self.contact = contact
         self.seed = int(seed)
-        self.quasi3d = v.choice("quasi3d", quasi3d, ("planar", "design", "heave"))
+        self.quasi3d = v.param("simulation", "quasi3d", quasi3d)
         for name, flag in (("check_dt", check_dt), ("limit_force", limit_force)):
             if not isinstance(flag, (bool, np.bool_)):
                 raise ParameterError(f"{name} = {flag!r} is not allowed; it must be True or False")

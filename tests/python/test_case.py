@@ -408,7 +408,7 @@ def test_grains_from_a_floes_output(tmp_path):
         # cross checks and references
         (
             BASE + "[box]\nlo = [2.0, 0.0]\nhi = [1.0, 1.0]\n",
-            "box.hi[0] = 1 m is not allowed; it must be > box.lo[0] = 2 m",
+            "box.hi[0] = 1 m is not allowed; it must lie in (2, inf) m (above box.lo[0])",
         ),
         (
             BASE.replace('material = "ice"', 'material = "snow"'),

@@ -4,6 +4,7 @@
 // law (see Simulation::compute_contacts).
 #pragma once
 
+#include "floes/Parameters.h"
 #include "floes/state/Material.h"
 
 #include <cmath>
@@ -12,10 +13,8 @@
 
 namespace floes {
 
-/// One parameter of a law, described for the bindings and the docs (contact/Registry.h).
-struct LawParameter {
-  std::string name, unit, description, range;
-};
+/// One parameter of a law: its entry in the parameter table (Parameters.cc, group = the law's name).
+using LawParameter = Parameter;
 
 /// What a law needs to know about one contact.
 struct ContactGeometry {

@@ -16,7 +16,7 @@ struct Linear {
       "constant-stiffness spring-dashpot, the verification law: a binary collision has "
       "restitution e exactly (docs/model.md §3, §9.3)";
   static std::vector<LawParameter> parameters() {
-    return {{"stiffness", "N/m", "normal stiffness k_n", "> 0, finite"}};
+    return parameter_group(name);  // Parameters.cc: stiffness k_n [N/m], > 0
   }
 
   ContactCoefficients coefficients(const ContactGeometry& g, const PairMaterial& pm) const {

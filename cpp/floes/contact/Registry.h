@@ -1,7 +1,8 @@
 // Maps a contact law's config name to its type, and makes its force components (grain and wall
 // contacts templated on the law). Adding a law: one header + its type in ContactModel below.
-// The names, descriptions and parameters are defined here once and read by Python through
-// floes._core.contact_laws().
+// The names and descriptions are defined here once, each law's parameters (with units and ranges)
+// once in the parameter table (Parameters.cc, the group named after the law); Python reads both
+// through floes._core.contact_laws().
 #pragma once
 
 #include "floes/contact/GrainContacts.h"
@@ -35,7 +36,7 @@ std::vector<ContactLawInfo> contact_law_table(std::index_sequence<K...>) {
 }
 }  // namespace detail
 
-/// Every contact law, in the order of ContactModel.
+/// Every contact law, in the order of ContactModel; the first is the default (as ContactModel{}).
 inline std::vector<ContactLawInfo> contact_laws() {
   return detail::contact_law_table(std::make_index_sequence<std::variant_size_v<ContactModel>>{});
 }
@@ -51,7 +52,7 @@ inline ContactModel make_contact_model(const std::string& name, double stiffness
   if (name == HertzDisk::name) return HertzDisk{};
   if (name == HertzSphere::name) return HertzSphere{};
   if (name == Linear::name) {
-    require_positive(stiffness, "linear stiffness", "N/m");
+    parameter(Linear::name, "stiffness").check(stiffness);
     Linear l;
     l.params.stiffness = stiffness;
     return l;

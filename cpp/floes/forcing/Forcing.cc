@@ -1,25 +1,19 @@
 #include "floes/forcing/Forcing.h"
 
+#include "floes/Parameters.h"
 #include "floes/forcing/FastMath.h"
 
 #include <algorithm>
 
 namespace floes {
 
-namespace {
-void require_coefficient(double v, const char* name) {
-  require(std::isfinite(v) && v >= 0.0,
-          cat("drag: ", name, " = ", v, " is not allowed; it must be finite and >= 0"));
-}
-}  // namespace
-
-void DragParams::validate() const {
-  require_positive(air_density, "drag: air_density", "kg/m^3");
-  require_positive(water_density, "drag: water_density", "kg/m^3");
-  require_coefficient(skin_air, "skin_air");
-  require_coefficient(skin_water, "skin_water");
-  require_coefficient(form_air, "form_air");
-  require_coefficient(form_water, "form_water");
+void DragParams::validate() const {  // the ranges: Parameters.cc, group "drag"
+  parameter("drag", "air_density").check(air_density);
+  parameter("drag", "water_density").check(water_density);
+  parameter("drag", "skin_air").check(skin_air);
+  parameter("drag", "skin_water").check(skin_water);
+  parameter("drag", "form_air").check(form_air);
+  parameter("drag", "form_water").check(form_water);
 }
 
 void Forcing::set_drag(const DragParams& p) {

@@ -1,17 +1,15 @@
 #include "floes/state/Material.h"
 
+#include "floes/Parameters.h"
+
 namespace floes {
 
-void Material::validate() const {
-  require_positive(density, "density", "kg/m^3");
-  require_positive(young, "young", "Pa");
-  require(std::isfinite(poisson) && poisson > -1.0 && poisson < 0.5,
-          cat("poisson = ", poisson, " is not allowed; the Poisson ratio must lie in (-1, 0.5)"));
-  require(std::isfinite(friction) && friction >= 0.0,
-          cat("friction = ", friction, " is not allowed; the friction coefficient must be >= 0"));
-  require(std::isfinite(restitution) && restitution > 0.0 && restitution <= 1.0,
-          cat("restitution = ", restitution,
-              " is not allowed; the restitution coefficient must lie in (0, 1]"));
+void Material::validate() const {  // the ranges: Parameters.cc, group "material"
+  parameter("material", "density").check(density);
+  parameter("material", "young").check(young);
+  parameter("material", "poisson").check(poisson);
+  parameter("material", "friction").check(friction);
+  parameter("material", "restitution").check(restitution);
 }
 
 PairMaterial PairMaterial::combine(const Material& a, const Material& b) {
