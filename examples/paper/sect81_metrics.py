@@ -55,7 +55,7 @@ def sect81(traj) -> dict:
     ft = np.asarray(traj.failures.time) if len(traj.failures) else np.zeros(0)
     n_bonds = int(np.asarray(obs["bond_count"])[0] + np.asarray(obs["failure_count"])[0])
     summ = _s81.summarize(s, np.asarray(traj.time), stress, sb, sc, bf, ft, n_bonds)
-    keys = ("peak_stress", "peak_time", "failure_time", "failure_strain", "contact_share_at_peak",
+    keys = ("peak_stress", "peak_time", "peak_strain", "failure_time", "failure_strain", "contact_share_at_peak",
             "peak_stress_bonds", "peak_stress_contacts", "secant_modulus", "linearity",
             "broken_fraction_at_half_peak", "broken_fraction_end", "events")
     return {k: (float(summ[k]) if summ[k] is not None else math.nan) for k in keys}
