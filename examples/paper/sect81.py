@@ -218,12 +218,13 @@ def component(mode: str, sig):
 
 
 def count_events(failure_times, n_bonds: int, t_ref: float, t_end: float, bin_frac: float = 0.02,
-                 min_rate: float = 0.25, min_size: float = 0.02) -> int:
+                 min_rate: float = 0.25, min_size: float = 0.01) -> int:
     """Breaking avalanches (the paper's "events", Figs. 8-9). The failure times are binned at
     w = bin_frac * t_ref (t_ref: the failure time); a bin is active when its breaking rate is at
     least min_rate * n_bonds / t_ref (a quarter of the bonds per failure time, i.e. 0.5 % of the
     bonds per bin); an event is a run of active bins, interrupted by at most one quiet bin, that
-    breaks at least min_size * n_bonds bonds (2 %)."""
+    breaks at least min_size * n_bonds bonds (1 %: the steps of the full-size shear break 1.3-2 %
+    each)."""
     t = np.asarray(failure_times, dtype=float)
     if t.size == 0 or not (t_ref > 0):
         return 0
@@ -516,7 +517,7 @@ def study_report(folders, out: Path) -> str:
         table = pd.read_csv(folder / "results.csv")
         params = [c for c in table.columns if "." in c or "[" in c]      # the key paths
         fig, ax = plt.subplots(1, 2, figsize=(10, 3.4))
-        rows = []
+        rows, damage = [], []
         for _, row in table.iterrows():
             if row["status"] != "done":
                 continue
@@ -527,7 +528,14 @@ def study_report(folders, out: Path) -> str:
             sb = component(s["mode"], traj.observables["stress_bonds"])
             ax[0].plot(traj.time, sb / 1e3, lw=0.9, label=label)
             ax[1].plot(traj.time, 100 * np.asarray(traj.observables["broken_fraction"]), lw=0.9, label=label)
+            modes = np.asarray(traj.failures["mode"]) if len(traj.failures) else np.zeros(0, int)
+            m["tension_failures"] = float(np.mean(modes == 1)) if modes.size else math.nan
+            m["shear_failures"] = float(np.mean(modes == 3)) if modes.size else math.nan
             rows.append((label, m, row["wall_s"]))
+            k = traj.index(time=float(traj.time[-1]))
+            bonds = traj.bonds_at(k)
+            damage.append((label, np.asarray(traj.position[k]), np.asarray(traj.radius),
+                           np.asarray(bonds["i"]), np.asarray(bonds["j"])))
         mode = s["mode"] if rows else "?"
         ax[0].set_xlabel("time [s]")
         ax[0].set_ylabel(("|shear|" if mode == "shear" else "normal") + " stress, bonds [kPa]")
@@ -538,15 +546,32 @@ def study_report(folders, out: Path) -> str:
         fig.tight_layout()
         fig.savefig(out / f"{folder.name}.png", dpi=75)
         plt.close(fig)
+        if damage:      # Fig. 5: the intact bonds at the end of each point
+            from matplotlib.collections import LineCollection
+
+            fig, axs = plt.subplots(1, len(damage), figsize=(3.2 * len(damage), 3.4))
+            for a, (label, pos, rad, bi, bj) in zip(np.atleast_1d(axs), damage):
+                a.add_collection(LineCollection(np.stack([pos[bi], pos[bj]], axis=1), colors="0.2", linewidths=0.5))
+                a.set_xlim(pos[:, 0].min() - 150, pos[:, 0].max() + 150)
+                a.set_ylim(pos[:, 1].min() - 150, pos[:, 1].max() + 150)
+                a.set_aspect("equal")
+                a.set_xticks([])
+                a.set_yticks([])
+                a.set_title(label, fontsize=8)
+            fig.suptitle(f"{folder.name}: intact bonds at the end (Fig. 5)", fontsize=9)
+            fig.tight_layout()
+            fig.savefig(out / f"{folder.name}_damage.png", dpi=70)
+            plt.close(fig)
         md.append(f"\n**{folder.name}** ({len(rows)} points)\n")
         md.append("| point | peak stress [kPa] | secant modulus [GPa] | peak strain | failure time [s] | "
-                  "contact share | broken at half peak | broken at end | events | wall [s] |")
-        md.append("|---|---|---|---|---|---|---|---|---|---|")
+                  "contact share | broken at half peak | broken at end | events | tension / shear failures | wall [s] |")
+        md.append("|---|---|---|---|---|---|---|---|---|---|---|")
         for label, m, wall in rows:
             md.append(f"| {label} | {m['peak_stress'] / 1e3:.1f} | {m['secant_modulus'] / 1e9:.2f} | "
                       f"{m['peak_strain']:.2e} | {m['failure_time']:.1f} | {m['contact_share_at_peak']:.3f} | "
                       f"{100 * m['broken_fraction_at_half_peak']:.1f} % | {100 * m['broken_fraction_end']:.0f} % | "
-                      f"{m['events']:.0f} | {wall:.0f} |")
+                      f"{m['events']:.0f} | {100 * m['tension_failures']:.0f} / {100 * m['shear_failures']:.0f} % | "
+                      f"{wall:.0f} |")
     text = "\n".join(md) + "\n"
     (out / "studies.md").write_text(text)
     return text

@@ -107,7 +107,7 @@ def test_event_count_definition():
     n = 1000
     one = 100.0 + 5.0 * rng.random(300)
     two = np.concatenate([one, 150.0 + 5.0 * rng.random(300)])
-    scattered = 200.0 * rng.random(15)           # 1.5 % of the bonds, spread out: no event
+    scattered = 200.0 * rng.random(30)           # 3 % of the bonds, spread out: no event
     assert sect81.count_events(one, n, 100.0, 120.0) == 1
     assert sect81.count_events(two, n, 100.0, 200.0) == 2
     assert sect81.count_events(scattered, n, 100.0, 200.0) == 0
