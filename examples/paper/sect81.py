@@ -31,24 +31,35 @@ import sys
 import time as wallclock
 from pathlib import Path
 
-import numpy as np
-
 import floes
+import numpy as np
 
 R_MIN, R_MAX, H_GRAIN = 50.0, 150.0, 1.5
 PAPER_GRAINS, PAPER_BONDS = 7829, 15967
-DT0, GAMMA0 = 5e-4, 0.995                  # DESIgn's reference: retention 0.995 per step of 5e-4 s
-TAU0 = -DT0 / math.log(GAMMA0)             # the same as a relaxation time: 0.0998 s
-AREA_FRACTION = 0.841                      # of floes.sample.dense_packing for these radii
+DT0, GAMMA0 = 5e-4, 0.995  # DESIgn's reference: retention 0.995 per step of 5e-4 s
+TAU0 = -DT0 / math.log(GAMMA0)  # the same as a relaxation time: 0.0998 s
+AREA_FRACTION = 0.841  # of floes.sample.dense_packing for these radii
 MODES = ("compression", "tension", "shear")
 DIRECTION = {"tension": (0.0, 1.0), "compression": (0.0, -1.0), "shear": (1.0, 0.0)}
 
 # the reference setting (see docs/validation.md, "Sect. 8.1", for the evidence)
-REFERENCE = dict(
-    grains=PAPER_GRAINS, seed=1, bonds="elastic", relaxation_time=TAU0, gap=0.02,
-    t_run=4.9e5, eps0=0.0, eps_e=1e-4, h_m=1.0, E_b=6e9, delta_h=0.0, lambda_ns=2.5,
-    dt=5e-3, dt_safety=0.2, samples_per_100s=100,
-)
+REFERENCE = {
+    "grains": PAPER_GRAINS,
+    "seed": 1,
+    "bonds": "elastic",
+    "relaxation_time": TAU0,
+    "gap": 0.02,
+    "t_run": 4.9e5,
+    "eps0": 0.0,
+    "eps_e": 1e-4,
+    "h_m": 1.0,
+    "E_b": 6e9,
+    "delta_h": 0.0,
+    "lambda_ns": 2.5,
+    "dt": 5e-3,
+    "dt_safety": 0.2,
+    "samples_per_100s": 100,
+}
 
 
 # ---------------------------------------------------------------------------- the sample
@@ -63,9 +74,13 @@ def sample(n_grains: int, seed: int, gap: float):
     from scipy.spatial import cKDTree
 
     pairs = cKDTree(pos).query_pairs(2 * R_MAX + gap + 10.0, output_type="ndarray")
-    g = np.linalg.norm(pos[pairs[:, 0]] - pos[pairs[:, 1]], axis=1) - rad[pairs[:, 0]] - rad[pairs[:, 1]]
+    g = (
+        np.linalg.norm(pos[pairs[:, 0]] - pos[pairs[:, 1]], axis=1)
+        - rad[pairs[:, 0]]
+        - rad[pairs[:, 1]]
+    )
     g.sort()
-    nb = int(round(len(rad) * PAPER_BONDS / PAPER_GRAINS))
+    nb = round(len(rad) * PAPER_BONDS / PAPER_GRAINS)
     max_gap = 0.5 * (g[nb - 1] + g[nb])
     return pos, rad, side, float(max_gap)
 
@@ -75,20 +90,20 @@ def bond_table(s: dict) -> str:
         relax = "retention = 1.0                # elastic bonds"
     elif s["bonds"] == "relaxation":
         relax = f"relaxation_time = {s['relaxation_time']!r}   # [s] Maxwell bonds"
-    elif s["bonds"] == "retention":          # DESIgn's per-step retention at the run's own dt
+    elif s["bonds"] == "retention":  # DESIgn's per-step retention at the run's own dt
         relax = f"retention = {GAMMA0!r}          # per step of this dt"
     else:
         raise ValueError(f"bonds = {s['bonds']!r}; allowed: elastic, relaxation, retention")
     return f"""[bond_types.ice]                 # Table 1
 width_ratio = 1.0
 length_ratio = 0.8
-young = {s['E_b']!r}               # E_b [Pa]
-stiffness_ratio = {s['lambda_ns']!r}     # lambda_ns
+young = {s["E_b"]!r}               # E_b [Pa]
+stiffness_ratio = {s["lambda_ns"]!r}     # lambda_ns
 tensile_strength = 1e5
 compressive_strength = 1e6
 shear_strength = 1e6
-thickness = {s['h_m']!r}            # h_m [m]
-thickness_spread = {s['delta_h']!r}     # delta_h [m]
+thickness = {s["h_m"]!r}            # h_m [m]
+thickness_spread = {s["delta_h"]!r}     # delta_h [m]
 {relax}
 """
 
@@ -96,20 +111,27 @@ thickness_spread = {s['delta_h']!r}     # delta_h [m]
 def ramp_velocity(s: dict, L0: float) -> tuple:
     dx, dy = DIRECTION[s["mode"]]
     v0, v1 = L0 * s["eps0"], L0 * s["eps_e"]
-    return (v0 * dx + 0.0, v0 * dy + 0.0), (v1 * dx + 0.0, v1 * dy + 0.0)      # + 0.0: no -0.0
+    return (v0 * dx + 0.0, v0 * dy + 0.0), (v1 * dx + 0.0, v1 * dy + 0.0)  # + 0.0: no -0.0
 
 
-def case_text(s: dict, sample_name: str, side: float, max_gap: float, L0: float, t_end: float,
-              output_every: int) -> str:
+def case_text(
+    s: dict,
+    sample_name: str,
+    side: float,
+    max_gap: float,
+    L0: float,
+    t_end: float,
+    output_every: int,
+) -> str:
     (a0, a1), (b0, b1) = ramp_velocity(s, L0)
     band = 2.0 * R_MAX
-    return f"""# Sect. 8.1 of the paper, {s['mode']}: written by examples/paper/sect81.py
+    return f"""# Sect. 8.1 of the paper, {s["mode"]}: written by examples/paper/sect81.py
 # {json.dumps({k: s[k] for k in sorted(s)})}
 [simulation]
-dt = {s['dt']!r}
-dt_safety = {s['dt_safety']!r}
+dt = {s["dt"]!r}
+dt_safety = {s["dt_safety"]!r}
 contact = "hertz-disk"
-seed = {s['seed']}
+seed = {s["seed"]}
 
 [materials.ice]
 density = 910.0
@@ -137,7 +159,7 @@ velocity = [0.0, 0.0]
 [[prescribe_motion]]
 name = "top"
 band = {{axis = "y", above = {side - band!r}}}
-velocity = {{start = [{a0!r}, {a1!r}], end = [{b0!r}, {b1!r}], t0 = 0.0, t1 = {s['t_run']!r}}}   # L0 eps_dot, L0 = {L0!r} m
+velocity = {{start = [{a0!r}, {a1!r}], end = [{b0!r}, {b1!r}], t0 = 0.0, t1 = {s["t_run"]!r}}}   # L0 eps_dot, L0 = {L0!r} m
 
 [run]
 time = {t_end!r}
@@ -148,8 +170,14 @@ fields = ["position"]
 """
 
 
-def prepare(s: dict, out: Path, t_end: float | None = None, sample_name: str | None = None,
-            case_name: str = "case.toml", output_interval: float | None = None):
+def prepare(
+    s: dict,
+    out: Path,
+    t_end: float | None = None,
+    sample_name: str | None = None,
+    case_name: str = "case.toml",
+    output_interval: float | None = None,
+):
     """Writes out/sample.npz (or sample_name) and out/case.toml (or case_name) for the settings s;
     returns the case path and the geometry."""
     out.mkdir(parents=True, exist_ok=True)
@@ -160,10 +188,10 @@ def prepare(s: dict, out: Path, t_end: float | None = None, sample_name: str | N
     L0 = float(np.mean(pos[pos[:, 1] > side - band, 1]) - np.mean(pos[pos[:, 1] < band, 1]))
     if t_end is None:
         t_end = expected_end(s)
-    every = max(1, int(round((output_interval or 100.0 / s["samples_per_100s"]) / s["dt"])))
+    every = max(1, round((output_interval or 100.0 / s["samples_per_100s"]) / s["dt"]))
     path = out / case_name
     path.write_text(case_text(s, name, side, max_gap, L0, t_end, every))
-    return path, dict(side=side, L0=L0, max_gap=max_gap, section=side * H_GRAIN)
+    return path, {"side": side, "L0": L0, "max_gap": max_gap, "section": side * H_GRAIN}
 
 
 def expected_end(s: dict) -> float:
@@ -202,8 +230,14 @@ def write_study_cases(folder: Path) -> list:
     paths = []
     for mode in MODES:
         s = dict(REFERENCE, mode=mode, grains=STUDY_GRAINS, t_run=STUDY_T_RUN)
-        path, _ = prepare(s, folder, t_end=STUDY_T_END[mode], sample_name=f"sect81_sample_{STUDY_GRAINS}.npz",
-                          case_name=f"sect81_case_{mode}.toml", output_interval=1.0)
+        path, _ = prepare(
+            s,
+            folder,
+            t_end=STUDY_T_END[mode],
+            sample_name=f"sect81_sample_{STUDY_GRAINS}.npz",
+            case_name=f"sect81_case_{mode}.toml",
+            output_interval=1.0,
+        )
         paths.append(path)
     return paths
 
@@ -213,12 +247,22 @@ def component(mode: str, sig):
     """The loaded component of stress tensors (..., 2, 2), compression positive: sigma_yy under
     compression, -sigma_yy under tension, |sigma_xy| under shear."""
     sig = np.asarray(sig)
-    return {"compression": sig[..., 1, 1], "tension": -sig[..., 1, 1],
-            "shear": np.abs(sig[..., 0, 1])}[mode]
+    return {
+        "compression": sig[..., 1, 1],
+        "tension": -sig[..., 1, 1],
+        "shear": np.abs(sig[..., 0, 1]),
+    }[mode]
 
 
-def count_events(failure_times, n_bonds: int, t_ref: float, t_end: float, bin_frac: float = 0.02,
-                 min_rate: float = 0.25, min_size: float = 0.01) -> int:
+def count_events(
+    failure_times,
+    n_bonds: int,
+    t_ref: float,
+    t_end: float,
+    bin_frac: float = 0.02,
+    min_rate: float = 0.25,
+    min_size: float = 0.01,
+) -> int:
     """Breaking avalanches (the paper's "events", Figs. 8-9). The failure times are binned at
     w = bin_frac * t_ref (t_ref: the failure time); a bin is active when its breaking rate is at
     least min_rate * n_bonds / t_ref (a quarter of the bonds per failure time, i.e. 0.5 % of the
@@ -229,7 +273,7 @@ def count_events(failure_times, n_bonds: int, t_ref: float, t_end: float, bin_fr
     if t.size == 0 or not (t_ref > 0):
         return 0
     w = bin_frac * t_ref
-    nbin = max(1, int(math.ceil(t_end / w)) + 1)
+    nbin = max(1, math.ceil(t_end / w) + 1)
     counts, _ = np.histogram(t, bins=nbin, range=(0.0, nbin * w))
     active = counts >= max(1.0, min_rate * n_bonds / t_ref * w)
     events, size, quiet = 0, 0, 0
@@ -247,8 +291,16 @@ def count_events(failure_times, n_bonds: int, t_ref: float, t_end: float, bin_fr
     return int(events)
 
 
-def summarize(s: dict, time, stress, stress_bonds, stress_contacts, broken_fraction,
-              failure_times, n_bonds: int) -> dict:
+def summarize(
+    s: dict,
+    time,
+    stress,
+    stress_bonds,
+    stress_contacts,
+    broken_fraction,
+    failure_times,
+    n_bonds: int,
+) -> dict:
     """The numbers of summary.json from the time series (stress = the reaction on the top band
     over the loaded section [Pa]; stress_bonds/contacts: the loaded component of the
     volume-averaged Love-Weber stress by source)."""
@@ -261,34 +313,45 @@ def summarize(s: dict, time, stress, stress_bonds, stress_contacts, broken_fract
     denom = abs(sb[k]) + abs(sc[k])
     eps = strain_at(s, time)
 
-    def secant(frac):      # stress over strain where the stress first reaches frac * peak
+    def secant(frac):  # stress over strain where the stress first reaches frac * peak
         i = int(np.argmax(stress >= frac * peak))
         return float(stress[i] / eps[i]) if eps[i] > 0 else math.nan
+
     t_end = float(time[-1])
     ref_t = t_fail if np.isfinite(t_fail) else t_end
-    return dict(
-        peak_stress=peak,
-        peak_time=float(time[k]),
-        peak_strain=float(strain_at(s, time[k])),
-        failure_time=t_fail,
-        failure_strain=float(strain_at(s, t_fail)) if np.isfinite(t_fail) else math.nan,
-        contact_share_at_peak=float(abs(sc[k]) / denom) if denom > 0 else math.nan,
-        peak_stress_bonds=float(np.max(sb)),
-        peak_stress_contacts=float(np.max(sc)),
-        peak_stress_love_weber=float(np.max(sb + sc)),
-        secant_modulus=secant(0.5),
-        linearity=secant(0.5) / secant(0.25) if secant(0.25) > 0 else math.nan,
-        broken_fraction_at_peak=float(broken_fraction[k]),
-        broken_fraction_at_half_peak=float(np.asarray(broken_fraction)[np.argmax(stress >= 0.5 * peak)]),
-        broken_fraction_end=float(broken_fraction[-1]),
-        events=count_events(failure_times, n_bonds, ref_t, t_end),
-        t_end=t_end,
-    )
+    return {
+        "peak_stress": peak,
+        "peak_time": float(time[k]),
+        "peak_strain": float(strain_at(s, time[k])),
+        "failure_time": t_fail,
+        "failure_strain": float(strain_at(s, t_fail)) if np.isfinite(t_fail) else math.nan,
+        "contact_share_at_peak": float(abs(sc[k]) / denom) if denom > 0 else math.nan,
+        "peak_stress_bonds": float(np.max(sb)),
+        "peak_stress_contacts": float(np.max(sc)),
+        "peak_stress_love_weber": float(np.max(sb + sc)),
+        "secant_modulus": secant(0.5),
+        "linearity": secant(0.5) / secant(0.25) if secant(0.25) > 0 else math.nan,
+        "broken_fraction_at_peak": float(broken_fraction[k]),
+        "broken_fraction_at_half_peak": float(
+            np.asarray(broken_fraction)[np.argmax(stress >= 0.5 * peak)]
+        ),
+        "broken_fraction_end": float(broken_fraction[-1]),
+        "events": count_events(failure_times, n_bonds, ref_t, t_end),
+        "t_end": t_end,
+    }
 
 
 # ---------------------------------------------------------------------------- the run
-def run(s: dict, out: Path, quiet: bool = False, stop_after: float = 0.1, t_end: float | None = None,
-        until_end: bool = False, figures: bool = True, wall_limit: float | None = None) -> dict:
+def run(
+    s: dict,
+    out: Path,
+    quiet: bool = False,
+    stop_after: float = 0.1,
+    t_end: float | None = None,
+    until_end: bool = False,
+    figures: bool = True,
+    wall_limit: float | None = None,
+) -> dict:
     """Runs the case of settings s until shortly after the terminal failure (the stress below half
     its peak, then stop_after * that time more), the end of the case or wall_limit seconds of
     wall time (or SIGTERM), whichever comes first; writes the summary and the figures to out."""
@@ -304,16 +367,30 @@ def run(s: dict, out: Path, quiet: bool = False, stop_after: float = 0.1, t_end:
     case = floes.Case.from_toml(case_path)
     sim = case.build()
     n_bonds = sim.bond_count()
-    top = np.asarray(sim.group_labels["top"]) if hasattr(sim, "group_labels") and "top" in (sim.group_labels or {}) else None
+    top = (
+        np.asarray(sim.group_labels["top"])
+        if hasattr(sim, "group_labels") and "top" in (sim.group_labels or {})
+        else None
+    )
     if top is None:
         y = sim.grains.position[:, 1]
         top = np.flatnonzero(y > geo["side"] - 2 * R_MAX)
     dx, dy = DIRECTION[s["mode"]]
     volume = np.pi * sim.grains.radius**2 * sim.grains.thickness
     t_end = case.run.time
-    chunk = max(1, int(round(100.0 / s["samples_per_100s"] / s["dt"])))
-    rec = {k: [] for k in ("time", "strain", "stress", "stress_bonds", "stress_contacts",
-                           "broken_fraction", "contacts")}
+    chunk = max(1, round(100.0 / s["samples_per_100s"] / s["dt"]))
+    rec = {
+        k: []
+        for k in (
+            "time",
+            "strain",
+            "stress",
+            "stress_bonds",
+            "stress_contacts",
+            "broken_fraction",
+            "contacts",
+        )
+    }
     t0 = wallclock.time()
     failed_at = None
     while sim.time < t_end - 0.5 * s["dt"]:
@@ -321,8 +398,12 @@ def run(s: dict, out: Path, quiet: bool = False, stop_after: float = 0.1, t_end:
         t = sim.time
         f = sim.group_force(top)
         stress = -(f[0] * dx + f[1] * dy) / geo["section"]
-        parts = [float(np.sum(component(s["mode"], sim.grain_stress(source=src)) * volume) / np.sum(volume))
-                 for src in ("bonds", "contacts")]
+        parts = [
+            float(
+                np.sum(component(s["mode"], sim.grain_stress(source=src)) * volume) / np.sum(volume)
+            )
+            for src in ("bonds", "contacts")
+        ]
         rec["time"].append(t)
         rec["strain"].append(float(strain_at(s, t)))
         rec["stress"].append(stress)
@@ -331,15 +412,25 @@ def run(s: dict, out: Path, quiet: bool = False, stop_after: float = 0.1, t_end:
         rec["broken_fraction"].append(1.0 - sim.bond_count() / n_bonds)
         rec["contacts"].append(sim.contact_count())
         if not quiet and len(rec["time"]) % 25 == 0:
-            print(f"  t = {t:7.1f} s  stress = {stress / 1e3:9.2f} kPa  bonds {parts[0] / 1e3:8.2f}"
-                  f"  contacts {parts[1] / 1e3:8.2f} kPa  broken = {100 * rec['broken_fraction'][-1]:5.2f} %"
-                  f"  ({wallclock.time() - t0:.0f} s)", flush=True)
+            print(
+                f"  t = {t:7.1f} s  stress = {stress / 1e3:9.2f} kPa  bonds {parts[0] / 1e3:8.2f}"
+                f"  contacts {parts[1] / 1e3:8.2f} kPa  broken = {100 * rec['broken_fraction'][-1]:5.2f} %"
+                f"  ({wallclock.time() - t0:.0f} s)",
+                flush=True,
+            )
         peak = max(rec["stress"])
-        if failed_at is None and peak > 0 and stress < 0.5 * peak and rec["broken_fraction"][-1] > 0.005:
+        if (
+            failed_at is None
+            and peak > 0
+            and stress < 0.5 * peak
+            and rec["broken_fraction"][-1] > 0.005
+        ):
             failed_at = t
         if failed_at is not None and t >= failed_at * (1.0 + stop_after) and not until_end:
             break
-        if stop["signal"] is not None or (wall_limit is not None and wallclock.time() - t0 > wall_limit):
+        if stop["signal"] is not None or (
+            wall_limit is not None and wallclock.time() - t0 > wall_limit
+        ):
             stop["by"] = "SIGTERM" if stop["signal"] is not None else "wall limit"
             if not quiet:
                 print(f"  stopped at t = {t:.1f} s (wall limit or SIGTERM)", flush=True)
@@ -349,33 +440,55 @@ def run(s: dict, out: Path, quiet: bool = False, stop_after: float = 0.1, t_end:
     series = {k: np.asarray(v) for k, v in rec.items()}
     fails = sim.failures
     ftimes = np.asarray(fails["time"]) if len(fails) else np.zeros(0)
-    summ = summarize(s, series["time"], series["stress"], series["stress_bonds"],
-                     series["stress_contacts"], series["broken_fraction"], ftimes, n_bonds)
+    summ = summarize(
+        s,
+        series["time"],
+        series["stress"],
+        series["stress_bonds"],
+        series["stress_contacts"],
+        series["broken_fraction"],
+        ftimes,
+        n_bonds,
+    )
     summ.update(
-        mode=s["mode"], n_grains=int(sim.n_grains), n_bonds=int(n_bonds),
-        bonds_per_grain=2.0 * n_bonds / sim.n_grains, side=geo["side"], L0=geo["L0"],
-        bond_max_gap=geo["max_gap"], steps=int(sim.step), wall_s=wall,
-        grain_steps_per_s=sim.n_grains * sim.step / wall, threads=floes.get_num_threads()
-        if hasattr(floes, "get_num_threads") else None,
+        mode=s["mode"],
+        n_grains=int(sim.n_grains),
+        n_bonds=int(n_bonds),
+        bonds_per_grain=2.0 * n_bonds / sim.n_grains,
+        side=geo["side"],
+        L0=geo["L0"],
+        bond_max_gap=geo["max_gap"],
+        steps=int(sim.step),
+        wall_s=wall,
+        grain_steps_per_s=sim.n_grains * sim.step / wall,
+        threads=floes.get_num_threads() if hasattr(floes, "get_num_threads") else None,
         contacts_initial=int(rec["contacts"][0]) if rec["contacts"] else None,
         stopped_by=stop["by"],
         settings=s,
     )
     (out / "summary.json").write_text(json.dumps(summ, indent=2, default=float) + "\n")
     g = sim.grains
-    final = dict(position=g.position, radius=g.radius,
-                 bond_i=sim.bonds["i"], bond_j=sim.bonds["j"], intact=sim.bonds["intact"],
-                 failure_times=ftimes,
-                 failure_mode=np.asarray(fails["mode"]) if len(fails) else np.zeros(0, int))
+    final = {
+        "position": g.position,
+        "radius": g.radius,
+        "bond_i": sim.bonds["i"],
+        "bond_j": sim.bonds["j"],
+        "intact": sim.bonds["intact"],
+        "failure_times": ftimes,
+        "failure_mode": np.asarray(fails["mode"]) if len(fails) else np.zeros(0, int),
+    }
     for src in ("all", "bonds", "contacts"):
         final[f"grain_stress_{src}"] = sim.grain_stress(source=src)
     np.savez_compressed(out / "series.npz", **series, **final)
     if not quiet:
-        print(f"{s['mode']}: {sim.n_grains} grains, {n_bonds} bonds ({summ['bonds_per_grain']:.2f} per grain), "
-              f"{sim.step} steps in {wall:.0f} s; peak {summ['peak_stress'] / 1e3:.1f} kPa at "
-              f"{summ['peak_time']:.0f} s, failure at {summ['failure_time']:.0f} s "
-              f"(strain {summ['failure_strain']:.3g}), contact share {summ['contact_share_at_peak']:.3f}, "
-              f"broken {100 * summ['broken_fraction_end']:.1f} %, events {summ['events']}", flush=True)
+        print(
+            f"{s['mode']}: {sim.n_grains} grains, {n_bonds} bonds ({summ['bonds_per_grain']:.2f} per grain), "
+            f"{sim.step} steps in {wall:.0f} s; peak {summ['peak_stress'] / 1e3:.1f} kPa at "
+            f"{summ['peak_time']:.0f} s, failure at {summ['failure_time']:.0f} s "
+            f"(strain {summ['failure_strain']:.3g}), contact share {summ['contact_share_at_peak']:.3f}, "
+            f"broken {100 * summ['broken_fraction_end']:.1f} %, events {summ['events']}",
+            flush=True,
+        )
     if figures:
         plot(s["mode"], series, final, summ, out)
     return summ
@@ -420,7 +533,9 @@ def plot(mode: str, series: dict, final: dict, summ: dict, out: Path) -> None:
         tw = ax[1].twinx()
         tw.semilogy(0.5 * (e[1:] + e[:-1]), np.where(h > 0, h / w, np.nan), "r.", ms=3)
         tw.set_ylabel("breaking rate [1/s]", color="r")
-    ax[1].set_title(f"broken fraction, breaking rate (Figs. 8-9a); events = {summ['events']}", fontsize=9)
+    ax[1].set_title(
+        f"broken fraction, breaking rate (Figs. 8-9a); events = {summ['events']}", fontsize=9
+    )
     ax[2].plot(100 * series["broken_fraction"], series["stress"] / 1e3, "k.-", ms=2, lw=0.5)
     ax[2].set_xlabel("broken bonds [%]")
     ax[2].set_ylabel("stress [kPa]")
@@ -433,7 +548,7 @@ def plot(mode: str, series: dict, final: dict, summ: dict, out: Path) -> None:
     bi, bj, intact = final["bond_i"], final["bond_j"], final["intact"]
 
     def disks(ax, values=None, cmap="RdBu_r", vmax=None, label=""):
-        kw = dict(units="xy", offsets=pos, offset_transform=ax.transData, linewidths=0.1)
+        kw = {"units": "xy", "offsets": pos, "offset_transform": ax.transData, "linewidths": 0.1}
         if values is None:
             c = EllipseCollection(2 * rad, 2 * rad, 0.0, facecolors="0.85", edgecolors="0.6", **kw)
         else:
@@ -461,7 +576,9 @@ def plot(mode: str, series: dict, final: dict, summ: dict, out: Path) -> None:
     sig = final["grain_stress_all"]
     normal = 0.5 * (sig[:, 0, 0] + sig[:, 1, 1])
     fig, ax = plt.subplots(figsize=(6, 5.2))
-    disks(ax, normal, vmax=float(np.percentile(np.abs(normal), 98)) or 1.0, label="normal stress [Pa]")
+    disks(
+        ax, normal, vmax=float(np.percentile(np.abs(normal), 98)) or 1.0, label="normal stress [Pa]"
+    )
     ax.set_title(f"{mode}: per-grain normal stress, t = {t[-1]:.0f} s (Fig. 10)", fontsize=9)
     fig.tight_layout()
     _save(fig, out / f"{mode}_normal_stress.png", 80)
@@ -484,13 +601,31 @@ def resummarize(out: Path, figures: bool = True) -> dict:
     old = json.loads((out / "summary.json").read_text())
     s = old["settings"]
     z = dict(np.load(out / "series.npz"))
-    summ = summarize(s, z["time"], z["stress"], z["stress_bonds"], z["stress_contacts"],
-                     z["broken_fraction"], z["failure_times"], old["n_bonds"])
+    summ = summarize(
+        s,
+        z["time"],
+        z["stress"],
+        z["stress_bonds"],
+        z["stress_contacts"],
+        z["broken_fraction"],
+        z["failure_times"],
+        old["n_bonds"],
+    )
     old.update(summ)
     (out / "summary.json").write_text(json.dumps(old, indent=2, default=float) + "\n")
     if figures:
-        series = {k: z[k] for k in ("time", "strain", "stress", "stress_bonds", "stress_contacts",
-                                    "broken_fraction", "contacts")}
+        series = {
+            k: z[k]
+            for k in (
+                "time",
+                "strain",
+                "stress",
+                "stress_bonds",
+                "stress_contacts",
+                "broken_fraction",
+                "contacts",
+            )
+        }
         plot(s["mode"], series, z, old, out)
     return old
 
@@ -508,14 +643,16 @@ def study_report(folders, out: Path) -> str:
     import pandas as pd
 
     sys.modules.setdefault("sect81", sys.modules[__name__])
-    spec = importlib.util.spec_from_file_location("sect81_metrics", Path(__file__).with_name("sect81_metrics.py"))
+    spec = importlib.util.spec_from_file_location(
+        "sect81_metrics", Path(__file__).with_name("sect81_metrics.py")
+    )
     metrics = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(metrics)
     out.mkdir(parents=True, exist_ok=True)
     md = []
     for folder in map(Path, folders):
         table = pd.read_csv(folder / "results.csv")
-        params = [c for c in table.columns if "." in c or "[" in c]      # the key paths
+        params = [c for c in table.columns if "." in c or "[" in c]  # the key paths
         fig, ax = plt.subplots(1, 2, figsize=(10, 3.4))
         rows, damage = [], []
         for _, row in table.iterrows():
@@ -527,15 +664,27 @@ def study_report(folders, out: Path) -> str:
             label = ", ".join(x for x in (_short(p, row[p], s) for p in params) if x)
             sb = component(s["mode"], traj.observables["stress_bonds"])
             ax[0].plot(traj.time, sb / 1e3, lw=0.9, label=label)
-            ax[1].plot(traj.time, 100 * np.asarray(traj.observables["broken_fraction"]), lw=0.9, label=label)
+            ax[1].plot(
+                traj.time,
+                100 * np.asarray(traj.observables["broken_fraction"]),
+                lw=0.9,
+                label=label,
+            )
             modes = np.asarray(traj.failures["mode"]) if len(traj.failures) else np.zeros(0, int)
             m["tension_failures"] = float(np.mean(modes == 1)) if modes.size else math.nan
             m["shear_failures"] = float(np.mean(modes == 3)) if modes.size else math.nan
             rows.append((label, m, row["wall_s"]))
             k = traj.index(time=float(traj.time[-1]))
             bonds = traj.bonds_at(k)
-            damage.append((label, np.asarray(traj.position[k]), np.asarray(traj.radius),
-                           np.asarray(bonds["i"]), np.asarray(bonds["j"])))
+            damage.append(
+                (
+                    label,
+                    np.asarray(traj.position[k]),
+                    np.asarray(traj.radius),
+                    np.asarray(bonds["i"]),
+                    np.asarray(bonds["j"]),
+                )
+            )
         mode = s["mode"] if rows else "?"
         ax[0].set_xlabel("time [s]")
         ax[0].set_ylabel(("|shear|" if mode == "shear" else "normal") + " stress, bonds [kPa]")
@@ -546,12 +695,16 @@ def study_report(folders, out: Path) -> str:
         fig.tight_layout()
         fig.savefig(out / f"{folder.name}.png", dpi=75)
         plt.close(fig)
-        if damage:      # Fig. 5: the intact bonds at the end of each point
+        if damage:  # Fig. 5: the intact bonds at the end of each point
             from matplotlib.collections import LineCollection
 
             fig, axs = plt.subplots(1, len(damage), figsize=(3.2 * len(damage), 3.4))
             for a, (label, pos, rad, bi, bj) in zip(np.atleast_1d(axs), damage):
-                a.add_collection(LineCollection(np.stack([pos[bi], pos[bj]], axis=1), colors="0.2", linewidths=0.5))
+                a.add_collection(
+                    LineCollection(
+                        np.stack([pos[bi], pos[bj]], axis=1), colors="0.2", linewidths=0.5
+                    )
+                )
                 a.set_xlim(pos[:, 0].min() - 150, pos[:, 0].max() + 150)
                 a.set_ylim(pos[:, 1].min() - 150, pos[:, 1].max() + 150)
                 a.set_aspect("equal")
@@ -563,24 +716,33 @@ def study_report(folders, out: Path) -> str:
             fig.savefig(out / f"{folder.name}_damage.png", dpi=70)
             plt.close(fig)
         md.append(f"\n**{folder.name}** ({len(rows)} points)\n")
-        md.append("| point | peak stress [kPa] | secant modulus [GPa] | peak strain | failure time [s] | "
-                  "contact share | broken at half peak | broken at end | events | tension / shear failures | wall [s] |")
+        md.append(
+            "| point | peak stress [kPa] | secant modulus [GPa] | peak strain | failure time [s] | "
+            "contact share | broken at half peak | broken at end | events | tension / shear failures | wall [s] |"
+        )
         md.append("|---|---|---|---|---|---|---|---|---|---|---|")
         for label, m, wall in rows:
-            md.append(f"| {label} | {m['peak_stress'] / 1e3:.1f} | {m['secant_modulus'] / 1e9:.2f} | "
-                      f"{m['peak_strain']:.2e} | {m['failure_time']:.1f} | {m['contact_share_at_peak']:.3f} | "
-                      f"{100 * m['broken_fraction_at_half_peak']:.1f} % | {100 * m['broken_fraction_end']:.0f} % | "
-                      f"{m['events']:.0f} | {100 * m['tension_failures']:.0f} / {100 * m['shear_failures']:.0f} % | "
-                      f"{wall:.0f} |")
+            md.append(
+                f"| {label} | {m['peak_stress'] / 1e3:.1f} | {m['secant_modulus'] / 1e9:.2f} | "
+                f"{m['peak_strain']:.2e} | {m['failure_time']:.1f} | {m['contact_share_at_peak']:.3f} | "
+                f"{100 * m['broken_fraction_at_half_peak']:.1f} % | {100 * m['broken_fraction_end']:.0f} % | "
+                f"{m['events']:.0f} | {100 * m['tension_failures']:.0f} / {100 * m['shear_failures']:.0f} % | "
+                f"{wall:.0f} |"
+            )
     text = "\n".join(md) + "\n"
     (out / "studies.md").write_text(text)
     return text
 
 
 def _short(param: str, value, s: dict) -> str:
-    names = {"bond_types.ice.thickness": "h_m", "bond_types.ice.young": "E_b",
-             "bond_types.ice.thickness_spread": "delta_h", "bond_types.ice.stiffness_ratio": "lambda_ns",
-             "run.time": None, "output.every": None}
+    names = {
+        "bond_types.ice.thickness": "h_m",
+        "bond_types.ice.young": "E_b",
+        "bond_types.ice.thickness_spread": "delta_h",
+        "bond_types.ice.stiffness_ratio": "lambda_ns",
+        "run.time": None,
+        "output.every": None,
+    }
     if param.startswith("prescribe_motion"):
         return f"eps_0 = {s['eps0']:.3g} 1/s"
     name = names.get(param, param)
@@ -592,8 +754,20 @@ def _short(param: str, value, s: dict) -> str:
 # ---------------------------------------------------------------------------- the command line
 def settings_from_args(a) -> dict:
     s = dict(REFERENCE)
-    s.update(mode=a.mode, grains=a.grains, seed=a.seed, bonds=a.bonds, gap=a.gap, t_run=a.t_run,
-             eps0=a.eps0, eps_e=a.eps_e, h_m=a.h_m, E_b=a.E_b, delta_h=a.delta_h, lambda_ns=a.lambda_ns)
+    s.update(
+        mode=a.mode,
+        grains=a.grains,
+        seed=a.seed,
+        bonds=a.bonds,
+        gap=a.gap,
+        t_run=a.t_run,
+        eps0=a.eps0,
+        eps_e=a.eps_e,
+        h_m=a.h_m,
+        E_b=a.E_b,
+        delta_h=a.delta_h,
+        lambda_ns=a.lambda_ns,
+    )
     if a.relaxation_time is not None:
         s["relaxation_time"] = a.relaxation_time
     if a.dt is not None:
@@ -605,40 +779,95 @@ def settings_from_args(a) -> dict:
 
 def main(argv=None):
     R = REFERENCE
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     p.add_argument("--mode", choices=MODES, default="compression")
-    p.add_argument("--grains", type=int, default=R["grains"], help="about this many grains (default 7829, Table 1)")
+    p.add_argument(
+        "--grains",
+        type=int,
+        default=R["grains"],
+        help="about this many grains (default 7829, Table 1)",
+    )
     p.add_argument("--seed", type=int, default=R["seed"])
-    p.add_argument("--bonds", choices=["elastic", "relaxation", "retention"], default=R["bonds"],
-                   help="elastic (retention 1); relaxation: Maxwell bonds of --relaxation-time; "
-                        "retention: 0.995 per step of the run's dt (DESIgn)")
-    p.add_argument("--relaxation-time", type=float, default=None,
-                   help=f"tau_b [s] for --bonds relaxation (default {TAU0:.4g} s = 0.995 per 5e-4 s)")
-    p.add_argument("--gap", type=float, default=R["gap"], help="radii shrunk by gap/2 after the packing [m]")
-    p.add_argument("--t-run", type=float, default=R["t_run"], help="duration of the strain-rate ramp T_run [s]")
+    p.add_argument(
+        "--bonds",
+        choices=["elastic", "relaxation", "retention"],
+        default=R["bonds"],
+        help="elastic (retention 1); relaxation: Maxwell bonds of --relaxation-time; "
+        "retention: 0.995 per step of the run's dt (DESIgn)",
+    )
+    p.add_argument(
+        "--relaxation-time",
+        type=float,
+        default=None,
+        help=f"tau_b [s] for --bonds relaxation (default {TAU0:.4g} s = 0.995 per 5e-4 s)",
+    )
+    p.add_argument(
+        "--gap", type=float, default=R["gap"], help="radii shrunk by gap/2 after the packing [m]"
+    )
+    p.add_argument(
+        "--t-run", type=float, default=R["t_run"], help="duration of the strain-rate ramp T_run [s]"
+    )
     p.add_argument("--eps0", type=float, default=R["eps0"], help="initial strain rate [1/s]")
     p.add_argument("--eps-e", type=float, default=R["eps_e"], help="final strain rate [1/s]")
     p.add_argument("--h-m", type=float, default=R["h_m"], help="mean bond thickness [m]")
     p.add_argument("--E-b", type=float, default=R["E_b"], help="bond Young modulus [Pa]")
-    p.add_argument("--delta-h", type=float, default=R["delta_h"], help="width of the bond thickness distribution [m]")
+    p.add_argument(
+        "--delta-h",
+        type=float,
+        default=R["delta_h"],
+        help="width of the bond thickness distribution [m]",
+    )
     p.add_argument("--lambda-ns", type=float, default=R["lambda_ns"], help="k_n / k_t")
     p.add_argument("--dt", type=float, default=None, help=f"time step [s] (default {R['dt']})")
-    p.add_argument("--dt-safety", type=float, default=None,
-                   help="safety factor of the stable time step check (docs/contacts.md; default 0.2)")
+    p.add_argument(
+        "--dt-safety",
+        type=float,
+        default=None,
+        help="safety factor of the stable time step check (docs/contacts.md; default 0.2)",
+    )
     p.add_argument("--threads", type=int, default=None)
-    p.add_argument("--write-case", action="store_true", help="write DIR/case.toml and its sample only")
-    p.add_argument("--t-end", type=float, default=None,
-                   help="run length [s] (default: twice the failure strain measured at reduced size)")
-    p.add_argument("--until-end", action="store_true",
-                   help="run to --t-end instead of stopping shortly after the terminal failure")
-    p.add_argument("--write-study-cases", type=Path, default=None, metavar="FOLDER",
-                   help="write the study files' base cases sect81_case_<mode>.toml (300 grains) to FOLDER")
-    p.add_argument("--wall-limit", type=float, default=None,
-                   help="stop after this many seconds of wall time [s], writing the summary and figures")
-    p.add_argument("--study-report", type=Path, nargs="+", default=None, metavar="SWEEP_DIR",
-                   help="tables and figures of finished `floes sweep` folders of the study files, to --out")
-    p.add_argument("--resummarize", action="store_true",
-                   help="recompute DIR/summary.json from DIR/series.npz and redraw the figures")
+    p.add_argument(
+        "--write-case", action="store_true", help="write DIR/case.toml and its sample only"
+    )
+    p.add_argument(
+        "--t-end",
+        type=float,
+        default=None,
+        help="run length [s] (default: twice the failure strain measured at reduced size)",
+    )
+    p.add_argument(
+        "--until-end",
+        action="store_true",
+        help="run to --t-end instead of stopping shortly after the terminal failure",
+    )
+    p.add_argument(
+        "--write-study-cases",
+        type=Path,
+        default=None,
+        metavar="FOLDER",
+        help="write the study files' base cases sect81_case_<mode>.toml (300 grains) to FOLDER",
+    )
+    p.add_argument(
+        "--wall-limit",
+        type=float,
+        default=None,
+        help="stop after this many seconds of wall time [s], writing the summary and figures",
+    )
+    p.add_argument(
+        "--study-report",
+        type=Path,
+        nargs="+",
+        default=None,
+        metavar="SWEEP_DIR",
+        help="tables and figures of finished `floes sweep` folders of the study files, to --out",
+    )
+    p.add_argument(
+        "--resummarize",
+        action="store_true",
+        help="recompute DIR/summary.json from DIR/series.npz and redraw the figures",
+    )
     p.add_argument("--no-figures", action="store_true", help="write no figures")
     p.add_argument("--out", type=Path, default=None, help="output folder (required to run)")
     a = p.parse_args(argv)
@@ -661,7 +890,14 @@ def main(argv=None):
         path, _ = prepare(s, a.out, t_end=a.t_end)
         print(path)
         return 0
-    run(s, a.out, t_end=a.t_end, until_end=a.until_end, figures=not a.no_figures, wall_limit=a.wall_limit)
+    run(
+        s,
+        a.out,
+        t_end=a.t_end,
+        until_end=a.until_end,
+        figures=not a.no_figures,
+        wall_limit=a.wall_limit,
+    )
     return 0
 
 

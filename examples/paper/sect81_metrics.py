@@ -12,10 +12,10 @@ from __future__ import annotations
 import importlib.util
 import math
 import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
+import tomllib
 
 _here = Path(__file__).resolve().parent
 if "sect81" not in sys.modules:
@@ -39,8 +39,12 @@ def settings_of(traj) -> tuple[dict, float]:
     above = top["band"]["above"]
     L0 = float(np.mean(y[y > above]) - np.mean(y[y < below]))
     side = float(np.max(pos[:, 0] + rad) - np.min(pos[:, 0] - rad))
-    s = dict(mode=mode, t_run=float(v["t1"]), eps0=float(np.linalg.norm(start)) / L0,
-             eps_e=float(np.linalg.norm(end)) / L0)
+    s = {
+        "mode": mode,
+        "t_run": float(v["t1"]),
+        "eps0": float(np.linalg.norm(start)) / L0,
+        "eps_e": float(np.linalg.norm(end)) / L0,
+    }
     return s, side * float(np.mean(traj.thickness))
 
 
@@ -55,7 +59,19 @@ def sect81(traj) -> dict:
     ft = np.asarray(traj.failures.time) if len(traj.failures) else np.zeros(0)
     n_bonds = int(np.asarray(obs["bond_count"])[0] + np.asarray(obs["failure_count"])[0])
     summ = _s81.summarize(s, np.asarray(traj.time), stress, sb, sc, bf, ft, n_bonds)
-    keys = ("peak_stress", "peak_time", "peak_strain", "failure_time", "failure_strain", "contact_share_at_peak",
-            "peak_stress_bonds", "peak_stress_contacts", "secant_modulus", "linearity",
-            "broken_fraction_at_half_peak", "broken_fraction_end", "events")
+    keys = (
+        "peak_stress",
+        "peak_time",
+        "peak_strain",
+        "failure_time",
+        "failure_strain",
+        "contact_share_at_peak",
+        "peak_stress_bonds",
+        "peak_stress_contacts",
+        "secant_modulus",
+        "linearity",
+        "broken_fraction_at_half_peak",
+        "broken_fraction_end",
+        "events",
+    )
     return {k: (float(summ[k]) if summ[k] is not None else math.nan) for k in keys}

@@ -23,7 +23,9 @@ N, T_RUN = 400, 500.0
 
 
 def _load():
-    spec = importlib.util.spec_from_file_location("sect81", ROOT / "examples" / "paper" / "sect81.py")
+    spec = importlib.util.spec_from_file_location(
+        "sect81", ROOT / "examples" / "paper" / "sect81.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     sys.modules.setdefault("sect81", mod)
     spec.loader.exec_module(mod)
@@ -36,14 +38,14 @@ sect81 = _load()
 # along the load sees sigma = k_n du = E_b eps (r_i + r_j) / b = E_b eps / lambda_b
 # (docs/model.md §4), so under a uniform strain it breaks at eps* = lambda_b sigma_max / E_b
 LAMBDA_B, E_B = 0.8, 6e9
-EPS_COMPRESSION = LAMBDA_B * 1e6 / E_B      # 1.33e-4
-EPS_TENSION = LAMBDA_B * 1e5 / E_B          # 1.33e-5
+EPS_COMPRESSION = LAMBDA_B * 1e6 / E_B  # 1.33e-4
+EPS_TENSION = LAMBDA_B * 1e5 / E_B  # 1.33e-5
 
 
 def _run(tmp_path_factory, mode: str, **kw) -> dict:
     s = dict(sect81.REFERENCE, mode=mode, grains=N, t_run=T_RUN, **kw)
     out = tmp_path_factory.mktemp(mode)
-    until = mode == "shear"   # shear: on past the first failure, to see its later events
+    until = mode == "shear"  # shear: on past the first failure, to see its later events
     t_end = 2.0 * sect81.time_at_strain(s, 6e-5) if until else None
     summary = sect81.run(s, out, quiet=True, figures=False, t_end=t_end, until_end=until)
     assert json.loads((out / "summary.json").read_text())["events"] == summary["events"]
@@ -107,7 +109,7 @@ def test_event_count_definition():
     n = 1000
     one = 100.0 + 5.0 * rng.random(300)
     two = np.concatenate([one, 150.0 + 5.0 * rng.random(300)])
-    scattered = 200.0 * rng.random(30)           # 3 % of the bonds, spread out: no event
+    scattered = 200.0 * rng.random(30)  # 3 % of the bonds, spread out: no event
     assert sect81.count_events(one, n, 100.0, 120.0) == 1
     assert sect81.count_events(two, n, 100.0, 200.0) == 2
     assert sect81.count_events(scattered, n, 100.0, 200.0) == 0
