@@ -114,3 +114,45 @@ def test_event_count_definition():
     assert sect81.count_events(two, n, 100.0, 200.0) == 2
     assert sect81.count_events(scattered, n, 100.0, 200.0) == 0
     assert sect81.count_events(np.concatenate([one, scattered]), n, 100.0, 200.0) == 1
+
+
+STUDIES = sorted(
+    p for p in (ROOT / "examples" / "paper").glob("sect81_*_*.toml") if "_case_" not in p.name
+)
+
+
+@pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)
+def test_study_files_resolve(path, tmp_path):
+    """Every Sect. 8.1 study file resolves to at least three valid points (docs/studies.md)."""
+    pytest.importorskip("pandas")
+    import floes
+
+    points = floes.Study.from_toml(path).points(tmp_path)
+    assert len(points) >= 3
+    assert [p.error for p in points] == [None] * len(points)
+    assert len({p.key for p in points}) == len(points)
+
+
+@pytest.mark.parametrize("mode", ["compression", "tension", "shear"])
+def test_study_metrics_read_the_mode_and_the_ramp(mode, tmp_path):
+    """sect81_metrics recovers the mode, T_run and eps_e of a study base case from its output."""
+    import floes
+
+    spec = importlib.util.spec_from_file_location(
+        "sect81_metrics", ROOT / "examples" / "paper" / "sect81_metrics.py"
+    )
+    metrics = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(metrics)
+    case = floes.Case.from_toml(ROOT / "examples" / "paper" / f"sect81_case_{mode}.toml")
+    sim = case.build()
+    case.attach_outputs(sim, output=tmp_path / "out.h5")
+    sim.run(steps=400)
+    sim.close_outputs()
+    traj = floes.load(tmp_path / "out.h5")
+    s, section = metrics.settings_of(traj)
+    assert s["mode"] == mode
+    assert s["t_run"] == sect81.STUDY_T_RUN
+    assert s["eps_e"] == pytest.approx(1e-4, rel=1e-9)
+    assert s["eps0"] == 0.0
+    side = float(traj.position[0][:, 0].max() - traj.position[0][:, 0].min())
+    assert section == pytest.approx(1.5 * side, rel=0.1)
