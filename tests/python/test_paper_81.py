@@ -36,7 +36,7 @@ sect81 = _load()
 
 # the affine estimate of a bond's breaking strain: a bond of length b = lambda_b (r_i + r_j)
 # along the load sees sigma = k_n du = E_b eps (r_i + r_j) / b = E_b eps / lambda_b
-# (docs/model.md §4), so under a uniform strain it breaks at eps* = lambda_b sigma_max / E_b
+# (docs/model.md §1, Bonds), so under a uniform strain it breaks at eps* = lambda_b sigma_max / E_b
 LAMBDA_B, E_B = 0.8, 6e9
 EPS_COMPRESSION = LAMBDA_B * 1e6 / E_B  # 1.33e-4
 EPS_TENSION = LAMBDA_B * 1e5 / E_B  # 1.33e-5
