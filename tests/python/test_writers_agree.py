@@ -1,5 +1,5 @@
 """The two H5MD writers follow one layout (docs/output.md "Layout", cpp/floes/io/H5mdLayout.h):
-a case with bonds, failures, forcing, prescribed motion and several frames, run through
+a case with a periodic box, bonds, failures, forcing, prescribed motion and several frames, run through
 `floes run` (the Python writer) and through `floes prepare` + `floes-sim` (the C++ writer), gives
 two files that hold the same groups, links, datasets, dtypes, shapes, chunks, filters, attributes
 and values, bitwise, apart from the provenance listed in PROVENANCE. Both files hold exactly the
@@ -34,6 +34,11 @@ CASE = """
 dt = 5e-4
 contact = "hertz-disk"
 seed = 7
+
+[box]
+lo = [-100.0, -50.0]
+hi = [400.0, 250.0]
+periodic = [true, false]
 
 [materials.ice]
 density = 910.0
@@ -267,11 +272,11 @@ def test_both_files_hold_exactly_the_layouts_datasets(outputs):
                     assert group["step"] == clock["step"] and group["time"] == clock["time"], name
 
             f.visititems(visit)
-            # every entry the case turns on (all but the unbounded box's edges) is there
-            missing = {p for p, d in h5md.DATASETS.items() if d["when"] != "bounded"} - set(found)
+            # the case turns every entry of the layout on
+            missing = set(h5md.DATASETS) - set(found)
             assert not missing, (path.name, missing)
             for (p, name), spec in h5md.ATTRIBUTES.items():
-                if spec["when"] == "bounded" or "<group>" in p or spec["provenance"]:
+                if "<group>" in p or spec["provenance"]:
                     continue
                 assert name in f[p or "/"].attrs, (path.name, p, name)
             # and no attribute outside the layout (units are the datasets' entries)
