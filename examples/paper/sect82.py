@@ -16,7 +16,8 @@ bonded up to that count (--bonds-per-grain; the gap threshold, ~5.5 m, is in sum
 The waves act through their torque alone (no drag), quasi3d = "planar" and a 30 s ramp: the
 settings that reproduce the paper's regimes in docs/paper-cases.md (--quasi3d, --ramp 0 for the
 others). The run stops when no bond has broken for --quiet-periods (2) wave periods after the
-ramp, or at --t-max.
+ramp, or at --t-max (or at --wall-limit, SIGTERM or Ctrl-C: the summary is still written, with
+"converged": false and "stopped" saying why).
 
 During the run, every --sample seconds (0.1 s), the script reads omega of all grains and keeps
 (i) per block of --chunk seconds, the sums of omega_1 and omega_1^2 of every grain, (ii) once a
@@ -42,6 +43,7 @@ import collections
 import json
 import math
 import os
+import signal
 import sys
 import time as wallclock
 from pathlib import Path
@@ -185,7 +187,17 @@ def run(a) -> dict:
     history = {"time": [0.0], "broken_fraction": [0.0]}
     last_break = 0.0
     converged = False
+    stopped = None  # why the run ended before converging: "wall limit", "signal"
+    signalled = []
+    for sig in (signal.SIGTERM, signal.SIGINT):  # stop at the next chunk and write the summary
+        signal.signal(sig, lambda num, frame: signalled.append(num))
     while sim.time < a.t_max - 1e-9:
+        if signalled:
+            stopped = "signal"
+            break
+        if a.wall_limit and wallclock.perf_counter() - start > a.wall_limit:
+            stopped = "wall limit"
+            break
         before = sim.bond_count()
         rec.new_block(sim.time)
         for _ in range(samples_per_chunk):
@@ -234,6 +246,7 @@ def run(a) -> dict:
         "t_end_s": float(sim.time),
         "t_last_break_s": float(last_break),
         "converged": converged,
+        "stopped": stopped,
         "steps": int(sim.step),
         "wall_s": round(wall, 1),
         "cpu_s": round(wallclock.process_time(), 1),  # of the whole process (a shared machine)
@@ -509,6 +522,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--t-max", type=float, default=400.0, help="longest run [s]")
     ap.add_argument("--quiet-periods", type=float, default=2.0,
                     help="stop when no bond broke for this many periods after the ramp")
+    ap.add_argument("--wall-limit", type=float, default=0.0,
+                    help="stop after this many seconds of wall time and write the summary "
+                         "(converged false; 0: none); SIGTERM and Ctrl-C do the same")
     ap.add_argument("--chunk", type=float, default=5.0, help="check for breaks every .. [s]")
     ap.add_argument("--sample", type=float, default=0.1, help="read omega every .. [s]")
     ap.add_argument("--threads", type=int, default=0, help="OpenMP threads (0: as set)")
