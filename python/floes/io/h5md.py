@@ -70,6 +70,7 @@ SCALAR_OBSERVABLES = {  # name: (unit, dtype)
     d["name"]: (d["unit"], d["dtype"]) for d in _OBSERVABLE_SPECS if not d["shape"]
 }
 TENSOR_OBSERVABLES = tuple(d["name"] for d in _OBSERVABLE_SPECS if d["shape"] == (2, 2))
+_GRAIN_SPECS = [d for d in _section("particles/ice/", "fixed") if "/box/" not in d["path"]]
 _BOND_SPECS = [d for d in _section("connectivity/", "table") if "/failures/" not in d["path"]]
 _BOND_COLUMN = {d["name"]: d["path"] for d in _BOND_SPECS}  # sim.bonds' column -> its path
 _FAILURE_SPECS = _section("connectivity/failures/", "table")
@@ -1285,8 +1286,8 @@ class Trajectory:
             self.step = ice["position/step"][()][:n]
             self.time = ice["position/time"][()][:n]
             self.n_frames = n
-            for name in ("id", "radius", "thickness", "material", "mass"):
-                setattr(self, name, ice[name][()] if name in ice else None)
+            for spec in _GRAIN_SPECS:  # the fixed grain properties of the layout
+                setattr(self, spec["name"], f[spec["path"]][()] if spec["path"] in f else None)
             self.fields = []
             for name in list(FIELDS) + ["stress"]:
                 if name in ice and "value" in ice[name]:
@@ -1315,9 +1316,14 @@ class Trajectory:
             con = f["connectivity"] if "connectivity" in f else None
             if con is not None:
                 nb, nf = n_bond_rows, n_failure_rows
-                ij = con["bonds"][:nb]
-                failure_time = con["bond_failure_time"][:nb]
-                failure_mode = con["bond_failure_mode"][:nb]
+                cols = {}  # the layout's bond table by sim.bonds' column names
+                for spec in _BOND_SPECS:
+                    v = f[spec["path"]][:nb]
+                    if spec["name"] == "bonds":
+                        cols["i"], cols["j"] = v[:, 0], v[:, 1]
+                    else:
+                        cols[spec["name"]] = v
+                failure_time, failure_mode = cols["failure_time"], cols["failure_mode"]
                 dt = float(_plain(f["parameters"].attrs["dt"])) if "parameters" in f else np.nan
                 if np.isfinite(dt):
                     # a failure recorded for a frame that did not complete has not happened yet
@@ -1327,16 +1333,9 @@ class Trajectory:
                     )
                     failure_time = np.where(later, np.nan, failure_time)
                     failure_mode = np.where(later, 0, failure_mode).astype(failure_mode.dtype)
-                self.bonds = Table(
-                    i=ij[:, 0],
-                    j=ij[:, 1],
-                    type=con["bond_type"][:nb],
-                    thickness=con["bond_thickness"][:nb],
-                    created=con["bond_created"][:nb],
-                    failure_time=failure_time,
-                    failure_mode=failure_mode,
-                )
-                self.failures = Table({k: con["failures"][k][:nf] for k in FAILURE_COLUMNS})
+                cols["failure_time"], cols["failure_mode"] = failure_time, failure_mode
+                self.bonds = Table(cols)
+                self.failures = Table({d["name"]: f[d["path"]][:nf] for d in _FAILURE_SPECS})
             else:
                 self.bonds = Table(i=np.zeros(0, np.int64), j=np.zeros(0, np.int64))
                 self.failures = Table()
