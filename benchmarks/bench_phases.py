@@ -9,7 +9,8 @@ its own process so that its peak RSS is its own:
   bonded    the Table 2 sample of benchmarks/bench_bonds.py (floes.sample.dense_packing, radii
             [12.5, 37.5] m, bonded at gaps below 0.36 r_min: 4.9 bonds per grain) on a square
             scaled to N, under slow uniaxial compression (bottom band held, top band driven at
-            1e-5 side/s). Samples are cached (--cache) since 1e6 grains take minutes to pack.
+            1e-5 side/s). Samples are cached (--cache); "1e6" is 3 x 3 tiles of the 1e5 packing
+            (9.0e5 grains; packing 1e6 grains takes many minutes).
 
 The phases are the core's own timers (Simulation.set_profiling: one steady_clock read per phase
 per step): kick1, drift (with the neighbour-list displacement check), neighbours (list rebuilds,
@@ -19,8 +20,9 @@ per-grain sums, with the forcing), kick2, end_of_step (bond failures, scheduled 
 Bytes: the compulsory traffic of each phase, counted from the code (TRAFFIC below): each array
 element the phase reads or writes, once per step, as STREAM counts (no write-allocate traffic,
 gathers of grain data assumed to hit cache: the grains are Morton-sorted). The bandwidth is a
-STREAM triad (a = b + s c, 3 x 8 bytes per element, 2**25 doubles per array) run by the core
-(floes._core.stream_triad) with the same thread count. "x limit" is the measured time over the
+STREAM triad (a = b + s c, 3 x 8 bytes per element, 2**23 doubles per array: 192 MB) run by the core
+(floes._core.stream_triad) with the same thread count, and the same on 12 MB (a cache-resident
+triad: the last-level cache's bandwidth where that holds 12 MB). "x limit" is the measured time over the
 time that traffic takes at that bandwidth: 1 means the phase runs at the memory-bandwidth limit.
 
     python benchmarks/bench_phases.py                         # everything (about 15 minutes)
@@ -77,8 +79,8 @@ SIDE_TABLE2 = 8700.0  # bench_bonds.py's Table 2 sample: 30 147 grains on this s
 TABLE2_BOND = dict(width_ratio=1.0, length_ratio=0.4, young=9e9, stiffness_ratio=2.0,
                    tensile_strength=5e4, compressive_strength=5e5, shear_strength=5e4,
                    thickness=0.5, retention=0.995)
-DEFAULT_STEPS = {"contacts": {10_000: 400, 100_000: 60, 1_000_000: 12},
-                 "bonded": {10_000: 400, 100_000: 60, 1_000_000: 12}}
+DEFAULT_STEPS = {"contacts": {10_000: 100, 100_000: 20, 1_000_000: 4},
+                 "bonded": {10_000: 100, 100_000: 20, 1_000_000: 4}}
 
 
 def build_contacts(floes, n: int):
@@ -103,12 +105,21 @@ def build_contacts(floes, n: int):
 
 
 def table2_sample(floes, n: int, cache: Path):
-    side = SIDE_TABLE2 * np.sqrt(n / 30_147)
+    """(side, positions, radii): the Table 2 packing on a square for about n grains; above
+    2e5 grains, 3 x 3 tiles of the packing for 1e5 (9e5 grains: packing 1e6 grains takes many
+    minutes)."""
     path = cache / f"table2_{n}.npz"
     if path.exists():
         d = np.load(path)
         return float(d["side"]), d["pos"], d["rad"]
-    pos, rad = floes.sample.dense_packing(size=(side, side), radius=(12.5, 37.5), seed=1)
+    if n > 200_000:
+        tile, tpos, trad = table2_sample(floes, 100_000, cache)
+        side = 3 * tile
+        pos = np.concatenate([tpos + (kx * tile, ky * tile) for ky in range(3) for kx in range(3)])
+        rad = np.tile(trad, 9)
+    else:
+        side = SIDE_TABLE2 * np.sqrt(n / 30_147)
+        pos, rad = floes.sample.dense_packing(size=(side, side), radius=(12.5, 37.5), seed=1)
     cache.mkdir(parents=True, exist_ok=True)
     np.savez(path, side=side, pos=pos, rad=rad)
     return side, pos, rad
@@ -134,7 +145,8 @@ def peak_rss() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
-def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bool) -> dict:
+def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bool,
+          chunks_of: int) -> dict:
     import floes
     from floes import _core
 
@@ -164,21 +176,33 @@ def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bo
             out["step_cpu" if cpu else "step_wall"] = sum(t.values()) / p["steps"]
         return out
     core.set_profiling(True, cpu=True)
-    core.reset_profile()
-    rb = resource.getrusage(resource.RUSAGE_SELF)
-    t0 = time.perf_counter()
-    sim.run(steps=steps)
-    wall = time.perf_counter() - t0
-    ra = resource.getrusage(resource.RUSAGE_SELF)
-    prof = core.profile()
+    # `chunks` runs of `steps` steps: per phase the least time of a chunk (the machine is shared:
+    # the least is the one least disturbed), but the neighbour lists' mean (rebuilds are rare)
+    chunks = []
+    for _ in range(chunks_of):
+        core.reset_profile()
+        rb = resource.getrusage(resource.RUSAGE_SELF)
+        t0 = time.perf_counter()
+        sim.run(steps=steps)
+        wall = time.perf_counter() - t0
+        ra = resource.getrusage(resource.RUSAGE_SELF)
+        chunks.append(dict(core.profile(), wall=wall, cpu=(ra.ru_utime - rb.ru_utime)
+                           + (ra.ru_stime - rb.ru_stime)))
+    prof = {"rebuilds": sum(c["rebuilds"] for c in chunks)}
+    for key in ("seconds", "cpu_seconds"):
+        prof[key] = {p: (np.mean if p == "neighbours" else min)([c[key][p] for c in chunks])
+                     for p in PHASES}
+    best = min(chunks, key=lambda c: c["cpu"])
+    wall, cpu = best["wall"], best["cpu"]
     out.update(
-        wall=wall, cpu=(ra.ru_utime - rb.ru_utime) + (ra.ru_stime - rb.ru_stime),
+        chunks=chunks_of, wall=wall, cpu=cpu,
         seconds=prof["seconds"], cpu_seconds=prof["cpu_seconds"], rebuilds=prof["rebuilds"],
         candidates=int(core.candidate_pair_count()),
         contacts=int(sim.contact_count()), bonds=int(sim.bond_count()),
         core_bytes=int(core.memory_bytes()), peak_rss=peak_rss(),
         load=os.getloadavg()[0],
-        bandwidth=_core.stream_triad(1 << 23, 20))
+        bandwidth=_core.stream_triad(1 << 23, 20),  # 192 MB: memory
+        bandwidth_cache=_core.stream_triad(1 << 19, 100))  # 12 MB: the 32 MB L3 of the test machine
     return out
 
 
@@ -214,15 +238,18 @@ def report(results: list[dict]) -> None:
         # no walls, no added component) measure it: it is subtracted from every phase
         mark = min(r["cpu_seconds"]["walls"], r["cpu_seconds"]["other"])
         r = dict(r, cpu_seconds={k: max(0.0, v - mark) for k, v in r["cpu_seconds"].items()})
-        wall_total = sum(r["seconds"].values())
-        cpu_total = sum(r["cpu_seconds"].values())
+        shown = [p for p in PHASES if p not in ("walls", "other")]
+        wall_total = sum(r["seconds"][p] for p in shown)
+        cpu_total = sum(r["cpu_seconds"][p] for p in shown)
         bw = r["bandwidth"]
-        print(f"\n## {r['case']}  N = {n}  threads {thr}  steps {steps}  rebuilds {r['rebuilds']}  "
+        print(f"\n## {r['case']}  N = {n}  threads {thr}  {r['chunks']} x {steps} steps  "
+              f"rebuilds {r['rebuilds']}  "
               f"load {r['load']:.2f}  cpu/wall {r['cpu'] / r['wall']:.2f}  "
               f"timer {1e6 * mark / steps:.1f} us/mark (subtracted)")
         print(f"# candidate pairs/grain {r['candidates'] / n:.2f}  "
               f"contacts/grain {2 * r['contacts'] / n:.2f}  bonds/grain {2 * r['bonds'] / n:.2f}  "
-              f"triad {bw / 1e9:.1f} GB/s  grain-steps/s {gs / r['wall']:.3g} (wall), "
+              f"triad {bw / 1e9:.1f} GB/s (12 MB: {r.get('bandwidth_cache', float('nan')) / 1e9:.1f})  "
+              f"grain-steps/s {gs / r['wall']:.3g} (wall), "
               f"{gs * thr / cpu_total:.3g} (CPU / threads)  core {r['core_bytes'] / n:.0f} B/grain  "
               f"peak RSS {r['peak_rss'] / n:.0f} B/grain")
         print(f"{'phase':>12} {'wall ns/gs':>10} {'CPU ns/gs':>9} {'share':>6} {'B/gs':>6} "
@@ -230,8 +257,8 @@ def report(results: list[dict]) -> None:
         tb = tf = tl = 0.0
         for p in PHASES:
             s, c = r["seconds"][p], r["cpu_seconds"][p]
-            if p in ("walls", "other", "bonds", "end_of_step") and s < 2e-3 * wall_total:
-                continue  # nothing to do in this case: the timers' own cost
+            if p in ("walls", "other") or (p in ("bonds", "end_of_step") and not r["bonds"]):
+                continue  # nothing to do in these cases (no walls, no added component)
             ns_w, ns = 1e9 * s / gs, 1e9 * c / thr / gs
             b, f = model(p, r)
             lim = 1e9 * b / bw if b == b else float("nan")
@@ -255,6 +282,8 @@ def main(argv=None) -> None:
     ap.add_argument("--steps", type=int, default=None, help="steps per case (default by size)")
     ap.add_argument("--repeat", type=int, default=1,
                     help="best (least total CPU time) of this many runs per case")
+    ap.add_argument("--chunks", type=int, default=5,
+                    help="runs of --steps steps per case: per phase the least time of one")
     ap.add_argument("--cache", default="/tmp/floes_bench_phases", help="sample cache folder")
     ap.add_argument("--overhead", action="store_true",
                     help="instead: CPU time of runs with the timers off and on, alternating")
@@ -264,7 +293,7 @@ def main(argv=None) -> None:
     cache = Path(args.cache)
     if args.child:
         case, n, threads = args.child[0], int(args.child[1]), int(args.child[2])
-        print(json.dumps(child(case, n, threads, args.steps, cache, args.overhead)))
+        print(json.dumps(child(case, n, threads, args.steps, cache, args.overhead, args.chunks)))
         return
     import floes
 
@@ -280,7 +309,7 @@ def main(argv=None) -> None:
                 for _ in range(args.repeat):
                     p = subprocess.run([sys.executable, __file__, "--child", case, str(n),
                                         str(threads), "--steps", str(steps), "--cache",
-                                        str(cache)] + (["--overhead"] if args.overhead else []),
+                                        str(cache), "--chunks", str(args.chunks)] + (["--overhead"] if args.overhead else []),
                                        capture_output=True, text=True)
                     if p.returncode != 0:
                         sys.exit(p.stderr)
