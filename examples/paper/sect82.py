@@ -93,7 +93,7 @@ def domain(n_grains: int, aspect: float) -> tuple:
 
 def gap_threshold(pos: np.ndarray, rad: np.ndarray, bonds_per_grain: float) -> float:
     """The gap [m] below which the pairs give n_grains * bonds_per_grain / 2 bonds."""
-    n_bonds = int(round(bonds_per_grain * len(rad) / 2))
+    n_bonds = round(bonds_per_grain * len(rad) / 2)
     pairs = cKDTree(pos).query_pairs(2 * R_MAX + 10.0, output_type="ndarray")
     gap = np.linalg.norm(pos[pairs[:, 0]] - pos[pairs[:, 1]], axis=1) - rad[pairs].sum(axis=1)
     gap = np.sort(gap)
@@ -106,13 +106,19 @@ def make_waves(period, amplitude, ramp, superpose, seed) -> floes.Waves:
     """One wave along +x, or `superpose` waves of the same period and energy (a / sqrt(K) each),
     directions evenly over [-30, 30] degrees and phases drawn from the seed."""
     if superpose <= 1:
-        return floes.Waves(amplitude=[amplitude], period=[period], direction=[0.0], phase=[0.0],
-                           ramp=ramp)
+        return floes.Waves(
+            amplitude=[amplitude], period=[period], direction=[0.0], phase=[0.0], ramp=ramp
+        )
     k = int(superpose)
     direction = np.radians(np.linspace(-30.0, 30.0, k))
     phase = np.random.default_rng(seed).uniform(0.0, 2 * np.pi, k)
-    return floes.Waves(amplitude=[amplitude / math.sqrt(k)] * k, period=[period] * k,
-                       direction=direction.tolist(), phase=phase.tolist(), ramp=ramp)
+    return floes.Waves(
+        amplitude=[amplitude / math.sqrt(k)] * k,
+        period=[period] * k,
+        direction=direction.tolist(),
+        phase=phase.tolist(),
+        ramp=ramp,
+    )
 
 
 def rank_curve(values: np.ndarray, n_points: int = 120) -> dict:
@@ -120,8 +126,11 @@ def rank_curve(values: np.ndarray, n_points: int = 120) -> dict:
     n_points log-spaced ranks: enough to redraw Fig. 12 without the whole list."""
     v, r = fa.rank_order(values)
     n = len(v)
-    idx = np.unique(np.concatenate([np.arange(min(n, 20)),
-                                    np.geomspace(1, n, n_points).astype(int) - 1, [n - 1]]))
+    idx = np.unique(
+        np.concatenate(
+            [np.arange(min(n, 20)), np.geomspace(1, n, n_points).astype(int) - 1, [n - 1]]
+        )
+    )
     return {"rank": r[idx].astype(int).tolist(), "value": [float(x) for x in v[idx]]}
 
 
@@ -138,8 +147,17 @@ class Recorder:
         self.k = 0
 
     def new_block(self, t0):
-        self.blocks.append(dict(t0=t0, t1=t0, broke=False, n=0, s=np.zeros(self.n),
-                                s2=np.zeros(self.n), snaps=[]))
+        self.blocks.append(
+            {
+                "t0": t0,
+                "t1": t0,
+                "broke": False,
+                "n": 0,
+                "s": np.zeros(self.n),
+                "s2": np.zeros(self.n),
+                "snaps": [],
+            }
+        )
 
     def read(self, sim):
         g = sim.grains
@@ -165,55 +183,51 @@ def run(a) -> dict:
     lx, ly = domain(a.grains, a.aspect)
     pos, rad = floes.sample.dense_packing(size=(lx, ly), radius=(R_MIN, R_MAX), seed=a.seed)
     max_gap = a.max_gap if a.max_gap is not None else gap_threshold(pos, rad, a.bonds_per_grain)
-    sim = floes.Simulation(dt=a.dt, contact="hertz-disk", seed=a.seed, quasi3d=a.quasi3d,
-                           check_dt=not a.no_check_dt)
+    sim = floes.Simulation(
+        dt=a.dt, contact="hertz-disk", seed=a.seed, quasi3d=a.quasi3d, check_dt=not a.no_check_dt
+    )
     sim.add_grains(position=pos, radius=rad, thickness=THICKNESS, material=ICE)
-    n_bonds = sim.bond_neighbours(max_gap=max_gap,
-                                  bond_type=bond_type(a.thickness, a.bond_young, a.spread))
+    n_bonds = sim.bond_neighbours(
+        max_gap=max_gap, bond_type=bond_type(a.thickness, a.bond_young, a.spread)
+    )
     sim.set_waves(waves)
     n = sim.n_grains
     stable = sim.stable_dt()
-    print(f"T = {a.period:g} s, {a.quasi3d}, ramp {a.ramp:g} s, seed {a.seed}: {n} grains, "
-          f"{n_bonds} bonds ({2 * n_bonds / n:.2f} per grain, gap < {max_gap:.2f} m), "
-          f"{lx:.0f} x {ly:.0f} m, wavelength {waves.wavelength[0]:.0f} m, dt = {a.dt:g} s "
-          f"(stable estimate {stable:.2e} s), {floes.get_num_threads()} threads", flush=True)
+    print(
+        f"T = {a.period:g} s, {a.quasi3d}, ramp {a.ramp:g} s, seed {a.seed}: {n} grains, "
+        f"{n_bonds} bonds ({2 * n_bonds / n:.2f} per grain, gap < {max_gap:.2f} m), "
+        f"{lx:.0f} x {ly:.0f} m, wavelength {waves.wavelength[0]:.0f} m, dt = {a.dt:g} s "
+        f"(stable estimate {stable:.2e} s), {floes.get_num_threads()} threads",
+        flush=True,
+    )
 
     steps_per_sample = max(1, round(a.sample / a.dt))
     sample = steps_per_sample * a.dt
     samples_per_chunk = max(1, round(a.chunk / sample))
     quiet = a.quiet_periods * a.period
-    keep = int(math.ceil((quiet + 2 * a.chunk) / (samples_per_chunk * sample))) + 1
+    keep = math.ceil((quiet + 2 * a.chunk) / (samples_per_chunk * sample)) + 1
     rec = Recorder(n, sample, max(1, round(1.0 / sample)), keep, np.random.default_rng(a.seed))
     history = {"time": [0.0], "broken_fraction": [0.0]}
-    last_break = 0.0
-    converged = False
-    stopped = None  # why the run ended before converging: "wall limit", "signal"
-    signalled = []
+    signalled = []  # a SIGTERM or Ctrl-C; "stopped" in the summary says why a run ended early
+    previous = {}
     for sig in (signal.SIGTERM, signal.SIGINT):  # stop at the next chunk and write the summary
-        signal.signal(sig, lambda num, frame: signalled.append(num))
-    while sim.time < a.t_max - 1e-9:
-        if signalled:
-            stopped = "signal"
-            break
-        if a.wall_limit and wallclock.perf_counter() - start > a.wall_limit:
-            stopped = "wall limit"
-            break
-        before = sim.bond_count()
-        rec.new_block(sim.time)
-        for _ in range(samples_per_chunk):
-            sim.run(steps=steps_per_sample)
-            rec.read(sim)
-        if sim.bond_count() < before:
-            last_break = sim.time
-            rec.blocks[-1]["broke"] = True
-        history["time"].append(sim.time)
-        history["broken_fraction"].append(1.0 - sim.bond_count() / max(n_bonds, 1))
-        if a.verbose:
-            print(f"  t = {sim.time:6.1f} s  broken {history['broken_fraction'][-1]:6.1%}  "
-                  f"({wallclock.perf_counter() - start:.0f} s wall)", flush=True)
-        if sim.time > a.ramp and sim.time - max(last_break, a.ramp) >= quiet - 1e-9:
-            converged = True
-            break
+        previous[sig] = signal.signal(sig, lambda num, frame: signalled.append(num))
+    try:
+        converged, stopped, last_break = _loop(
+            a,
+            sim,
+            rec,
+            history,
+            n_bonds,
+            start,
+            signalled,
+            samples_per_chunk,
+            steps_per_sample,
+            quiet,
+        )
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     wall = wallclock.perf_counter() - start
 
     fl = fa.find_floes(sim)
@@ -228,8 +242,9 @@ def run(a) -> dict:
         "largest5_fraction": float(sizes[:5].sum() / n),
         "floes_over_10": int(np.sum(sizes > 10)),
         # branchy or holed floes have a low solidity (area / area of the disks' convex hull)
-        "solidity_median_over_10": (float(np.median(fl.solidity[sizes > 10]))
-                                    if np.any(sizes > 10) else None),
+        "solidity_median_over_10": (
+            float(np.median(fl.solidity[sizes > 10])) if np.any(sizes > 10) else None
+        ),
         "solidity_largest": float(fl.solidity[0]),
         "grains_in_floes_over_10": float(sizes[sizes > 10].sum() / n),
         "broken_fraction": float(1.0 - sim.bond_count() / max(n_bonds, 1)),
@@ -252,34 +267,90 @@ def run(a) -> dict:
         "cpu_s": round(wallclock.process_time(), 1),  # of the whole process (a shared machine)
         "threads": int(floes.get_num_threads()),
         "settings": {
-            "period_s": a.period, "amplitude_m": a.amplitude, "quasi3d": a.quasi3d,
-            "ramp_s": a.ramp, "seed": a.seed, "dt_s": a.dt, "stable_dt_estimate_s": stable,
-            "tau_b_s": TAU_B, "aspect": a.aspect, "bonds_per_grain_target": a.bonds_per_grain,
-            "h_m": a.thickness, "E_b": a.bond_young, "delta_h": a.spread,
-            "superpose": a.superpose, "quiet_periods": a.quiet_periods, "t_max_s": a.t_max,
+            "period_s": a.period,
+            "amplitude_m": a.amplitude,
+            "quasi3d": a.quasi3d,
+            "ramp_s": a.ramp,
+            "seed": a.seed,
+            "dt_s": a.dt,
+            "stable_dt_estimate_s": stable,
+            "tau_b_s": TAU_B,
+            "aspect": a.aspect,
+            "bonds_per_grain_target": a.bonds_per_grain,
+            "h_m": a.thickness,
+            "E_b": a.bond_young,
+            "delta_h": a.spread,
+            "superpose": a.superpose,
+            "quiet_periods": a.quiet_periods,
+            "t_max_s": a.t_max,
             "grains_requested": a.grains,
         },
         "command": "python examples/paper/sect82.py " + " ".join(getattr(a, "argv", ["(API)"])),
         "machine": f"{os.cpu_count()} cores, OMP threads {floes.get_num_threads()}",
         "rank_order_grains": rank_curve(sizes),
         "rank_order_area": rank_curve(areas),
-        "broken_history": {"time": history["time"][::4],
-                           "broken_fraction": history["broken_fraction"][::4]},
+        "broken_history": {
+            "time": history["time"][::4],
+            "broken_fraction": history["broken_fraction"][::4],
+        },
     }
     summary.update(res["numbers"])
     a.out.mkdir(parents=True, exist_ok=True)
     if a.save_final:  # the final floes for a later look (small; not a trajectory)
-        np.savez_compressed(a.out / "final.npz", position=g.position.astype(np.float32),
-                            radius=g.radius.astype(np.float32), labels=fl.labels.astype(np.int32))
+        np.savez_compressed(
+            a.out / "final.npz",
+            position=g.position.astype(np.float32),
+            radius=g.radius.astype(np.float32),
+            labels=fl.labels.astype(np.int32),
+        )
     (a.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     if not a.no_figures:
         figures(a, sim, fl, g, res, summary)
-    print(f"done at t = {sim.time:.1f} s (last break {last_break:.1f} s, converged {converged}) "
-          f"in {wall:.0f} s: {fl.n_floes} floes, largest {sizes[:5].tolist()}, floes > 10 grains "
-          f"{summary['floes_over_10']}, largest {summary['largest_fraction']:.1%}, broken "
-          f"{summary['broken_fraction']:.1%}, decades {summary['orders_of_magnitude']:.2f} "
-          f"(area {summary['orders_of_magnitude_area']:.2f})", flush=True)
+    print(
+        f"done at t = {sim.time:.1f} s (last break {last_break:.1f} s, converged {converged}) "
+        f"in {wall:.0f} s: {fl.n_floes} floes, largest {sizes[:5].tolist()}, floes > 10 grains "
+        f"{summary['floes_over_10']}, largest {summary['largest_fraction']:.1%}, broken "
+        f"{summary['broken_fraction']:.1%}, decades {summary['orders_of_magnitude']:.2f} "
+        f"(area {summary['orders_of_magnitude_area']:.2f})",
+        flush=True,
+    )
     return summary
+
+
+def _loop(
+    a, sim, rec, history, n_bonds, start, signalled, samples_per_chunk, steps_per_sample, quiet
+):
+    """Runs chunk by chunk until no bond broke for `quiet` seconds after the ramp (or a limit)."""
+    last_break = 0.0
+    converged = False
+    stopped = None
+    while sim.time < a.t_max - 1e-9:
+        if signalled:
+            stopped = "signal"
+            break
+        if a.wall_limit and wallclock.perf_counter() - start > a.wall_limit:
+            stopped = "wall limit"
+            break
+        before = sim.bond_count()
+        rec.new_block(sim.time)
+        for _ in range(samples_per_chunk):
+            sim.run(steps=steps_per_sample)
+            rec.read(sim)
+        if sim.bond_count() < before:
+            last_break = sim.time
+            rec.blocks[-1]["broke"] = True
+        history["time"].append(sim.time)
+        history["broken_fraction"].append(1.0 - sim.bond_count() / max(n_bonds, 1))
+        if a.verbose:
+            print(
+                f"  t = {sim.time:6.1f} s  broken {history['broken_fraction'][-1]:6.1%}  "
+                f"({wallclock.perf_counter() - start:.0f} s wall)",
+                flush=True,
+            )
+        if sim.time > a.ramp and sim.time - max(last_break, a.ramp) >= quiet - 1e-9:
+            converged = True
+            break
+    return converged, stopped, last_break
 
 
 def analyse(a, sim, fl, g, rec, last_break) -> dict:
@@ -344,7 +415,7 @@ def analyse(a, sim, fl, g, rec, last_break) -> dict:
             p_med = np.median(p_norm, axis=1)
             spectra[(qty, name)] = (f, p_med, len(members))
             numbers[key] = {
-                "grains": int(len(members)),
+                "grains": len(members),
                 "floe_sizes": sorted({int(x) for x in size_of[members]})[:10],
                 "dominant_frequency_hz_median": float(np.median(dom)),
                 "share_dominant_at_forcing": float(np.mean(np.abs(dom - f_force) <= 1.5 * df)),
@@ -352,8 +423,15 @@ def analyse(a, sim, fl, g, rec, last_break) -> dict:
                 "peaks_over_1pc_of_max": int(count_peaks(p_med, 0.01)),
                 "resolution_hz": float(df),
             }
-    return {"std_w1": std_w1, "size_of": size_of, "classes": classes, "spectra": spectra,
-            "numbers": numbers, "forcing_hz": f_force, "trace": (tt, rec)}
+    return {
+        "std_w1": std_w1,
+        "size_of": size_of,
+        "classes": classes,
+        "spectra": spectra,
+        "numbers": numbers,
+        "forcing_hz": f_force,
+        "trace": (tt, rec),
+    }
 
 
 def spearman(x, y) -> float:
@@ -391,8 +469,9 @@ def figures(a, sim, fl, g, res, summary) -> None:
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
 
-    title = (f"T = {a.period:g} s, {a.quasi3d}, N = {summary['n_grains']}"
-             + (f", {a.superpose} waves" if a.superpose > 1 else ""))
+    title = f"T = {a.period:g} s, {a.quasi3d}, N = {summary['n_grains']}" + (
+        f", {a.superpose} waves" if a.superpose > 1 else ""
+    )
     # Fig. 12: rank-order statistics
     fig, (a0, a1) = plt.subplots(1, 2, figsize=(8, 3.4), dpi=100)
     v, r = fa.rank_order(fl.sizes)
@@ -416,12 +495,18 @@ def figures(a, sim, fl, g, res, summary) -> None:
     pos, rad = g.position, g.radius
     lx, ly = summary["domain_m"]
     side = min(2000.0, lx, ly)
-    fig, axes = plt.subplots(1, 2, figsize=(9, 4.2), dpi=100,
-                             gridspec_kw={"width_ratios": [max(lx / ly, 0.3), 1]})
-    for ax, (x0, y0, w, h) in zip(axes, ((0, 0, lx, ly),
-                                         ((lx - side) / 2, (ly - side) / 2, side, side))):
-        m = ((pos[:, 0] > x0 - R_MAX) & (pos[:, 0] < x0 + w + R_MAX)
-             & (pos[:, 1] > y0 - R_MAX) & (pos[:, 1] < y0 + h + R_MAX))
+    fig, axes = plt.subplots(
+        1, 2, figsize=(9, 4.2), dpi=100, gridspec_kw={"width_ratios": [max(lx / ly, 0.3), 1]}
+    )
+    for ax, (x0, y0, w, h) in zip(
+        axes, ((0, 0, lx, ly), ((lx - side) / 2, (ly - side) / 2, side, side))
+    ):
+        m = (
+            (pos[:, 0] > x0 - R_MAX)
+            & (pos[:, 0] < x0 + w + R_MAX)
+            & (pos[:, 1] > y0 - R_MAX)
+            & (pos[:, 1] < y0 + h + R_MAX)
+        )
         disks = [Circle(p, r) for p, r in zip(pos[m], rad[m])]
         ax.add_collection(PatchCollection(disks, facecolor=colour[m], edgecolor="none"))
         ax.set_xlim(x0, x0 + w)
@@ -462,14 +547,21 @@ def figures(a, sim, fl, g, res, summary) -> None:
             continue
         e = np.geomspace(max(d.min(), 1e-8), d.max() * 1.0001, 40)
         hh, _ = np.histogram(d, bins=e, density=True)
-        a1.loglog(np.sqrt(e[1:] * e[:-1]), hh * np.sqrt(e[1:] * e[:-1]), color=c,
-                  label=f"floes of {key} grains")
+        a1.loglog(
+            np.sqrt(e[1:] * e[:-1]),
+            hh * np.sqrt(e[1:] * e[:-1]),
+            color=c,
+            label=f"floes of {key} grains",
+        )
     a1.set_xlabel("|ω_i − ω_j| of bonded pairs [rad/s]")
     a1.set_ylabel("normalised density (per log unit)")
     a1.set_title("(b) instantaneous differences", fontsize=9)
     a1.legend(fontsize=8)
-    fig.suptitle(f"tilt variability (Fig. 14), t = {res['numbers']['window_s'][0]:.0f}–"
-                 f"{res['numbers']['window_s'][1]:.0f} s: {title}", fontsize=9)
+    fig.suptitle(
+        f"tilt variability (Fig. 14), t = {res['numbers']['window_s'][0]:.0f}–"
+        f"{res['numbers']['window_s'][1]:.0f} s: {title}",
+        fontsize=9,
+    )
     fig.tight_layout()
     _save(fig, a.out / "fig14_omega.png")
     plt.close(fig)
@@ -481,16 +573,20 @@ def figures(a, sim, fl, g, res, summary) -> None:
             if (qty, name) not in res["spectra"]:
                 continue
             f, p, k = res["spectra"][(qty, name)]
-            label = ("grains of the largest floe" if name == "large"
-                     else "grains of floes of ≤ 3 grains")
+            label = (
+                "grains of the largest floe" if name == "large" else "grains of floes of ≤ 3 grains"
+            )
             ax.loglog(f[1:], p[1:], color=c, label=f"{label} ({k})")
         ax.axvline(res["forcing_hz"], color="k", ls=":", lw=0.8, label="wave frequency")
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"power of {sym} (median, unit sum per grain)")
         ax.legend(fontsize=7)
-    fig.suptitle(f"spectra of the grains' tilt and angular velocity, "
-                 f"t = {res['numbers']['window_s'][0]:.0f}–{res['numbers']['window_s'][1]:.0f} s"
-                 f": {title}", fontsize=9)
+    fig.suptitle(
+        f"spectra of the grains' tilt and angular velocity, "
+        f"t = {res['numbers']['window_s'][0]:.0f}–{res['numbers']['window_s'][1]:.0f} s"
+        f": {title}",
+        fontsize=9,
+    )
     fig.tight_layout()
     _save(fig, a.out / "spectra.png")
     plt.close(fig)
@@ -501,36 +597,66 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--period", type=float, default=25.0, help="wave period T [s]")
     ap.add_argument("--grains", type=int, default=30000, help="number of grains (about)")
     ap.add_argument("--out", type=Path, default=Path("out/sect82"))
-    ap.add_argument("--aspect", type=float, default=1.0,
-                    help="domain extent along the wave / across it (1: a square)")
+    ap.add_argument(
+        "--aspect",
+        type=float,
+        default=1.0,
+        help="domain extent along the wave / across it (1: a square)",
+    )
     ap.add_argument("--quasi3d", choices=("planar", "design", "heave"), default="planar")
     ap.add_argument("--ramp", type=float, default=30.0, help="wave ramp-in time [s] (0: abrupt)")
     ap.add_argument("--seed", type=int, default=1, help="seed of the sample (and of the phases)")
     ap.add_argument("--dt", type=float, default=1.5e-3, help="time step [s]")
-    ap.add_argument("--no-check-dt", action="store_true",
-                    help="allow a dt above the stable estimate (which has a safety factor 0.2)")
+    ap.add_argument(
+        "--no-check-dt",
+        action="store_true",
+        help="allow a dt above the stable estimate (which has a safety factor 0.2)",
+    )
     ap.add_argument("--amplitude", type=float, default=1.5, help="wave amplitude a [m]")
     ap.add_argument("--thickness", type=float, default=0.5, help="mean bond thickness h_m [m]")
     ap.add_argument("--bond-young", type=float, default=9e9, help="bond elastic modulus E_b [Pa]")
     ap.add_argument("--spread", type=float, default=0.0, help="bond thickness spread delta_h [m]")
-    ap.add_argument("--bonds-per-grain", type=float, default=BONDS_PER_GRAIN,
-                    help="2 N_b / N of the sample (default the paper's 73 421 / 30 000)")
-    ap.add_argument("--max-gap", type=float, default=None,
-                    help="bond every pair with a gap below this [m] instead of --bonds-per-grain")
-    ap.add_argument("--superpose", type=int, default=1,
-                    help="K > 1: K waves of period T, directions over +-30 deg, random phases")
+    ap.add_argument(
+        "--bonds-per-grain",
+        type=float,
+        default=BONDS_PER_GRAIN,
+        help="2 N_b / N of the sample (default the paper's 73 421 / 30 000)",
+    )
+    ap.add_argument(
+        "--max-gap",
+        type=float,
+        default=None,
+        help="bond every pair with a gap below this [m] instead of --bonds-per-grain",
+    )
+    ap.add_argument(
+        "--superpose",
+        type=int,
+        default=1,
+        help="K > 1: K waves of period T, directions over +-30 deg, random phases",
+    )
     ap.add_argument("--t-max", type=float, default=400.0, help="longest run [s]")
-    ap.add_argument("--quiet-periods", type=float, default=2.0,
-                    help="stop when no bond broke for this many periods after the ramp")
-    ap.add_argument("--wall-limit", type=float, default=0.0,
-                    help="stop after this many seconds of wall time and write the summary "
-                         "(converged false; 0: none); SIGTERM and Ctrl-C do the same")
+    ap.add_argument(
+        "--quiet-periods",
+        type=float,
+        default=2.0,
+        help="stop when no bond broke for this many periods after the ramp",
+    )
+    ap.add_argument(
+        "--wall-limit",
+        type=float,
+        default=0.0,
+        help="stop after this many seconds of wall time and write the summary "
+        "(converged false; 0: none); SIGTERM and Ctrl-C do the same",
+    )
     ap.add_argument("--chunk", type=float, default=5.0, help="check for breaks every .. [s]")
     ap.add_argument("--sample", type=float, default=0.1, help="read omega every .. [s]")
     ap.add_argument("--threads", type=int, default=0, help="OpenMP threads (0: as set)")
     ap.add_argument("--no-figures", action="store_true")
-    ap.add_argument("--save-final", action="store_true",
-                    help="also write DIR/final.npz: positions, radii and floe labels at the end")
+    ap.add_argument(
+        "--save-final",
+        action="store_true",
+        help="also write DIR/final.npz: positions, radii and floe labels at the end",
+    )
     ap.add_argument("--verbose", action="store_true", help="a line per chunk")
     return ap
 

@@ -70,17 +70,27 @@ def runs(groups, grains) -> list:
 
 
 def run_one(item, grains, out, extra) -> str:
-    group, name, args = item
+    _, name, args = item
     folder = out / name
     if (folder / "summary.json").exists():
         return f"{name}: done before"
     folder.mkdir(parents=True, exist_ok=True)
-    cmd = [sys.executable, str(HERE / "sect82.py"), "--grains", str(grains), "--out", str(folder),
-           *args, *extra]
+    cmd = [
+        sys.executable,
+        str(HERE / "sect82.py"),
+        "--grains",
+        str(grains),
+        "--out",
+        str(folder),
+        *args,
+        *extra,
+    ]
     env = dict(os.environ, OMP_NUM_THREADS="1")
     t0 = time.perf_counter()
     with open(folder / "run.log", "w") as log:
-        rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, env=env).returncode
+        rc = subprocess.run(
+            cmd, stdout=log, stderr=subprocess.STDOUT, env=env, check=False
+        ).returncode
     return f"{name}: rc {rc}, {time.perf_counter() - t0:.0f} s"
 
 
@@ -96,9 +106,11 @@ def report(out: Path) -> None:
         rows.append((f.parent.name, s))
     if not rows:
         return
-    head = ("| run | T [s] | quasi3d | ramp [s] | seed | grains | bonds/grain | floes | largest | "
-            "largest / all | 3 largest / all | floes > 10 | broken | decades (grains) | "
-            "decades (area) | solidity (> 10) | t_end [s] | wall [s] |")
+    head = (
+        "| run | T [s] | quasi3d | ramp [s] | seed | grains | bonds/grain | floes | largest | "
+        "largest / all | 3 largest / all | floes > 10 | broken | decades (grains) | "
+        "decades (area) | solidity (> 10) | t_end [s] | wall [s] |"
+    )
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for name, s in sorted(rows, key=lambda r: (r[1]["settings"]["period_s"], r[0])):
         st = s["settings"]
@@ -108,7 +120,8 @@ def report(out: Path) -> None:
             f"{s['largest_floe']} | {s['largest_fraction']:.0%} | {s['largest3_fraction']:.0%} | "
             f"{s['floes_over_10']} | {s['broken_fraction']:.0%} | {s['orders_of_magnitude']:.2f} | "
             f"{s['orders_of_magnitude_area']:.2f} | {solidity(s)} | {s['t_end_s']:.0f}"
-            f"{'' if s['converged'] else ' (cap)'} | {s['wall_s']:.0f} |")
+            f"{'' if s['converged'] else ' (cap)'} | {s['wall_s']:.0f} |"
+        )
     (out / "sweep.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     periods = [(n, s) for n, s in rows if n.startswith("T") and n[1:].isdigit()]
@@ -129,8 +142,13 @@ def report(out: Path) -> None:
         T = s["settings"]["period_s"]
         c = cmap(k / max(len(periods) - 1, 1))
         ref = T == 25
-        style = dict(color="k" if ref else c, marker="x" if ref else ".", ms=4 if ref else 3,
-                     lw=0.8, label=f"T = {T:g} s")
+        style = {
+            "color": "k" if ref else c,
+            "marker": "x" if ref else ".",
+            "ms": 4 if ref else 3,
+            "lw": 0.8,
+            "label": f"T = {T:g} s",
+        }
         a0.loglog(s["rank_order_grains"]["value"], s["rank_order_grains"]["rank"], **style)
         a1.loglog(s["rank_order_area"]["value"], s["rank_order_area"]["rank"], **style)
     a1.axvline(periods[0][1]["largest_grain_area_m2"], color="k", ls="--", lw=0.8)
@@ -139,8 +157,11 @@ def report(out: Path) -> None:
     a1.set_xlabel("floe area [m²]")
     a1.legend(fontsize=7, ncol=2)
     n = periods[0][1]["n_grains"]
-    fig.suptitle(f"rank-order floe sizes against the wave period (Fig. 12), N = {n}; "
-                 "crosses: T = 25 s; dashed: the largest grain", fontsize=9)
+    fig.suptitle(
+        f"rank-order floe sizes against the wave period (Fig. 12), N = {n}; "
+        "crosses: T = 25 s; dashed: the largest grain",
+        fontsize=9,
+    )
     fig.tight_layout()
     _save(fig, out / "fig12_periods.png")
     plt.close(fig)
@@ -150,8 +171,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grains", type=int, default=3000)
     ap.add_argument("--out", type=Path, default=Path("out/sect82_sweep"))
-    ap.add_argument("--groups", nargs="+", default=["periods", "seeds", "variants", "params",
-                                                    "superpose", "aspect"])
+    ap.add_argument(
+        "--groups",
+        nargs="+",
+        default=["periods", "seeds", "variants", "params", "superpose", "aspect"],
+    )
     ap.add_argument("--only", nargs="+", default=None, help="run names to run (e.g. T25 T23)")
     ap.add_argument("--jobs", type=int, default=2, help="runs side by side (1 thread each)")
     ap.add_argument("--report", action="store_true", help="only write the table and figure")

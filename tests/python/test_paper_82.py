@@ -20,7 +20,9 @@ N = 400
 
 
 def _load():
-    spec = importlib.util.spec_from_file_location("sect82", ROOT / "examples" / "paper" / "sect82.py")
+    spec = importlib.util.spec_from_file_location(
+        "sect82", ROOT / "examples" / "paper" / "sect82.py"
+    )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
@@ -31,8 +33,18 @@ sect82 = _load()
 
 def _run(tmp_path_factory, period: float, *extra: str) -> dict:
     out = tmp_path_factory.mktemp(f"T{period:g}")
-    args = ["--period", str(period), "--grains", str(N), "--out", str(out), "--no-figures",
-            "--t-max", "150", *extra]
+    args = [
+        "--period",
+        str(period),
+        "--grains",
+        str(N),
+        "--out",
+        str(out),
+        "--no-figures",
+        "--t-max",
+        "150",
+        *extra,
+    ]
     summary = sect82.run(sect82.parser().parse_args(args))
     assert json.loads((out / "summary.json").read_text()) == json.loads(json.dumps(summary))
     return summary
