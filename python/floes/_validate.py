@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import math
+import re
 from typing import Any
 
 import numpy as np
@@ -222,6 +223,25 @@ def markdown_laws() -> str:
                        for p in law["parameters"]) or "–"
         rows.append(f"| `{law['name']}` | {law['description']} | {ps} |")
     return "\n".join(rows)
+
+
+def fill_doc(doc: str | None, group: str, **extra: str) -> str | None:
+    """A docstring with each ``${name}`` replaced by that parameter's unit and range from the
+    table ("[Pa] in (0, inf)"), or by `extra`'s text, so the API reference shows the core's
+    ranges, not a copy."""
+    if doc is None:  # python -OO
+        return None
+
+    def text(m):
+        if m.group(1) in extra:
+            return extra[m.group(1)]
+        p = parameter_info(group, m.group(1))
+        if p["choices"]:
+            return "one of " + ", ".join(f'``"{c}"``' for c in p["choices"])
+        kind = ", an integer" if p["integer"] else ""
+        return f"[{p['unit'] or '-'}] in {p['range']}{kind}"
+
+    return re.sub(r"\$\{(\w+)\}", text, doc)
 
 
 # ----------------------------------------------------------------------------- contact laws

@@ -45,18 +45,19 @@ class BondType:
     """A family of parallel bonds (docs/model.md §1, Eqs. 11-22).
 
     Args:
-        width_ratio (float): λ_R in (0, 1]; bond half-width R = λ_R min(r_i, r_j) [-].
-        length_ratio (float): λ_b in (0, 1]; bond length b = λ_b (r_i + r_j) [-].
-        young (float): bond Young modulus E_b [Pa], > 0; k_n = E_b / b.
-        stiffness_ratio (float): λ_ns = k_n / k_t [-], > 0.
-        tensile_strength (float): σ_t,max [Pa], > 0.
-        compressive_strength (float): σ_c,max [Pa], > 0.
-        shear_strength (float): τ_max [Pa], > 0.
-        thickness (float): mean bond thickness h_m [m], > 0.
-        thickness_spread (float): δ_h [m] in [0, 2 h_m); each bond's h is uniform in
+        width_ratio (float): λ_R ${width_ratio}; bond half-width R = λ_R min(r_i, r_j).
+        length_ratio (float): λ_b ${length_ratio}; bond length b = λ_b (r_i + r_j).
+        young (float): bond Young modulus E_b ${young}; k_n = E_b / b.
+        stiffness_ratio (float): λ_ns = k_n / k_t ${stiffness_ratio}.
+        tensile_strength (float): σ_t,max ${tensile_strength}.
+        compressive_strength (float): σ_c,max ${compressive_strength}.
+        shear_strength (float): τ_max ${shear_strength}.
+        thickness (float): mean bond thickness h_m ${thickness}.
+        thickness_spread (float): δ_h ${thickness_spread}; each bond's h is uniform in
             [h_m − δ_h/2, h_m + δ_h/2], drawn from the simulation's seeded generator.
-        retention (float | None): γ_d per step in (0, 1] (1 = purely elastic). Default 1.
-        relaxation_time (float | None): τ_b [s] > 0 instead of `retention`: γ_d = exp(−Δt/τ_b).
+        retention (float | None): γ_d per step ${retention} (1 = purely elastic). Default 1.
+        relaxation_time (float | None): τ_b ${relaxation_time} instead of `retention`:
+            γ_d = exp(−Δt/τ_b).
 
     Examples:
         >>> bt = BondType(width_ratio=1.0, length_ratio=0.8, young=6e9, stiffness_ratio=2.5,
@@ -95,6 +96,9 @@ class BondType:
         if self.relaxation_time is not None:
             return float(np.exp(-dt / self.relaxation_time))
         return 1.0 if self.retention is None else self.retention
+
+
+BondType.__doc__ = v.fill_doc(BondType.__doc__, "bond_type")  # units and ranges: the core's table
 
 
 @dataclass(frozen=True)

@@ -69,12 +69,12 @@ class Forcing:
         cannot act (``run`` raises ParameterError) and waves act through their torque alone.
 
         Args:
-            air_density (float): ρ_a [kg m⁻³], > 0.
-            water_density (float): ρ_w [kg m⁻³], > 0 (also used by the wave torque).
-            skin_air (float): C_ha [-], >= 0 (e.g. 1.7e-3).
-            skin_water (float): C_hw [-], >= 0 (e.g. 5.5e-3).
-            form_air (float): C_va [-], >= 0 (e.g. 0.1).
-            form_water (float): C_vw [-], >= 0 (e.g. 0.1).
+            air_density (float): ρ_a ${air_density}.
+            water_density (float): ρ_w ${water_density} (also used by the wave torque).
+            skin_air (float): C_ha ${skin_air} (e.g. 1.7e-3).
+            skin_water (float): C_hw ${skin_water} (e.g. 5.5e-3).
+            form_air (float): C_va ${form_air} (e.g. 0.1).
+            form_water (float): C_vw ${form_water} (e.g. 0.1).
 
         Examples:
             >>> import floes
@@ -250,6 +250,9 @@ class Forcing:
     def config(self) -> dict:
         """What forcing is set: {"drag": dict | None, "wind", "current", "latitude", "waves"}."""
         return dict(self._cfg)
+
+
+Forcing.set_drag.__doc__ = v.fill_doc(Forcing.set_drag.__doc__, "drag")  # the core's table
 
 
 def _same_args(a: tuple, b: tuple) -> bool:

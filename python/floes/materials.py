@@ -12,11 +12,11 @@ class Material:
     """A grain or wall material.
 
     Args:
-        density (float): ice density rho [kg m^-3], > 0. Default 910.
-        young (float): Young modulus E [Pa], > 0. Default 6e9 (Table 1).
-        poisson (float): Poisson ratio nu [-], in (-1, 0.5). Default 0.33.
-        friction (float): Coulomb friction coefficient mu [-] (Eq. 10), >= 0. Default 0.7.
-        restitution (float): restitution coefficient e [-], in (0, 1]. Default 0.5.
+        density (float): ice density rho ${density}. Default 910.
+        young (float): Young modulus E ${young}. Default 6e9 (Table 1).
+        poisson (float): Poisson ratio nu ${poisson}. Default 0.33.
+        friction (float): Coulomb friction coefficient mu (Eq. 10) ${friction}. Default 0.7.
+        restitution (float): restitution coefficient e ${restitution}. Default 0.5.
 
     Examples:
         >>> ice = Material(density=910.0, young=6e9, poisson=0.33, friction=0.7, restitution=0.5)
@@ -34,3 +34,6 @@ class Material:
         for p in v.parameter_group("material"):
             name = p["name"]
             object.__setattr__(self, name, v.param("material", name, getattr(self, name)))
+
+
+Material.__doc__ = v.fill_doc(Material.__doc__, "material")  # units and ranges: the core's table

@@ -74,7 +74,7 @@ class Linear:
     """The ``linear`` verification contact law (docs/model.md §3): constant normal stiffness.
 
     Args:
-        stiffness (float): normal stiffness k_n [N/m], > 0.
+        stiffness (float): normal stiffness k_n ${stiffness}.
     """
 
     stiffness: float
@@ -82,6 +82,9 @@ class Linear:
     def __post_init__(self):  # the law's parameters and ranges: the core's registry and table
         for p in v.law_of_class(Linear)["parameters"]:
             object.__setattr__(self, p["name"], v.param(p["group"], p["name"], getattr(self, p["name"])))
+
+
+Linear.__doc__ = v.fill_doc(Linear.__doc__, v.law_of_class(Linear)["name"])  # the core's table
 
 
 def _per_grain(name: str, value: Any, n: int, width: int, unit: str) -> np.ndarray:
@@ -170,19 +173,20 @@ class Simulation:
     """A floes simulation: grains, walls and contacts stepped by velocity Verlet.
 
     Args:
-        dt (float): time step Δt [s], > 0.
-        contact (str | Linear): contact law, ``"hertz-disk"`` (default), ``"hertz"`` or
-            ``floes.Linear(stiffness=k_n)`` (docs/model.md §3).
+        dt (float): time step Δt ${dt}.
+        contact (str | Linear): contact law (docs/model.md §3, docs/contacts.md), a name or a
+            law's parameters: ${contact}.
         box (Box | None): the domain; None for the unbounded plane.
         check_dt (bool): refuse a dt above ``stable_dt()`` with ``floes.StabilityError``.
-        dt_safety (float): safety factor s of the stable time step rule, in (0, 1].
+        dt_safety (float): safety factor s of the stable time step rule ${dt_safety}.
         limit_force (bool): clamp attractive normal damping forces at zero.
-        skin (float | None): Verlet skin [m]; None: 0.1 × the largest radius.
-        sort_every (int): re-sort grains along a space-filling curve every this many list builds.
-        seed (int): seed of the simulation's random generator (bond thicknesses).
-        quasi3d (str): vertical bond shear variant (docs/model.md §4): ``"planar"`` (default, the
-            paper as printed: f_z ≡ 0), ``"design"`` (DESIgn's code: f_z of co-tilting
-            neighbours acts) or ``"heave"`` (centres heave with the surface).
+        skin (float | None): Verlet skin ${skin}; None: 0.1 × the largest radius.
+        sort_every (int): re-sort grains along a space-filling curve every this many list
+            builds, ${sort_every}.
+        seed (int): seed of the simulation's random generator (bond thicknesses), ${seed}.
+        quasi3d (str): vertical bond shear variant (docs/model.md §4), ${quasi3d}: ``"planar"``
+            (default, the paper as printed: f_z ≡ 0), ``"design"`` (DESIgn's code: f_z of
+            co-tilting neighbours acts) or ``"heave"`` (centres heave with the surface).
         time_origin (str | numpy.datetime64 | datetime.datetime | None): the instant of
             simulation time 0 (UTC), e.g. ``"2024-03-01T00:00:00"``. Forcing grids with dated
             records (``floes.fields.Grid`` with datetime ``t``, NetCDF time coordinates) are
@@ -691,3 +695,7 @@ def _instrument(cls) -> None:
 
 
 _instrument(Simulation)
+
+
+Simulation.__doc__ = v.fill_doc(Simulation.__doc__, "simulation",  # the core's table and laws
+                                contact=v.law_forms().replace("'", '"'))

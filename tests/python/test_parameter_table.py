@@ -358,3 +358,18 @@ def test_python_holds_no_copy_of_the_law_names():
         for node in ast.walk(tree):
             if isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in docstrings:
                 assert node.value not in names, f"{path.name}:{node.lineno} copies {node.value!r}"
+
+
+def test_docstrings_show_the_tables_ranges():
+    """The API reference (docstrings) is filled from the table: every parameter of these classes
+    is shown with the table's unit and range, and no placeholder is left."""
+    docs = {"material": floes.Material.__doc__, "bond_type": floes.BondType.__doc__,
+            "simulation": floes.Simulation.__doc__, "linear": floes.Linear.__doc__,
+            "drag": floes.Simulation.set_drag.__doc__}
+    for group, doc in docs.items():
+        assert "${" not in doc
+        for p in v.parameter_group(group):
+            if p["choices"]:
+                assert all(f'``"{c}"``' in doc for c in p["choices"])
+            else:
+                assert f"[{p['unit'] or '-'}] in {p['range']}" in doc, (group, p["name"])
