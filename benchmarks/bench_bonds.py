@@ -2,7 +2,9 @@
 Table 2 sample (N = 30 000, ~73 000 bonds) under slow uniaxial compression, with 1 and 2 threads.
 
 Prints grain-steps per second and peak memory. Each configuration runs in its own process so the
-peak resident memory is its own. No assertions: figures only.
+peak resident memory is its own. No assertions: figures only. The last column is the rate per CPU
+second times the thread count: on a shared, loaded machine the figure to compare builds by (the
+wall rate the run would have had with its cores to itself, less any time lost at barriers).
 
     python benchmarks/bench_bonds.py [--steps 2000] [--threads 1 2] [--which table1 table2]
 """
@@ -11,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -48,12 +51,13 @@ def one(which: str, threads: int, steps: int, max_gap: float) -> dict:
     sim.prescribe_motion(np.flatnonzero(y < band), velocity=(0.0, 0.0), omega=0.0)
     sim.prescribe_motion(np.flatnonzero(y > side - band), velocity=(0.0, -side * 1e-5), omega=0.0)
     sim.run(steps=50)  # lists built, caches warm
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     sim.run(steps=steps)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     n = sim.n_grains
     return dict(case=which, threads=threads, grains=n, bonds=nb, bonds_per_grain=2 * nb / n,
                 steps=steps, wall=wall, grain_steps_per_s=n * steps / wall,
+                per_cpu_s=n * steps * threads / cpu, load=os.getloadavg()[0],
                 core_bytes_per_grain=sim._cpp.memory_bytes() / n,
                 peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
 
@@ -72,7 +76,8 @@ def main():
         print(json.dumps(one(a.child[0], int(a.child[1]), a.steps, gap)))
         return
     print(f"{'case':8s} {'thr':>3s} {'grains':>7s} {'bonds':>7s} {'b/grain':>7s} "
-          f"{'grain-steps/s':>14s} {'core B/grain':>12s} {'peak RSS MB':>11s}")
+          f"{'grain-steps/s':>14s} {'core B/grain':>12s} {'peak RSS MB':>11s} {'load':>5s} "
+          f"{'per CPU s x thr':>15s}")
     for which in a.which:
         base = None
         for t in a.threads:
@@ -83,6 +88,7 @@ def main():
             base = base or r["grain_steps_per_s"]
             print(f"{r['case']:8s} {t:3d} {r['grains']:7d} {r['bonds']:7d} {r['bonds_per_grain']:7.2f} "
                   f"{r['grain_steps_per_s']:14.4g} {r['core_bytes_per_grain']:12.0f} {r['peak_rss_mb']:11.0f}"
+                  f" {r['load']:5.2f} {r['per_cpu_s']:15.4g}"
                   f"   (speed-up {r['grain_steps_per_s'] / base:.2f})")
 
 

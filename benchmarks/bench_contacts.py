@@ -10,7 +10,10 @@ Prints a table; never asserts on time. The machine's load average is printed wit
 figures mean little when other work shares the cores. The table also gives the timed run's CPU time
 over its wall time: about the thread count when the threads really ran; less means other processes
 held the cores (floes-sim mode estimates it by subtracting a run with --steps 0). A case whose
-threads did not all run is retried (--retries).
+threads did not all run is retried (--retries). With --api python the last column is the rate per
+CPU second times the thread count (the wall rate the run would have had with its cores to itself,
+less any time lost waiting at barriers: the figure to compare builds by on a loaded machine,
+--by cpu).
 
 Targets (the issue tracker, 2-core machine): >= 1e7 grain-steps/s with 2 threads at N = 1e5, parallel
 efficiency >= 85 % from 1 to 2 threads, <= 1 KB per grain at N = 1e6.
@@ -122,6 +125,7 @@ PY_CHILD = textwrap.dedent("""
     print(json.dumps({"grains": sim.n_grains, "threads": threads, "steps": steps,
                       "contacts": sim.contact_count(), "seconds": s,
                       "rate": sim.n_grains * steps / s,
+                      "cpu_rate": sim.n_grains * steps * threads / cpu,
                       "core_bytes": sim._cpp.memory_bytes() / sim.n_grains, "peak_rss": hwm,
                       "cpu_per_wall": cpu / s}))
 """)
@@ -143,6 +147,9 @@ def main(argv=None) -> None:
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--steps", type=int, default=None, help="steps per case (default by size)")
     ap.add_argument("--repeat", type=int, default=1, help="best of this many runs per case")
+    ap.add_argument("--by", choices=["wall", "cpu"], default="wall",
+                    help="best of the repeats by wall-clock rate or by rate per CPU second x "
+                         "threads (the one to use on a shared, loaded machine)")
     ap.add_argument("--retries", type=int, default=3,
                     help="extra tries for a case whose threads were not all running")
     ap.add_argument("--api", choices=["floes-sim", "python"], default="floes-sim")
@@ -155,7 +162,8 @@ def main(argv=None) -> None:
     print(f"# bench_contacts: api {args.api}{' ' + exe if exe else ''}; cpus {os.cpu_count()}; "
           f"OMP_WAIT_POLICY={env.get('OMP_WAIT_POLICY', '(default)')}")
     hdr = (f"{'N':>9} {'packing':>8} {'thr':>3} {'steps':>5} {'contacts/grain':>14} "
-           f"{'grain-steps/s':>13} {'core B/N':>8} {'RSS B/N':>8} {'load1':>5} {'cpu/wall':>8}")
+           f"{'grain-steps/s':>13} {'core B/N':>8} {'RSS B/N':>8} {'load1':>5} {'cpu/wall':>8} "
+           f"{'per CPU s x thr':>15}")
     print(hdr)
     results = []
     for size in args.sizes:
@@ -175,14 +183,16 @@ def main(argv=None) -> None:
                     else:
                         r = run_python(n, packing, threads, steps, env)
                     r.update(packing=packing, load=load)
-                    if best is None or r["rate"] > best["rate"]:
+                    key = "cpu_rate" if args.by == "cpu" and "cpu_rate" in r else "rate"
+                    if best is None or r[key] > best[key]:
                         best = r
                 results.append(best)
                 r = best
                 print(f"{r['grains']:>9} {packing:>8} {r['threads']:>3} {r['steps']:>5} "
                       f"{2 * r['contacts'] / r['grains']:>14.2f} {r['rate']:>13.4g} "
                       f"{r['core_bytes']:>8.0f} {r['peak_rss'] / r['grains']:>8.0f} "
-                      f"{r['load']:>5.2f} {r.get('cpu_per_wall', float('nan')):>8.2f}", flush=True)
+                      f"{r['load']:>5.2f} {r.get('cpu_per_wall', float('nan')):>8.2f} "
+                      f"{r.get('cpu_rate', float('nan')):>15.4g}", flush=True)
     # parallel efficiency
     print("\n# parallel efficiency (rate with 2 threads / (2 x rate with 1 thread))")
     for size in args.sizes:

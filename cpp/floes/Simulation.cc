@@ -238,24 +238,52 @@ void Simulation::run(std::int64_t steps) {
     mark_ = std::chrono::steady_clock::now();
     if (profile_.cpu) cpu_mark_ = process_cpu_seconds();
   }
+  // Integration in one pass over the grains per step: the first half kick, the prescribed
+  // velocities at the half step (they drive the drift) and the drift (kick_drift); after the
+  // forces, the second half kick and the prescribed velocities at the full step fused with the
+  // next step's kick_drift (kick_kick_drift), the end of the step (bond failures, scheduled
+  // bondings: they read no velocity) first. Same operations per grain as the passes in turn.
+  const double limit2 = 0.25 * opt_.skin * opt_.skin;
+  int flags = 0;
+  bool kicked = false;  // this step's kick_drift ran in the previous step's pass
   for (std::int64_t s = 0; s < steps; ++s) {
-    VelocityVerlet::kick(grains_, h);
-    if (prescribed) apply_prescribed(time() + h);  // the half-step velocity drives the drift
-    mark(StepProfile::Kick1);
     const size_t n = grains_.size();
-    const int flags = VelocityVerlet::drift(grains_, box_, opt_.dt, verlet_.x0(n), verlet_.y0(n),
-                                            0.25 * opt_.skin * opt_.skin);
+    if (!kicked) {
+      if (prescribed) prescribed_values(time() + h, set_);
+      mark(StepProfile::Kick1);
+      flags = VelocityVerlet::kick_drift(grains_, box_, h, opt_.dt,
+                                         prescribed ? set_.data() : nullptr, set_omega_.data(),
+                                         verlet_.x0(n), verlet_.y0(n), limit2);
+    }
     moved_ = (flags & VelocityVerlet::kMoved) != 0 || verlet_.x0(n) == nullptr;
     moved_known_ = true;
     ++step_;
     mark(StepProfile::Drift);
     compute_forces(true);
-    const bool finite = VelocityVerlet::kick(grains_, h);
-    if (prescribed) apply_prescribed(time());
-    if (!finite || (flags & VelocityVerlet::kNonFinite)) check_finite();
-    mark(StepProfile::Kick2);
-    end_of_step();
-    mark(StepProfile::EndOfStep);
+    if (s + 1 < steps) {
+      end_of_step();
+      mark(StepProfile::EndOfStep);
+      if (prescribed) {
+        prescribed_values(time(), set_);
+        prescribed_values(time() + h, set_next_);
+      }
+      int next = 0;
+      const bool finite = VelocityVerlet::kick_kick_drift(
+          grains_, box_, h, opt_.dt, prescribed ? set_.data() : nullptr,
+          prescribed ? set_next_.data() : nullptr, set_omega_.data(), verlet_.x0(n),
+          verlet_.y0(n), limit2, next);
+      if (!finite || (flags & VelocityVerlet::kNonFinite)) check_finite();
+      flags = next;
+      kicked = true;
+      mark(StepProfile::Kick2);
+    } else {
+      const bool finite = VelocityVerlet::kick(grains_, h);
+      if (prescribed) apply_prescribed(time());
+      if (!finite || (flags & VelocityVerlet::kNonFinite)) check_finite();
+      mark(StepProfile::Kick2);
+      end_of_step();
+      mark(StepProfile::EndOfStep);
+    }
     if (timing_) ++profile_.steps;
   }
   if (timing_) profile_.rebuilds += static_cast<std::int64_t>(verlet_.builds - builds0);
@@ -423,6 +451,23 @@ void Simulation::release_motion(const std::vector<Id>& ids) {
       grains_.prescribed[grains_.index_of[gid]] = static_cast<int>(k);
       grains_.prescribed_omega[grains_.index_of[gid]] = groups_[k].omega_free ? 0 : 1;
     }
+}
+
+void Simulation::prescribed_values(double t, std::vector<double>& set) {
+  set.resize(5 * groups_.size());
+  set_omega_.resize(groups_.size());
+  for (size_t k = 0; k < groups_.size(); ++k) {  // as apply_prescribed sets them
+    const PrescribedGroup& grp = groups_[k];
+    const Eigen::Vector3d v = grp.velocity.at(t);
+    const Eigen::Vector3d w = grp.omega.at(t);
+    double* out = set.data() + 5 * k;
+    out[0] = v[0];
+    out[1] = v[1];
+    out[2] = grp.omega_full ? w[0] : 0.0;
+    out[3] = grp.omega_full ? w[1] : 0.0;
+    out[4] = grp.omega_full ? w[2] : w[0];
+    set_omega_[k] = grp.omega_free ? 0 : 1;
+  }
 }
 
 void Simulation::apply_prescribed(double t) {

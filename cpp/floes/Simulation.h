@@ -49,15 +49,16 @@ enum class StressSource { Contacts, Bonds, All };
 /// `cpu` also the process's CPU time (all threads; a system call, about 1 us a read).
 struct StepProfile {
   enum Phase {
-    Kick1,       // first half kick (and prescribed velocities)
-    Drift,       // drift with the neighbour-list displacement check
+    Kick1,       // the prescribed velocities at the half step (first step of a run())
+    Drift,       // first half kick, drift and displacement check: one pass (first step only)
     Neighbours,  // the rebuild rule's wall part and list rebuilds (sort, cells, pairs, gather lists)
     Contacts,    // grain-grain pair stage
     Walls,       // grain-wall pair stage
     Bonds,       // bond pair stage
     Other,       // pair stages of the other components (forcing: none; added components)
     Gather,      // the per-grain sums of all components, with the external forcing
-    Kick2,       // second half kick (prescribed velocities, finiteness check)
+    Kick2,       // second half kick (prescribed velocities, finiteness check) and, but in a
+                 // run()'s last step, the next step's first half kick and drift: one pass
     EndOfStep,   // bond failures, scheduled bondings
     kPhases
   };
@@ -198,6 +199,9 @@ class Simulation {
   void gather(const ForceContext& ctx);
   void check_finite() const;
   void apply_prescribed(double t);
+  /// The prescribed velocities of every group at time t into `set` and set_omega_ (the
+  /// integrator's form of apply_prescribed(t)).
+  void prescribed_values(double t, std::vector<double>& set);
   void end_of_step();
   /// Charges the time since the previous mark to phase `p` (only inside a profiled step).
   void mark(int p) {
@@ -230,6 +234,8 @@ class Simulation {
   std::vector<std::unique_ptr<ForceComponent>> added_;
   std::vector<ForceComponent*> components_;  // pair terms first, then the external ones
   std::vector<PrescribedGroup> groups_;
+  std::vector<double> set_, set_next_;    // prescribed_values(): 5 per group
+  std::vector<std::uint8_t> set_omega_;   // 1 per group
   bool moved_ = false, moved_known_ = false;  // the drift's verdict on the list rebuild rule
   std::int64_t step_ = 0;
   bool forces_valid_ = false;

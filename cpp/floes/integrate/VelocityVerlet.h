@@ -5,6 +5,8 @@
 #include "floes/state/Box.h"
 #include "floes/state/Grains.h"
 
+#include <cstdint>
+
 namespace floes {
 
 struct VelocityVerlet {
@@ -17,6 +19,23 @@ struct VelocityVerlet {
   /// grain moved farther than sqrt(limit2) from them: returns kMoved | kNonFinite bits.
   static int drift(Grains& g, const Box& box, double dt, const double* x0 = nullptr,
                    const double* y0 = nullptr, double limit2 = 0.0);
+  /// The first half kick, the prescribed values at the half step and the drift in one pass over
+  /// the grains: the same operations per grain as kick(g, h), then setting the prescribed
+  /// velocities (Simulation::apply_prescribed), then drift(), so the same bits. `set`: per
+  /// prescribed group, its velocity (u_x, u_y) and angular velocity (omega_1, omega_2, omega_z)
+  /// to set and whether omega is set (5 doubles and a flag per group); null without groups.
+  static int kick_drift(Grains& g, const Box& box, double h, double dt, const double* set,
+                        const std::uint8_t* set_omega, const double* x0, const double* y0,
+                        double limit2);
+  /// The second half kick of one step, its prescribed values (`set_now`), then kick_drift() of
+  /// the next step (`set_next`) in one pass over the grains: the same operations per grain as
+  /// kick(), setting the prescribed velocities, kick_drift() in turn, so the same bits. A grain
+  /// whose velocities after the first kick are not finite is left there (for check_finite's
+  /// message). Returns false if some grain was; `flags`: kick_drift()'s result.
+  static bool kick_kick_drift(Grains& g, const Box& box, double h, double dt,
+                              const double* set_now, const double* set_next,
+                              const std::uint8_t* set_omega, const double* x0, const double* y0,
+                              double limit2, int& flags);
   static constexpr int kMoved = 1, kNonFinite = 2;
 };
 
