@@ -2,6 +2,7 @@
 // floes._core.Simulation; python/floes/forcing.py validates first and forwards here.
 #include "bindings/exports.h"
 
+#include "floes/Parameters.h"
 #include "floes/Simulation.h"
 
 #include <memory>
@@ -119,11 +120,10 @@ void export_forcing(py::module_& m) {
              w.phase = to_vec(phase);
              w.depth = depth;
              w.gravity = gravity;
-             if (average == "diameter") w.average = WaveAverage::Diameter;
-             else if (average == "disk") w.average = WaveAverage::Disk;
-             else
-               throw ParameterError(cat("average = '", average,
-                                        "' is not allowed; choose 'diameter' or 'disk'"));
+             // the choices are the parameter table's, in WaveAverage's order
+             const Parameter& pav = parameter("waves", "average");
+             pav.check_choice(average);
+             w.average = average == pav.choices[0] ? WaveAverage::Diameter : WaveAverage::Disk;
              w.ramp = ramp;
              w.lattice_nf = nf;
              w.lattice_nd = nd;

@@ -1,7 +1,9 @@
 // Simulation, materials, walls: set-up, running and read-only state by id.
 #include "bindings/exports.h"
 
+#include "floes/Parameters.h"
 #include "floes/Simulation.h"
+#include "floes/contact/Registry.h"
 
 namespace py = pybind11;
 using floes::Id;
@@ -105,11 +107,13 @@ void export_simulation(py::module_& m) {
              }
              return std::make_unique<Simulation>(o, b);
            }),
-           py::arg("dt"), py::arg("contact") = "hertz-disk", py::arg("linear_stiffness") = 0.0,
+           py::arg("dt"), py::arg("contact") = contact_laws().front().name,  // the default law
+           py::arg("linear_stiffness") = 0.0,
            py::arg("limit_force") = false, py::arg("check_dt") = true, py::arg("dt_safety") = 0.2,
            py::arg("skin") = -1.0, py::arg("sort_every") = 20, py::arg("bounded") = false,
            py::arg("lo") = std::array<double, 2>{0, 0}, py::arg("hi") = std::array<double, 2>{0, 0},
-           py::arg("periodic") = std::array<bool, 2>{false, false}, py::arg("quasi3d") = "planar",
+           py::arg("periodic") = std::array<bool, 2>{false, false},
+           py::arg("quasi3d") = parameter("simulation", "quasi3d").choices.front(),
            py::arg("seed") = 0)
       .def("add_material",
            [](Simulation& s, double density, double young, double poisson, double friction,

@@ -47,6 +47,9 @@ std::vector<Parameter> make_table() {
   t.push_back(number("material", "poisson", "", "ν", "Poisson ratio", -1.0, true, 0.5, true));
   t.push_back(non_negative("material", "friction", "", "μ", "Coulomb friction coefficient"));
   t.push_back(fraction("material", "restitution", "e", "restitution coefficient"));
+  // grains (docs/model.md §1): disks of radius r_i and thickness h_i, m_i = π ρ h_i r_i²
+  t.push_back(positive("grain", "radius", "m", "r_i", "grain radius"));
+  t.push_back(positive("grain", "thickness", "m", "h_i", "grain thickness"));
   // the simulation (docs/model.md §8, §9)
   t.push_back(positive("simulation", "dt", "s", "Δt", "time step"));
   t.push_back(fraction("simulation", "dt_safety", "s", "safety factor of the stable time step"));
@@ -88,6 +91,9 @@ std::vector<Parameter> make_table() {
   }
   t.push_back(fraction("bond_type", "retention", "γ_d", "retention factor γ_d per step (default 1: elastic)"));
   t.push_back(positive("bond_type", "relaxation_time", "s", "τ_b", "relaxation time τ_b instead of retention: γ_d = exp(−Δt/τ_b)"));
+  // bonding grains that touch (bond_neighbours, schedule_bonding; docs/bonds.md)
+  t.push_back(non_negative("bonding", "max_gap", "m", "", "largest gap d − r_i − r_j bonded"));
+  t.push_back(positive("bonding", "every", "s", "", "interval of scheduled bonding (refreezing)"));
   // air and water drag (docs/model.md §5, Eqs. 28-30)
   t.push_back(positive("drag", "air_density", "kg/m^3", "ρ_a", "air density"));
   t.push_back(positive("drag", "water_density", "kg/m^3", "ρ_w", "water density ρ_w (also used by the wave torque)"));
@@ -95,6 +101,37 @@ std::vector<Parameter> make_table() {
   t.push_back(non_negative("drag", "skin_water", "", "C_hw", "skin drag coefficient, water"));
   t.push_back(non_negative("drag", "form_air", "", "C_va", "form drag coefficient, air"));
   t.push_back(non_negative("drag", "form_water", "", "C_vw", "form drag coefficient, water"));
+  // surface waves (docs/model.md §5, Eq. 31): floes.Waves; amplitude, period, direction and phase
+  // per component
+  const double any_lo = -kInf, any_hi = kInf;
+  t.push_back(non_negative("waves", "amplitude", "m", "a_n", "amplitude of each component"));
+  t.push_back(positive("waves", "period", "s", "T_n", "period of each component; ω_n = 2π / T_n"));
+  t.push_back(number("waves", "direction", "rad", "θ_n",
+                     "propagation direction of each component, counter-clockwise from +x",
+                     any_lo, true, any_hi, true));
+  t.push_back(number("waves", "phase", "rad", "φ_n", "phase of each component", any_lo, true,
+                     any_hi, true));
+  t.push_back(positive("waves", "depth", "m", "H", "water depth (none: deep water)"));
+  {
+    Parameter a;
+    a.group = "waves";
+    a.name = "average";
+    a.description = "how a grain averages the surface: along its diameter or over the disk";
+    a.choices = {"diameter", "disk"};
+    t.push_back(a);
+  }
+  t.push_back(non_negative("waves", "ramp", "s", "t_ramp", "ramp-in time (0: on at t = 0)"));
+  t.push_back(positive("waves", "gravity", "m/s^2", "g", "gravitational acceleration"));
+  // the core's form of a component's frequency (WaveSpec::omega = 2π / period)
+  t.push_back(positive("wave_spec", "omega", "rad/s", "ω_n", "angular frequency of each component"));
+  // JONSWAP spectra (floes.Waves.jonswap; docs/forcing.md)
+  t.push_back(positive("jonswap", "hs", "m", "H_s", "significant wave height"));
+  t.push_back(positive("jonswap", "tp", "s", "T_p", "peak period"));
+  t.push_back(number("jonswap", "gamma", "", "γ", "peak enhancement", 1.0, false, kInf, true));
+  t.push_back(positive("jonswap", "spreading", "", "s", "directional spreading exponent"));
+  t.push_back(integer_from("jonswap", "n_frequencies", "number of frequencies (wavenumbers)", 1.0));
+  t.push_back(integer_from("jonswap", "n_directions", "number of directions", 1.0));
+  t.push_back(integer_from("jonswap", "seed", "seed of the phases (numpy.random.default_rng)", 0.0));
   return t;
 }
 

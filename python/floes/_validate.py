@@ -95,8 +95,9 @@ def positive(name: str, value: Any, unit: str = "") -> float:
 
 
 def array(name: str, value: Any, shape: tuple, unit: str = "", *, positive_values: bool = False,
-          dtype=np.float64) -> np.ndarray:
-    """An array of the given shape (None = any length, shared through `shape`) of finite values."""
+          dtype=np.float64, finite: bool = True) -> np.ndarray:
+    """An array of the given shape (None = any length, shared through `shape`) of finite values
+    (`finite=False`: the caller checks the values, as ``param_array``)."""
     if isinstance(value, (str, bytes)):
         raise ParameterError(f"{name} = {value!r} is not allowed; it must be an array of numbers"
                              f"{' [' + unit + ']' if unit else ''}, not a string")
@@ -113,7 +114,7 @@ def array(name: str, value: Any, shape: tuple, unit: str = "", *, positive_value
     if a.ndim != len(shape) or any(s is not None and s != n for s, n in zip(shape, a.shape)):
         want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
         raise ParameterError(f"{name}: shape {a.shape} is not allowed; it must be {want}")
-    if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
+    if finite and a.dtype.kind == "f" and not np.all(np.isfinite(a)):
         # the first row holding a non-finite value (~ applies to the mask, then any over the row)
         bad = (~np.isfinite(a.reshape(a.shape[0], -1))).any(axis=1) if a.ndim else None
         k = int(np.flatnonzero(bad)[0]) if a.ndim else 0
@@ -182,6 +183,22 @@ def param(group: str, name: str, value: Any, *, label: str | None = None,
         return integer(who, value, lo=lo, hi=hi)
     return number(who, value, p["unit"], lo=lo, hi=hi, lo_open=p["lo_open"], hi_open=p["hi_open"],
                   relation=relation_text(p, ref_label))
+
+
+def param_array(group: str, name: str, values: np.ndarray, *, label: str | None = None) -> np.ndarray:
+    """Each value of a 1-d float array checked against the table's entry of group.name: the first
+    outside the range is refused as ``param`` refuses it, named "name[k]"."""
+    p = parameter_info(group, name)
+    lo, hi = ends(p)
+    ok = np.isfinite(values)
+    if lo is not None:
+        ok &= values > lo if p["lo_open"] else values >= lo
+    if hi is not None:
+        ok &= values < hi if p["hi_open"] else values <= hi
+    if not np.all(ok):
+        k = int(np.flatnonzero(~ok)[0])
+        param(group, name, float(values[k]), label=f"{label or name}[{k}]")
+    return values
 
 
 def field_bounds(group: str, name: str) -> dict:

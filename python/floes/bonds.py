@@ -235,12 +235,12 @@ class BondConfig:
 
     @recorded
     def bond_neighbours(self, max_gap: float, bond_type: BondType) -> int:
-        """Bonds every not-yet-bonded pair whose gap d − r_i − r_j is below `max_gap` [m].
+        """Bonds every not-yet-bonded pair whose gap d − r_i − r_j is below `max_gap` ${max_gap}.
 
         Returns:
             int: the number of bonds made.
         """
-        gap = v.number("max_gap", max_gap, "m", lo=0.0)
+        gap = v.param("bonding", "max_gap", max_gap)
         k = self.type_index(bond_type)
         self._changed()
         return int(self._core.bond_neighbours(gap, k))
@@ -251,13 +251,19 @@ class BondConfig:
         """Repeats ``bond_neighbours`` at the times `at` [s] or every `every` seconds (refreezing).
 
         A bonding due at time T happens at the end of the first step with time >= T.
+
+        Args:
+            max_gap (float): pairs with a gap d − r_i − r_j below it are bonded ${max_gap}.
+            bond_type (BondType): the new bonds' type.
+            every (float | None): interval ${every}; or
+            at (sequence of float | None): times [s], later than now.
         """
-        gap = v.number("max_gap", max_gap, "m", lo=0.0)
+        gap = v.param("bonding", "max_gap", max_gap)
         if (every is None) == (at is None):
             raise ParameterError("schedule_bonding: give exactly one of every [s] or at (times [s])")
         k = self.type_index(bond_type)
         if every is not None:
-            self._core.schedule_bonding(gap, k, v.positive("every", every, "s"), [])
+            self._core.schedule_bonding(gap, k, v.param("bonding", "every", every), [])
         else:
             times = v.array("at", at, (None,), "s")
             if times.size == 0:
@@ -358,3 +364,7 @@ class BondConfig:
         """
         v.choice("source", source, ("bonds", "contacts", "all"))
         return np.asarray(self._core.grain_stress(source))
+
+
+for _fn in (BondConfig.bond_neighbours, BondConfig.schedule_bonding):  # the core's table
+    _fn.__doc__ = v.fill_doc(_fn.__doc__, "bonding")

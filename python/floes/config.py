@@ -470,31 +470,35 @@ class GridFile(_Model):
     t: Optional[Name] = opt(None, doc="name of the time coordinate (NetCDF)")
 
 
+_WAVE_AVERAGES = tuple(_validate.parameter_info("waves", "average")["choices"])
+
+
+def _per_component(name: str, default: Any):
+    """A field of floes.Waves given as one number or one per component, in the table's range."""
+    p = _validate.parameter_info("waves", name)
+    text = p["description"]
+    if p["symbol"] not in re.split(r"[\s(),;:=/]+", text):
+        text += f" {p['symbol']}"
+    return opt(default, unit=p["unit"], doc=text, range=f"{p['range']}: a number or one per component")
+
+
 class WavesTable(_Model):
     """``[forcing.waves]`` → ``floes.Waves(amplitude, period, direction, phase, ...)``, or with a
     ``[forcing.waves.jonswap]`` table → ``floes.Waves.jonswap(...)``."""
 
-    amplitude: Optional[Union[float, list[float]]] = opt(
-        None, unit="m", doc="a_n", range="a number or [a_n, ...], >= 0"
+    # one value or one per component, each in the table's range (floes.Waves checks them)
+    amplitude: Optional[Union[float, list[float]]] = _per_component("amplitude", None)
+    period: Optional[Union[float, list[float]]] = _per_component("period", None)
+    direction: Union[float, list[float]] = _per_component("direction", 0.0)
+    phase: Union[float, list[float]] = _per_component("phase", 0.0)
+    depth: Optional[float] = param("waves", "depth", None)
+    average: Literal[_WAVE_AVERAGES] = opt(
+        _WAVE_AVERAGES[0],
+        doc=_validate.parameter_info("waves", "average")["description"],
+        range=", ".join(f'"{c}"' for c in _WAVE_AVERAGES),
     )
-    period: Optional[Union[float, list[float]]] = opt(
-        None, unit="s", doc="T_n", range="a number or [T_n, ...], > 0"
-    )
-    direction: Union[float, list[float]] = opt(
-        0.0,
-        unit="rad",
-        doc="propagation direction (from +x, ccw)",
-        range="a number or one per component",
-    )
-    phase: Union[float, list[float]] = opt(
-        0.0, unit="rad", doc="phase φ_n", range="a number or one per component"
-    )
-    depth: Optional[float] = num(None, unit="m", gt=0, doc="water depth H (default: deep water)")
-    average: Literal["diameter", "disk"] = opt(
-        "diameter", doc="grain averaging rule", range='"diameter", "disk"'
-    )
-    ramp: float = num(0.0, unit="s", ge=0, doc="ramp-in time")
-    gravity: float = num(9.81, unit="m/s^2", gt=0, doc="g")
+    ramp: float = param("waves", "ramp", 0.0)
+    gravity: float = param("waves", "gravity", 9.81)
     jonswap: Optional["JonswapTable"] = opt(
         None, doc="a JONSWAP spectrum instead of amplitude, period"
     )
@@ -504,19 +508,21 @@ class JonswapTable(_Model):
     """``[forcing.waves.jonswap]`` → ``floes.Waves.jonswap(hs, tp, ...)`` (depth, average, ramp,
     gravity come from [forcing.waves])."""
 
-    hs: float = num(unit="m", gt=0, doc="significant wave height H_s")
-    tp: float = num(unit="s", gt=0, doc="peak period T_p")
+    hs: float = param("jonswap", "hs")
+    tp: float = param("jonswap", "tp")
     direction: float = num(0.0, unit="rad", doc="mean direction θ0")
-    gamma: float = num(3.3, ge=1, doc="peak enhancement γ")
+    gamma: float = param("jonswap", "gamma", 3.3)
     spreading: Union[float, Literal["none"]] = opt(
-        10.0, doc="spreading exponent s", range='(0, inf) or "none" (unidirectional)'
+        10.0,
+        doc="spreading exponent s",
+        range=f'{_validate.parameter_info("jonswap", "spreading")["range"]} or "none" (unidirectional)',
     )
     spreading_form: Literal["half-angle", "cosine"] = opt(
         "half-angle", doc="spreading function", range='"half-angle", "cosine"'
     )
-    n_frequencies: int = num(20, ge=1, doc="number of frequencies")
-    n_directions: int = num(5, ge=1, doc="number of directions")
-    seed: int = num(1, ge=0, doc="seed of the phases")
+    n_frequencies: int = param("jonswap", "n_frequencies", 20)
+    n_directions: int = param("jonswap", "n_directions", 5)
+    seed: int = param("jonswap", "seed", 1)
     frequency_range: PosVec2 = opt(
         [0.7, 2.5], doc="frequencies in units of ω_p", range="[lo, hi], 0 < lo < hi"
     )
@@ -1697,13 +1703,14 @@ def reference_markdown() -> str:
 
 
 def parameter_markdown(block: str) -> str:
-    """A generated block of docs/contacts.md, from the core's law registry and parameter table:
+    """A generated block of docs/contacts.md, docs/forcing.md ("waves", "jonswap") or
+    docs/bonds.md ("bonding"), from the core's law registry and parameter table:
     "contact-laws", or a group of parameters ("material", "simulation", "linear", ...) with the
     Python API's defaults (tests/python/test_parameter_table.py checks the page)."""
     import dataclasses
     import inspect
 
-    from . import forcing, materials, simulation
+    from . import bonds, forcing, materials, simulation, waves
     from .bonds import BondType
 
     if block == "contact-laws":  # the page lives in docs/: its references to docs/*.md are relative
@@ -1713,8 +1720,10 @@ def parameter_markdown(block: str) -> str:
         defaults = {f.name: f.default for f in dataclasses.fields(materials.Material)}
     elif block == "bond_type":
         defaults = {f.name: f.default for f in dataclasses.fields(BondType)}
-    elif block in ("simulation", "drag"):
-        fn = simulation.Simulation.__init__ if block == "simulation" else forcing.Forcing.set_drag
+    elif block in ("simulation", "drag", "waves", "jonswap", "bonding"):
+        fn = {"simulation": simulation.Simulation.__init__, "drag": forcing.Forcing.set_drag,
+              "waves": waves.Waves.__init__, "jonswap": waves.Waves.jonswap,
+              "bonding": bonds.BondConfig.schedule_bonding}[block]
         defaults = {
             k: p.default
             for k, p in inspect.signature(fn).parameters.items()

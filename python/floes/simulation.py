@@ -269,8 +269,8 @@ class Simulation:
 
         Args:
             position (array (N, 2)): centres x_i [m].
-            radius (float | array (N,)): radii r_i [m], > 0 (one value: every grain).
-            thickness (float | array (N,)): thicknesses h_i [m], > 0.
+            radius (float | array (N,)): radii r_i ${radius} (one value: every grain).
+            thickness (float | array (N,)): thicknesses h_i ${thickness}.
             material (Material | sequence of N Material): the grains' material.
             velocity (array (N, 2) | (2,) | None): initial velocities u_i [m/s] (default 0; one
                 vector: every grain).
@@ -288,14 +288,12 @@ class Simulation:
         """
         pos = v.array("position", position, (None, 2), "m")
         n = pos.shape[0]
-        if np.ndim(radius) == 0 and not isinstance(radius, (str, bytes)):
-            rad = np.full(n, v.positive("radius", radius, "m"))
-        else:
-            rad = v.array("radius", radius, (n,), "m", positive_values=True)
-        if np.ndim(thickness) == 0 and not isinstance(thickness, (str, bytes)):
-            thk = np.full(n, v.positive("thickness", thickness, "m"))
-        else:
-            thk = v.array("thickness", thickness, (n,), "m", positive_values=True)
+        rad, thk = (
+            np.full(n, v.param("grain", name, value))
+            if np.ndim(value) == 0 and not isinstance(value, (str, bytes))
+            else v.param_array("grain", name, v.array(name, value, (n,), "m", finite=False))
+            for name, value in (("radius", radius), ("thickness", thickness))
+        )
         if isinstance(material, Material):
             mat = np.full(n, self._material_index(material), dtype=np.int32)
         elif isinstance(material, (str, bytes)) or not isinstance(material, (list, tuple)):
@@ -699,3 +697,4 @@ _instrument(Simulation)
 
 Simulation.__doc__ = v.fill_doc(Simulation.__doc__, "simulation",  # the core's table and laws
                                 contact=v.law_forms().replace("'", '"'))
+Simulation.add_grains.__doc__ = v.fill_doc(Simulation.add_grains.__doc__, "grain")

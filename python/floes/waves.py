@@ -20,31 +20,37 @@ from .errors import ParameterError
 
 __all__ = ["Waves"]
 
-AVERAGES = ("diameter", "disk")
+# the ranges, units and choices of the parameters are the core's table (groups "waves" and
+# "jonswap", floes._core.parameter_ranges()); the spectrum's spreading forms and spacings are
+# Python's own (the core sees components only)
+AVERAGES = tuple(v.parameter_info("waves", "average")["choices"])  # first: the default
 SPREADING_FORMS = ("half-angle", "cosine")
 
 
-def _components(name: str, value: Any, n: int | None, unit: str) -> np.ndarray:
+def _components(name: str, value: Any, n: int | None) -> np.ndarray:
+    """One value per component, each in the table's range of waves.name."""
     a = np.atleast_1d(value) if np.ndim(value) == 0 else value  # v.array refuses strings
-    a = v.array(name, a, (None,) if n is None else (n,), unit)
-    return a.astype(np.float64)
+    unit = v.parameter_info("waves", name)["unit"]
+    a = v.array(name, a, (None,) if n is None else (n,), unit, finite=False).astype(np.float64)
+    return v.param_array("waves", name, a)
 
 
 class Waves:
     """A sum of linear wave components.
 
     Args:
-        amplitude (float | array (n,)): amplitudes a_n [m], >= 0.
-        period (float | array (n,)): periods T_n [s], > 0 (omega_n = 2 pi / T_n).
-        direction (float | array (n,)): propagation directions, counter-clockwise from +x [rad].
-        phase (float | array (n,)): phases phi_n [rad].
-        depth (float | None): water depth H [m], > 0; None: deep water.
+        amplitude (float | array (n,)): amplitudes a_n ${amplitude}.
+        period (float | array (n,)): periods T_n ${period} (omega_n = 2 pi / T_n).
+        direction (float | array (n,)): propagation directions, counter-clockwise from +x
+            ${direction}.
+        phase (float | array (n,)): phases phi_n ${phase}.
+        depth (float | None): water depth H ${depth}; None: deep water.
         average (str): how a grain averages the surface: ``"diameter"`` (default, DESIgn's code:
             slopes by central differences across the diameter, orbital current and heave
             × sin(kr)/(kr)) or ``"disk"`` (the exact disk average: all × 2 J1(kr)/(kr)).
-        ramp (float): ramp-in time t_ramp [s], >= 0: amplitudes × S(t/t_ramp), S(s) = 3s² − 2s³
+        ramp (float): ramp-in time t_ramp ${ramp}: amplitudes × S(t/t_ramp), S(s) = 3s² − 2s³
             (s < 1), 1 after; 0 (default): on at t = 0.
-        gravity (float): g [m/s²], > 0.
+        gravity (float): g ${gravity}.
 
     Examples:
         >>> w = Waves(amplitude=[1.5], period=[25.0], direction=[0.0], phase=[0.0])
@@ -60,24 +66,20 @@ class Waves:
         phase=0.0,
         *,
         depth: float | None = None,
-        average: str = "diameter",
+        average: str = AVERAGES[0],
         ramp: float = 0.0,
         gravity: float = 9.81,
     ):
-        amp = _components("amplitude", amplitude, None, "m")
+        amp = _components("amplitude", amplitude, None)
         n = amp.size
         if n == 0:
             raise ParameterError("amplitude: at least one wave component is needed")
-        if np.any(amp < 0):
-            k = int(np.flatnonzero(amp < 0)[0])
-            raise ParameterError(f"amplitude[{k}] = {amp[k]:g} m is not allowed; it must be >= 0 m")
         per = _components(
-            "period", np.broadcast_to(period, (n,)) if np.ndim(period) == 0 else period, n, "s"
+            "period", np.broadcast_to(period, (n,)) if np.ndim(period) == 0 else period, n
         )
-        if np.any(per <= 0):
-            k = int(np.flatnonzero(per <= 0)[0])
-            raise ParameterError(f"period[{k}] = {per[k]:g} s is not allowed; it must be > 0 s")
-        omega = 2.0 * np.pi / per
+        with np.errstate(over="ignore"):
+            omega = 2.0 * np.pi / per
+        v.param_array("wave_spec", "omega", omega)  # a period too short for ω_n to be a double
         self._init(amp, omega, direction, phase, depth, average, ramp, gravity, None)
 
     def _init(self, amp, omega, direction, phase, depth, average, ramp, gravity, lattice):
@@ -88,15 +90,14 @@ class Waves:
             "direction",
             np.broadcast_to(direction, (n,)) if np.ndim(direction) == 0 else direction,
             n,
-            "rad",
         )
         self.phase = _components(
-            "phase", np.broadcast_to(phase, (n,)) if np.ndim(phase) == 0 else phase, n, "rad"
+            "phase", np.broadcast_to(phase, (n,)) if np.ndim(phase) == 0 else phase, n
         )
-        self.depth = None if depth is None else v.positive("depth", depth, "m")
-        self.average = v.choice("average", average, AVERAGES)
-        self.ramp = v.number("ramp", ramp, "s", lo=0.0)
-        self.gravity = v.positive("gravity", gravity, "m/s^2")
+        self.depth = None if depth is None else v.param("waves", "depth", depth)
+        self.average = v.param("waves", "average", average)
+        self.ramp = v.param("waves", "ramp", ramp)
+        self.gravity = v.param("waves", "gravity", gravity)
         self._lattice = lattice  # (nf, nd, k0, dk) for spectra on a uniform wavenumber grid
         for a in (self.amplitude, self.omega, self.direction, self.phase):
             a.setflags(write=False)
@@ -118,7 +119,7 @@ class Waves:
         frequency_range: tuple = (0.7, 2.5),
         spacing: str = "wavenumber",
         depth: float | None = None,
-        average: str = "diameter",
+        average: str = AVERAGES[0],
         ramp: float = 0.0,
         gravity: float = 9.81,
     ) -> Waves:
@@ -128,19 +129,20 @@ class Waves:
         0.09; α is fixed by scaling the discrete variance Σ a_n²/2 to (hs/4)² exactly.
 
         Args:
-            hs (float): significant wave height H_s = 4 √m0 [m], > 0.
-            tp (float): peak period T_p [s], > 0.
+            hs (float): significant wave height H_s = 4 √m0 ${hs}.
+            tp (float): peak period T_p ${tp}.
             direction (float): mean propagation direction θ0 [rad].
-            gamma (float): peak enhancement γ [-], >= 1.
-            spreading (float | None): spreading exponent s [-], > 0; None: unidirectional
+            gamma (float): peak enhancement γ ${gamma}.
+            spreading (float | None): spreading exponent s ${spreading}; None: unidirectional
                 (n_directions is then 1).
             spreading_form (str): ``"half-angle"`` (default, Longuet-Higgins): D(θ) ∝
                 cos^(2s)((θ−θ0)/2) on the full circle; ``"cosine"``: D(θ) ∝ cos^(2s)(θ−θ0) on
                 ``|θ−θ0| < π/2``.
-            n_frequencies (int): number of frequencies (wavenumbers), >= 1.
-            n_directions (int): number of directions, >= 1, spread uniformly over the central
-                interval holding 99 % of D; weights D(θ_d) normalised to sum 1.
-            seed (int): seed of ``numpy.random.default_rng`` for the phases (uniform in [0, 2π)).
+            n_frequencies (int): number of frequencies (wavenumbers) ${n_frequencies}.
+            n_directions (int): number of directions ${n_directions}, spread uniformly over the
+                central interval holding 99 % of D; weights D(θ_d) normalised to sum 1.
+            seed (int): seed of ``numpy.random.default_rng`` for the phases (uniform in [0, 2π))
+                ${seed}.
             frequency_range (tuple): (lo, hi) in units of ω_p, 0 < lo < hi.
             spacing (str): ``"wavenumber"`` (default): uniform in k, which lets the core evaluate
                 all components by angle-addition recurrences (fast); ``"frequency"``: uniform in ω
@@ -155,30 +157,19 @@ class Waves:
             >>> w.n_components, round(4 * float(np.sqrt(np.sum(w.amplitude ** 2) / 2)), 12)
             (100, 2.0)
         """
-        hs = v.positive("hs", hs, "m")
-        tp = v.positive("tp", tp, "s")
-        th0 = v.number("direction", direction, "rad")
-        gamma = v.number("gamma", gamma, lo=1.0)
-        for name, val in (
-            ("n_frequencies", n_frequencies),
-            ("n_directions", n_directions),
-            ("seed", seed),
-        ):
-            if (
-                isinstance(val, bool)
-                or not isinstance(val, (int, np.integer))
-                or val < (0 if name == "seed" else 1)
-            ):
-                raise ParameterError(
-                    f"{name} = {val!r} is not allowed; it must be an integer >= "
-                    f"{0 if name == 'seed' else 1}"
-                )
+        hs = v.param("jonswap", "hs", hs)
+        tp = v.param("jonswap", "tp", tp)
+        th0 = v.param("waves", "direction", direction)
+        gamma = v.param("jonswap", "gamma", gamma)
+        n_frequencies = v.param("jonswap", "n_frequencies", n_frequencies)
+        n_directions = v.param("jonswap", "n_directions", n_directions)
+        seed = v.param("jonswap", "seed", seed)
         form = v.choice("spreading_form", spreading_form, SPREADING_FORMS)
         spacing = v.choice("spacing", spacing, ("wavenumber", "frequency"))
         if spreading is None:
             n_directions = 1
         else:
-            spreading = v.positive("spreading", spreading)
+            spreading = v.param("jonswap", "spreading", spreading)
         try:
             lo, hi = (float(q) for q in frequency_range)
         except (TypeError, ValueError):
@@ -189,8 +180,8 @@ class Waves:
             raise ParameterError(
                 f"frequency_range = {frequency_range!r} is not allowed; it must satisfy 0 < lo < hi"
             )
-        depth_v = None if depth is None else v.positive("depth", depth, "m")
-        g = v.positive("gravity", gravity, "m/s^2")
+        depth_v = None if depth is None else v.param("waves", "depth", depth)
+        g = v.param("waves", "gravity", gravity)
         H = math.inf if depth_v is None else depth_v
         wp = 2 * np.pi / tp
         nf, nd = int(n_frequencies), int(n_directions)
@@ -320,6 +311,10 @@ class Waves:
             k0,
             dk,
         )
+
+
+Waves.__doc__ = v.fill_doc(Waves.__doc__, "waves")
+Waves.jonswap.__func__.__doc__ = v.fill_doc(Waves.jonswap.__doc__, "jonswap")
 
 
 def _directions(th0: float, s: float, form: str, nd: int) -> tuple:

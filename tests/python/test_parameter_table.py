@@ -46,6 +46,33 @@ MODEL_RANGES = {
     ("simulation", "dt_safety"): (0, True, 1, False),  # docs/model.md §8: s ∈ (0, 1]
     ("linear", "stiffness"): (0, True, math.inf, True),
     ("drag", "skin_air"): (0, False, math.inf, True),  # Eqs. 28-29: coefficients >= 0
+    # grains (docs/model.md §1): m_i = π ρ h_i r_i² > 0 and the contact radius r_i > 0
+    ("grain", "radius"): (0, True, math.inf, True),
+    ("grain", "thickness"): (0, True, math.inf, True),
+    # bonding (docs/bonds.md): a gap d − r_i − r_j >= 0 (0: touching grains only); a repeat
+    # interval > 0
+    ("bonding", "max_gap"): (0, False, math.inf, True),
+    ("bonding", "every"): (0, True, math.inf, True),
+    # waves (docs/model.md §5, Eq. 31): a_n [m] of a component may be 0; ω_n = 2π/T_n > 0;
+    # directions and phases are any angle [rad]; a depth H > 0 (tanh kH); S(t/t_ramp) with
+    # t_ramp >= 0 (0: on at once); g > 0
+    ("waves", "amplitude"): (0, False, math.inf, True),
+    ("waves", "period"): (0, True, math.inf, True),
+    ("wave_spec", "omega"): (0, True, math.inf, True),
+    ("waves", "direction"): (-math.inf, True, math.inf, True),
+    ("waves", "phase"): (-math.inf, True, math.inf, True),
+    ("waves", "depth"): (0, True, math.inf, True),
+    ("waves", "ramp"): (0, False, math.inf, True),
+    ("waves", "gravity"): (0, True, math.inf, True),
+    # JONSWAP: H_s = 4 √m0 > 0, T_p > 0, peak enhancement γ >= 1 (γ = 1: Pierson-Moskowitz),
+    # cos^(2s) spreading with s > 0, at least one frequency and direction, numpy seeds >= 0
+    ("jonswap", "hs"): (0, True, math.inf, True),
+    ("jonswap", "tp"): (0, True, math.inf, True),
+    ("jonswap", "gamma"): (1, False, math.inf, True),
+    ("jonswap", "spreading"): (0, True, math.inf, True),
+    ("jonswap", "n_frequencies"): (1, False, math.inf, True),
+    ("jonswap", "n_directions"): (1, False, math.inf, True),
+    ("jonswap", "seed"): (0, False, math.inf, True),
 }
 
 
@@ -61,6 +88,8 @@ def test_relative_ends_and_choices():
     assert entry("bond_type", "thickness_spread")["hi_of"] == {"parameter": "thickness", "factor": 2.0}
     assert entry("box", "hi")["lo_of"] == {"parameter": "lo", "factor": 1.0}
     assert entry("simulation", "quasi3d")["choices"] == ["planar", "design", "heave"]
+    assert entry("waves", "average")["choices"] == ["diameter", "disk"]
+    assert all(entry("jonswap", n)["integer"] for n in ("n_frequencies", "n_directions", "seed"))
     assert entry("simulation", "sort_every")["integer"] and entry("simulation", "sort_every")["lo"] == 1
     # the linear law's parameters are the table's group named after it
     laws = {law["name"]: law for law in _core.contact_laws()}
@@ -69,6 +98,14 @@ def test_relative_ends_and_choices():
 
 
 # --------------------------------------------------------------------- the same refusal everywhere
+WAVE_ARRAYS = {"amplitude", "period", "direction", "phase"}  # one value per component
+
+
+def label_of(group, name):
+    """How a message names the parameter: per-component wave parameters by their first index."""
+    return f"{name}[0]" if group == "waves" and name in WAVE_ARRAYS else name
+
+
 def py_call(group, name, value):
     """The Python API with one parameter set to `value` (the rest valid)."""
     if group == "material":
@@ -85,6 +122,23 @@ def py_call(group, name, value):
         floes.Simulation(dt=1e-3).set_drag(**kw)
     elif group == "box":
         floes.Box(lo=(value, 0.0), hi=(1e9, 1.0)) if name == "lo" else floes.Box(hi=(value, 1.0))
+    elif group == "grain":
+        kw = {"radius": 1.0, "thickness": 1.0, name: value}
+        floes.Simulation(dt=1e-3).add_grains([[0.0, 0.0]], material=floes.Material(), **kw)
+    elif group == "bonding":
+        sim = floes.Simulation(dt=1e-3)
+        sim.add_grains([[0.0, 0.0], [2.0, 0.0]], 1.0, 1.0, floes.Material())
+        if name == "max_gap":
+            sim.bond_neighbours(value, floes.BondType())
+        else:
+            sim.schedule_bonding(0.0, floes.BondType(), every=value)
+    elif group == "waves":
+        kw = {"amplitude": [1.0], "period": [10.0]}
+        kw[name] = [value] if name in WAVE_ARRAYS else value
+        floes.Waves(**kw)
+    elif group == "jonswap":
+        floes.Waves.jonswap(**{"hs": 1.0, "tp": 10.0, "n_frequencies": 2, "n_directions": 2,
+                               name: value})
     else:  # pragma: no cover - a new group needs its call here
         raise AssertionError(f"no Python call for group {group}")
 
@@ -112,6 +166,23 @@ def core_call(group, name, value):
     elif group == "box":
         lo, hi = ((value, 0.0), (1e9, 1.0)) if name == "lo" else ((0.0, 0.0), (value, 1.0))
         _core.Simulation(dt=1e-3, bounded=True, lo=lo, hi=hi)
+    elif group == "bonding":
+        s = _core.Simulation(dt=1e-3)
+        s.add_bond_type(1.0, 0.8, 6e9, 2.5, 1e5, 1e6, 1e6, 1.0, 0.0, 1.0, 0.0)
+        s.bond_neighbours(value, 0) if name == "max_gap" else s.schedule_bonding(0.0, 0, value, [])
+    elif group == "grain":
+        kw = {"radius": 1.0, "thickness": 1.0, name: value}
+        s = _core.Simulation(dt=1e-3)
+        s.add_material(910.0, 6e9, 0.33, 0.7, 0.5)
+        s.add_grains(np.zeros((1, 2)), np.array([kw["radius"]]), np.array([kw["thickness"]]),
+                     np.zeros(1, dtype=np.int32), np.zeros((1, 2)), np.zeros((1, 3)))
+    elif group in ("waves", "wave_spec"):
+        kw = {"amplitude": [1.0], "omega": [2 * math.pi / 10.0], "direction": [0.0], "phase": [0.0],
+              "depth": math.inf, "gravity": 9.81, "average": "diameter", "ramp": 0.0}
+        kw[name] = [value] if name in WAVE_ARRAYS | {"omega"} else value
+        arrays = [np.asarray(kw[k], dtype=np.float64) for k in ("amplitude", "omega", "direction", "phase")]
+        _core.Simulation(dt=1e-3).forcing_set_waves(
+            *arrays, kw["depth"], kw["gravity"], kw["average"], kw["ramp"], 0, 0, 0.0, 0.0)
 
 
 def range_of(p, ref=1.0):
@@ -141,13 +212,17 @@ def edges(p, ref=0.0):
 # seed is unsigned in the core (a negative one cannot reach it)
 CORE_SENTINEL = {("bond_type", "relaxation_time"): 0.0}
 CORE_UNTYPED = {("simulation", "seed")}
+# what only Python checks: the core takes ω_n (wave_spec.omega), not the period, and never sees a
+# spectrum's parameters (Waves.jonswap makes components); wave_spec.omega is the core's alone
+PYTHON_ONLY = {("waves", "period")} | {(p["group"], p["name"]) for p in TABLE if p["group"] == "jonswap"}
+CORE_ONLY = {("wave_spec", "omega")}
 RELATIVE = {("bond_type", "thickness_spread"), ("box", "hi")}
 
 
 def cases():
     for p in NUMERIC:
         key = (p["group"], p["name"])
-        if key in RELATIVE:
+        if key in RELATIVE | CORE_ONLY:
             continue
         for k, (outside, inside) in enumerate(edges(p)):
             yield pytest.param(p, outside, inside, id=f"{p['group']}.{p['name']}-{k}")
@@ -158,18 +233,25 @@ def test_a_value_just_outside_is_refused_by_python_and_by_the_core(p, outside, i
     group, name, unit = p["group"], p["name"], p["unit"]
     if p["integer"]:
         outside, inside = int(outside), int(inside)
+    if (group, name) == ("jonswap", "tp") and inside < 1:
+        inside = 1e-3  # a spectrum peaked at 1 kHz (at 5e-324 s, ω_p overflows)
+    if (group, name) == ("waves", "period") and inside < 1:
+        inside = 1e-300  # near 0 but with ω_n = 2π/T_n a finite double (2π/5e-324 is not)
+        with pytest.raises(floes.ParameterError, match=re.escape(
+                "omega[0] = inf rad/s is not allowed; it must be a finite number in (0, inf) rad/s")):
+            py_call(group, name, 5e-324)
     with pytest.raises(floes.ParameterError) as py_err:
         py_call(group, name, outside)
     msg = str(py_err.value)
     u = f" {unit}" if unit else ""
-    assert msg.startswith(f"{name} = "), msg
+    assert msg.startswith(f"{label_of(group, name)} = "), msg
     assert f"{range_of(p)}{u}" in msg, msg
     if p["integer"]:
         assert msg == f"{name} = {outside} is not allowed; it must be an integer in {range_of(p)}"
     else:
         assert float(msg.split(" = ", 1)[1].split(" ")[0]) == outside  # the value, exactly
     py_call(group, name, inside)  # the nearest value inside is accepted
-    if (group, name) in CORE_UNTYPED:
+    if (group, name) in CORE_UNTYPED | PYTHON_ONLY:
         return
     if CORE_SENTINEL.get((group, name)) == outside:
         outside = np.nextafter(outside, -np.inf)
@@ -187,13 +269,29 @@ def test_a_value_just_outside_is_refused_by_python_and_by_the_core(p, outside, i
 @pytest.mark.parametrize("bad", [math.inf, -math.inf, math.nan])
 def test_non_finite_values_are_refused_with_the_range(bad):
     for p in NUMERIC:
-        if p["integer"] or (p["group"], p["name"]) in RELATIVE | {("box", "lo")}:
+        key = (p["group"], p["name"])
+        if p["integer"] or key in RELATIVE | CORE_ONLY | {("box", "lo")}:
             continue
         with pytest.raises(floes.ParameterError, match="it must be a finite number in") as py_err:
             py_call(p["group"], p["name"], bad)
+        assert str(py_err.value).startswith(f"{label_of(*key)} = ")
+        if key in PYTHON_ONLY or (key == ("waves", "depth") and bad == math.inf):
+            continue  # the core takes an infinite depth for deep water (Python: depth=None)
         with pytest.raises(floes.ParameterError) as core_err:
             core_call(p["group"], p["name"], bad)
         assert str(core_err.value) == f"{p['group']}: {py_err.value}"
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.inf, math.nan])
+def test_the_core_refuses_a_wave_frequency_outside_the_tables_range(bad):
+    # ω_n > 0 and finite: the core's form of a period (Python refuses the period itself)
+    shown = {0.0: "0", -1.0: "-1", math.inf: "inf", math.nan: "nan"}[bad]
+    how = "lie in" if math.isfinite(bad) else "be a finite number in"
+    with pytest.raises(floes.ParameterError) as e:
+        core_call("wave_spec", "omega", bad)
+    assert str(e.value) == f"waves: omega[0] = {shown} rad/s is not allowed; it must {how} (0, inf) rad/s"
+    core_call("wave_spec", "omega", 5e-324)
+    core_call("waves", "depth", math.inf)  # deep water
 
 
 def test_relative_ends_are_refused_by_python_the_case_and_the_core():
@@ -254,7 +352,10 @@ steps = 1
 """
 DRAG = "[forcing.drag]\nskin_air = 0.0\nskin_water = 0.0\nform_air = 0.0\nform_water = 0.0"
 PATHS = {"material": "materials.ice", "bond_type": "bond_types.b", "drag": "forcing.drag",
-         "simulation": "simulation"}
+         "simulation": "simulation", "waves": "forcing.waves", "jonswap": "forcing.waves.jonswap"}
+# keys the case models take as one number or a list (wave components) or as a number or "none"
+# (spreading): floes.Waves checks their values when the case is built
+CASE_UNBOUNDED = {("waves", n) for n in WAVE_ARRAYS} | {("jonswap", "spreading")}
 
 
 def case_with(group, name, value):
@@ -266,6 +367,12 @@ def case_with(group, name, value):
         return CASE.replace("[materials.ice]\n", f"[materials.ice]\n{line}\n")
     if group == "bond_type":
         return CASE.replace("[run]", f"[bond_types.b]\n{line}\n[run]")
+    if group == "waves":
+        return CASE.replace("[run]", f"[forcing.waves]\namplitude = 1.0\nperiod = 10.0\n{line}\n[run]")
+    if group == "jonswap":
+        keys = {"hs": "1.0", "tp": "10.0", name: text}
+        body = "\n".join(f"{k} = {t}" for k, t in keys.items())
+        return CASE.replace("[run]", f"[forcing.waves]\n[forcing.waves.jonswap]\n{body}\n[run]")
     # drag: the grains must float on any water density (Eq. 28)
     drag = "\n".join(ln for ln in DRAG.split("\n") if not ln.startswith(f"{name} ="))
     return CASE.replace("[materials.ice]\n", "[materials.ice]\ndensity = 5e-324\n").replace(
@@ -274,7 +381,7 @@ def case_with(group, name, value):
 
 def case_cases():
     for p in NUMERIC:
-        if p["group"] not in PATHS or (p["group"], p["name"]) in RELATIVE:
+        if p["group"] not in PATHS or (p["group"], p["name"]) in RELATIVE | CASE_UNBOUNDED:
             continue
         for k, (outside, inside) in enumerate(edges(p)):
             if p["integer"]:
@@ -306,20 +413,40 @@ def test_the_case_refuses_relative_ends_from_the_table():
 
 
 # --------------------------------------------------------------------- the docs
-def test_contacts_page_holds_the_generated_tables():
-    page = (DOCS / "contacts.md").read_text(encoding="utf-8")
-    blocks = re.findall(r"<!-- generated:([\w-]+):start -->\n(.*?)<!-- generated:\1:end -->", page,
+@pytest.mark.parametrize("page, names", [
+    ("contacts.md", {"contact-laws", "material", "simulation", "linear"}),
+    ("forcing.md", {"waves", "jonswap"}),
+    ("bonds.md", {"bonding"}),
+])
+def test_pages_hold_the_generated_tables(page, names):
+    text = (DOCS / page).read_text(encoding="utf-8")
+    blocks = re.findall(r"<!-- generated:([\w-]+):start -->\n(.*?)<!-- generated:\1:end -->", text,
                         flags=re.S)
-    assert {name for name, _ in blocks} == {"contact-laws", "material", "simulation", "linear"}
+    assert {name for name, _ in blocks} == names
     for name, body in blocks:
         assert body.strip() == parameter_markdown(name).strip(), (
-            f"docs/contacts.md block {name!r} is out of date: regenerate it with "
+            f"docs/{page} block {name!r} is out of date: regenerate it with "
             f"floes.config.parameter_markdown({name!r})")
+
+
+def test_forcing_page_shows_the_wave_ranges():
+    """docs/forcing.md read as a user reads it: each wave parameter's row holds the table's unit
+    and range (and no hand-written range row is left beside the generated ones)."""
+    page = (DOCS / "forcing.md").read_text(encoding="utf-8")
+    for p in NUMERIC:
+        if p["group"] in ("waves", "jonswap"):
+            row = f"| `{p['name']}` | {p['symbol'] or '–'} | {p['unit'] or '–'} | {p['range']}"
+            assert page.count(row) == 1, row
+    assert "| `amplitude` a_n |" not in page
 
 
 SECTIONS = {"[simulation]": "simulation", "[materials.NAME]": "material",
             "[bond_types.NAME]": "bond_type", "[forcing.drag]": "drag",
-            'contact = {law = "linear", ...}': "linear"}
+            'contact = {law = "linear", ...}': "linear", "[forcing.waves]": "waves",
+            "[forcing.waves.jonswap]": "jonswap"}
+# the reference's words after the range for keys taking more than one number
+AFTER_RANGE = {**{("waves", n): ": a number or one per component" for n in WAVE_ARRAYS},
+               ("jonswap", "spreading"): ' or "none" (unidirectional)'}
 
 
 def test_case_file_reference_shows_the_tables_units_and_ranges():
@@ -336,7 +463,7 @@ def test_case_file_reference_shows_the_tables_units_and_ranges():
             if p is None or p["choices"]:
                 continue
             assert unit == (p["unit"] or "–"), (title, key)
-            assert allowed == p["range"], (title, key, allowed)
+            assert allowed == p["range"] + AFTER_RANGE.get((group, key), ""), (title, key, allowed)
             seen.add((group, key))
     expected = {(p["group"], p["name"]) for p in NUMERIC if p["group"] in SECTIONS.values()}
     assert seen == expected
@@ -365,7 +492,9 @@ def test_docstrings_show_the_tables_ranges():
     is shown with the table's unit and range, and no placeholder is left."""
     docs = {"material": floes.Material.__doc__, "bond_type": floes.BondType.__doc__,
             "simulation": floes.Simulation.__doc__, "linear": floes.Linear.__doc__,
-            "drag": floes.Simulation.set_drag.__doc__}
+            "drag": floes.Simulation.set_drag.__doc__, "waves": floes.Waves.__doc__,
+            "jonswap": floes.Waves.jonswap.__doc__, "grain": floes.Simulation.add_grains.__doc__,
+            "bonding": floes.Simulation.schedule_bonding.__doc__}
     for group, doc in docs.items():
         assert "${" not in doc
         for p in v.parameter_group(group):

@@ -1,5 +1,7 @@
 #include "floes/bond/BondCreation.h"
 
+#include "floes/Parameters.h"
+
 #include "floes/neighbor/CellList.h"
 
 #include <algorithm>
@@ -8,8 +10,7 @@
 namespace floes {
 
 std::vector<std::pair<Id, Id>> pairs_within_gap(const Grains& g, const Box& box, double max_gap) {
-  require(std::isfinite(max_gap) && max_gap >= 0.0,
-          cat("max_gap = ", max_gap, " m is not allowed; it must be >= 0"));
+  parameter("bonding", "max_gap").check(max_gap);  // the parameter table's range
   const size_t n = g.size();
   std::vector<std::pair<Id, Id>> out;
   if (n < 2) return out;

@@ -1,5 +1,7 @@
 #include "floes/bond/BondForces.h"
 
+#include "floes/Parameters.h"
+
 #include "floes/bond/ParallelBond.h"
 #include "floes/forcing/Simd.h"
 
@@ -71,10 +73,9 @@ void BondForces::schedule_bonding(double max_gap, int type, double every, std::v
                                   double time) {
   require(type >= 0 && type < static_cast<int>(types_.size()),
           cat("bond type = ", type, " is not a registered bond type index"));
-  require(std::isfinite(max_gap) && max_gap >= 0.0,
-          cat("max_gap = ", max_gap, " m is not allowed; it must be >= 0"));
+  parameter("bonding", "max_gap").check(max_gap);  // the parameter table's ranges
+  if (at.empty()) parameter("bonding", "every").check(every);
   require((every > 0.0) != !at.empty(), "schedule_bonding: give either every > 0 [s] or times at");
-  require(std::isfinite(every) && every >= 0.0, cat("every = ", every, " s is not allowed; it must be > 0"));
   for (double t : at) require(std::isfinite(t) && t > time,
                               cat("at: time ", t, " s is not allowed; times must be later than now (", time, " s)"));
   std::sort(at.begin(), at.end());

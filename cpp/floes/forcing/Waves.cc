@@ -1,5 +1,6 @@
 #include "floes/forcing/Waves.h"
 
+#include "floes/Parameters.h"
 #include "floes/forcing/FastMath.h"
 #include "floes/forcing/Simd.h"
 
@@ -37,22 +38,21 @@ void WaveSpec::validate() const {
   require(omega.size() == n && direction.size() == n && phase.size() == n,
           cat("waves: amplitude, omega, direction and phase must have the same length (", n, ", ",
               omega.size(), ", ", direction.size(), ", ", phase.size(), ")"));
+  // the ranges are the parameter table's (Parameters.cc, groups "waves" and "wave_spec")
+  const Parameter& pa = parameter("waves", "amplitude");
+  const Parameter& pw = parameter("wave_spec", "omega");
+  const Parameter& pd = parameter("waves", "direction");
+  const Parameter& pp = parameter("waves", "phase");
   for (size_t j = 0; j < n; ++j) {
-    if (!(std::isfinite(amplitude[j]) && amplitude[j] >= 0.0))
-      throw ParameterError(cat("waves: amplitude[", j, "] = ", amplitude[j],
-                               " m is not allowed; it must be finite and >= 0 m"));
-    if (!(std::isfinite(omega[j]) && omega[j] > 0.0))
-      throw ParameterError(cat("waves: omega[", j, "] = ", omega[j],
-                               " rad/s is not allowed; it must be finite and > 0 (period > 0 s)"));
-    require_finite(direction[j], cat("waves: direction[", j, "] [rad]"));
-    require_finite(phase[j], cat("waves: phase[", j, "] [rad]"));
+    if (!pa.contains(amplitude[j])) pa.check(amplitude[j], 0.0, cat("waves: amplitude[", j, "]"));
+    if (!pw.contains(omega[j])) pw.check(omega[j], 0.0, cat("waves: omega[", j, "]"));
+    if (!pd.contains(direction[j])) pd.check(direction[j], 0.0, cat("waves: direction[", j, "]"));
+    if (!pp.contains(phase[j])) pp.check(phase[j], 0.0, cat("waves: phase[", j, "]"));
   }
-  require(depth > 0.0 && !std::isnan(depth),
-          cat("waves: depth = ", depth,
-              " m is not allowed; it must be > 0 m (infinite: deep water)"));
-  require_positive(gravity, "waves: gravity", "m/s^2");
-  require(std::isfinite(ramp) && ramp >= 0.0,
-          cat("waves: ramp = ", ramp, " s is not allowed; it must be finite and >= 0 s"));
+  if (!(std::isinf(depth) && depth > 0.0))  // infinite: deep water
+    parameter("waves", "depth").check(depth);
+  parameter("waves", "gravity").check(gravity);
+  parameter("waves", "ramp").check(ramp);
   if (lattice_nf > 0) {
     require(lattice_nd >= 1 && static_cast<size_t>(lattice_nf) * lattice_nd == n,
             cat("waves: lattice ", lattice_nf, " x ", lattice_nd, " does not match ", n,

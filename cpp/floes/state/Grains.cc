@@ -1,13 +1,18 @@
 #include "floes/state/Grains.h"
 
+#include "floes/Parameters.h"
+
 namespace floes {
 
 Id Grains::add(double px, double py, double radius, double thickness, int mat, double density,
                double ux, double uy, double o1, double o2, double o3) {
   require_finite(px, "position x");
   require_finite(py, "position y");
-  require_positive(radius, "radius", "m");
-  require_positive(thickness, "thickness", "m");
+  // the ranges are the parameter table's (Parameters.cc, group "grain")
+  static const Parameter& pr = parameter("grain", "radius");
+  static const Parameter& ph = parameter("grain", "thickness");
+  if (!pr.contains(radius)) pr.check(radius);
+  if (!ph.contains(thickness)) ph.check(thickness);
   require_positive(density, "density", "kg/m^3");
   for (double v : {ux, uy}) require_finite(v, "velocity");
   for (double v : {o1, o2, o3}) require_finite(v, "omega");
