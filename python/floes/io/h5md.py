@@ -22,6 +22,7 @@ Every frame is flushed in SWMR mode (libver v110): a run killed by SIGKILL leave
 
 from __future__ import annotations
 
+import dataclasses
 import getpass
 import json
 import math
@@ -605,12 +606,12 @@ def write_parameters(f: h5py.File, sim, groups: list) -> h5py.Group:
             create_dataset(f, spec["path"], spec, data=data[spec["name"]])
     if case is not None:
         write_structured(p.create_group("case"), case.full_dict())
-    put_attr(p, "parameters", "materials", json.dumps([m.__dict__ for m in sim.materials]))
+    put_attr(p, "parameters", "materials", json.dumps([dataclasses.asdict(m) for m in sim.materials]))
     put_attr(
         p,
         "parameters",
         "bond_types",
-        json.dumps([bt.__dict__ for bt in getattr(sim, "bond_types", [])]),
+        json.dumps([dataclasses.asdict(bt) for bt in getattr(sim, "bond_types", [])]),
     )
     p.require_group("groups")
     return p
