@@ -15,8 +15,11 @@
 namespace floes {
 
 namespace {
-Quasi3D quasi3d_of(const std::string& name) {
-  return name == "design" ? Quasi3D::Design : name == "heave" ? Quasi3D::Heave : Quasi3D::Planar;
+Quasi3D quasi3d_of(const std::string& name) {  // the table's choices, in Quasi3D's order
+  const auto& c = parameter("simulation", "quasi3d").choices;
+  for (size_t k = 0; k < c.size(); ++k)
+    if (name == c[k]) return static_cast<Quasi3D>(k);
+  return Quasi3D::Planar;
 }
 }  // namespace
 

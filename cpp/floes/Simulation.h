@@ -29,14 +29,15 @@ namespace floes {
 
 struct SimulationOptions {
   double dt = 5e-4;              // time step [s]
-  std::string contact = "hertz-disk";
+  std::string contact = contact_laws().front().name;  // the registry's default law
   double linear_stiffness = 0;   // k_n for contact = "linear" [N/m]
   bool limit_force = false;      // clamp attractive normal damping forces at zero
   bool check_dt = true;          // refuse dt > stable_dt()
   double dt_safety = 0.2;        // s in dt_stable = s min 2/omega (docs/model.md §8)
   double skin = -1.0;            // Verlet skin [m]; < 0: 0.1 x the largest radius at first build
   int sort_every = 20;           // re-sort grains along a Morton curve every this many list builds
-  std::string quasi3d = "planar";  // vertical bond shear: "planar" | "design" | "heave" (docs/model.md §4)
+  // vertical bond shear (docs/model.md §4): one of the table's choices, the first by default
+  std::string quasi3d = parameter("simulation", "quasi3d").choices.front();
   std::uint64_t seed = 0;        // seed of the simulation's generator (bond thicknesses)
 
   void validate() const;
