@@ -328,16 +328,16 @@ class AddBonds(_Model):
 class BondNeighbours(_Model):
     """``[[bond_neighbours]]`` → ``sim.bond_neighbours(max_gap, bond_type)``."""
 
-    max_gap: float = num(unit="m", ge=0, doc="bond pairs with gap d − r_i − r_j below this")
+    max_gap: float = param("bonding", "max_gap", doc="bond pairs with gap d − r_i − r_j below this")
     bond_type: Name = opt(doc="name of a [bond_types] table", range="a [bond_types] name")
 
 
 class ScheduleBonding(_Model):
     """``[[schedule_bonding]]`` → ``sim.schedule_bonding(max_gap, bond_type, every= | at=)``."""
 
-    max_gap: float = num(unit="m", ge=0, doc="gap threshold")
+    max_gap: float = param("bonding", "max_gap", doc="gap threshold")
     bond_type: Name = opt(doc="name of a [bond_types] table", range="a [bond_types] name")
-    every: Optional[float] = num(None, unit="s", gt=0, doc="bonding interval")
+    every: Optional[float] = param("bonding", "every", None, doc="bonding interval")
     at: Optional[Annotated[list[Annotated[float, Field(gt=0)]], Field(min_length=1)]] = opt(
         None, unit="s", doc="bonding times", range="[t, ...], each > 0"
     )

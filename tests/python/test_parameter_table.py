@@ -352,7 +352,8 @@ steps = 1
 """
 DRAG = "[forcing.drag]\nskin_air = 0.0\nskin_water = 0.0\nform_air = 0.0\nform_water = 0.0"
 PATHS = {"material": "materials.ice", "bond_type": "bond_types.b", "drag": "forcing.drag",
-         "simulation": "simulation", "waves": "forcing.waves", "jonswap": "forcing.waves.jonswap"}
+         "simulation": "simulation", "waves": "forcing.waves", "jonswap": "forcing.waves.jonswap",
+         "bonding": {"max_gap": "bond_neighbours[0]", "every": "schedule_bonding[0]"}}
 # keys the case models take as one number or a list (wave components) or as a number or "none"
 # (spreading): floes.Waves checks their values when the case is built
 CASE_UNBOUNDED = {("waves", n) for n in WAVE_ARRAYS} | {("jonswap", "spreading")}
@@ -367,6 +368,10 @@ def case_with(group, name, value):
         return CASE.replace("[materials.ice]\n", f"[materials.ice]\n{line}\n")
     if group == "bond_type":
         return CASE.replace("[run]", f"[bond_types.b]\n{line}\n[run]")
+    if group == "bonding":
+        table = "bond_neighbours" if name == "max_gap" else "schedule_bonding"
+        gap = "" if name == "max_gap" else "max_gap = 0.0\n"
+        return CASE.replace("[run]", f'[bond_types.b]\n[[{table}]]\nbond_type = "b"\n{gap}{line}\n[run]')
     if group == "waves":
         return CASE.replace("[run]", f"[forcing.waves]\namplitude = 1.0\nperiod = 10.0\n{line}\n[run]")
     if group == "jonswap":
@@ -393,9 +398,10 @@ def case_cases():
 def test_the_case_models_refuse_the_same_values(p, outside, inside):
     group, name, unit = p["group"], p["name"], p["unit"]
     u = f" {unit}" if unit else ""
+    path = PATHS[group][name] if group == "bonding" else PATHS[group]
     with pytest.raises(CaseError) as e:
         Case.from_toml_string(case_with(group, name, outside))
-    assert f"{PATHS[group]}.{name} = " in str(e.value)
+    assert f"{path}.{name} = " in str(e.value)
     assert f"it must lie in {p['range']}{u}" in str(e.value)
     Case.from_toml_string(case_with(group, name, inside))
 
