@@ -185,6 +185,18 @@ def param(group: str, name: str, value: Any, *, label: str | None = None,
                   relation=relation_text(p, ref_label))
 
 
+def check_fields(obj: Any, group: str) -> None:
+    """Every field of a frozen dataclass that the table's `group` lists checked (and stored back
+    as checked) with ``param``; a relative end is evaluated at the field it names; a field that is
+    None (not given) is skipped."""
+    for p in parameter_group(group):
+        name, value = p["name"], getattr(obj, p["name"])
+        if value is not None:
+            other = (p["hi_of"] or p["lo_of"] or {}).get("parameter")
+            ref = getattr(obj, other) if other else None
+            object.__setattr__(obj, name, param(group, name, value, ref=ref))
+
+
 def param_array(group: str, name: str, values: np.ndarray, *, label: str | None = None) -> np.ndarray:
     """Each value of a 1-d float array checked against the table's entry of group.name: the first
     outside the range is refused as ``param`` refuses it, named "name[k]"."""

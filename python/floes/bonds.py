@@ -80,16 +80,9 @@ class BondType:
     relaxation_time: float | None = None
 
     def __post_init__(self):
-        def put(name, value):
-            object.__setattr__(self, name, value)
-
         if self.retention is not None and self.relaxation_time is not None:
             raise ParameterError("BondType: give either retention (per step) or relaxation_time [s], not both")
-        for p in v.parameter_group("bond_type"):  # the ranges: the core's table, group "bond_type"
-            name, value = p["name"], getattr(self, p["name"])
-            if value is not None:  # retention, relaxation_time: None = not given
-                ref = getattr(self, p["hi_of"]["parameter"]) if p["hi_of"] else None
-                put(name, v.param("bond_type", name, value, ref=ref))
+        v.check_fields(self, "bond_type")  # the ranges: the core's table (retention etc.: None = not given)
 
     def gamma(self, dt: float) -> float:
         """The retention factor γ_d per step of length dt [s]."""

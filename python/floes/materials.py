@@ -31,9 +31,7 @@ class Material:
     restitution: float = 0.5
 
     def __post_init__(self):  # the ranges: the core's table, group "material"
-        for p in v.parameter_group("material"):
-            name = p["name"]
-            object.__setattr__(self, name, v.param("material", name, getattr(self, name)))
+        v.check_fields(self, "material")
 
 
 Material.__doc__ = v.fill_doc(Material.__doc__, "material")  # units and ranges: the core's table
