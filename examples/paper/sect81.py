@@ -62,6 +62,18 @@ REFERENCE = {
 }
 
 
+# the time series a run records (series.npz), which the summary and the figures read
+SERIES = (
+    "time",
+    "strain",
+    "stress",
+    "stress_bonds",
+    "stress_contacts",
+    "broken_fraction",
+    "contacts",
+)
+
+
 # ---------------------------------------------------------------------------- the sample
 def sample(n_grains: int, seed: int, gap: float):
     """A square dense packing of about n_grains grains; radii shrunk by gap/2 (touching pairs then
@@ -379,18 +391,7 @@ def run(
     volume = np.pi * sim.grains.radius**2 * sim.grains.thickness
     t_end = case.run.time
     chunk = max(1, round(100.0 / s["samples_per_100s"] / s["dt"]))
-    rec = {
-        k: []
-        for k in (
-            "time",
-            "strain",
-            "stress",
-            "stress_bonds",
-            "stress_contacts",
-            "broken_fraction",
-            "contacts",
-        )
-    }
+    rec = {k: [] for k in SERIES}
     t0 = wallclock.time()
     failed_at = None
     while sim.time < t_end - 0.5 * s["dt"]:
@@ -614,18 +615,7 @@ def resummarize(out: Path, figures: bool = True) -> dict:
     old.update(summ)
     (out / "summary.json").write_text(json.dumps(old, indent=2, default=float) + "\n")
     if figures:
-        series = {
-            k: z[k]
-            for k in (
-                "time",
-                "strain",
-                "stress",
-                "stress_bonds",
-                "stress_contacts",
-                "broken_fraction",
-                "contacts",
-            )
-        }
+        series = {k: z[k] for k in SERIES}
         plot(s["mode"], series, z, old, out)
     return old
 
