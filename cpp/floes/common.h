@@ -9,6 +9,16 @@
 #include <stdexcept>
 #include <string>
 
+// Small functions that must be inlined into every instruction-set variant of a kernel
+// (forcing/Simd.h), so that the loops around them vectorise.
+#ifndef FLOES_ALWAYS_INLINE
+#if defined(__GNUC__) || defined(__clang__)
+#define FLOES_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define FLOES_ALWAYS_INLINE inline
+#endif
+#endif
+
 namespace floes {
 
 using Vec2 = Eigen::Vector2d;

@@ -437,8 +437,27 @@ bonded.bond_neighbours(max_gap=1e-3, bond_type=floes.BondType(
     compressive_strength=1e6, shear_strength=1e6, thickness=1.0, retention=1.0))
 bonded.set_drag(**floes.forcing.EXAMPLE_DRAG)
 bonded.set_waves(disk)
+# dense periodic packs (the contact loop's variants): hertz-disk with two materials and the
+# tensile-force limit, and the sphere-like Hertz law with one material
+packs = []
+for law, limit, n_mat in (("hertz-disk", True, 2), ("hertz", False, 1)):
+    a, cols, rows = 19.8, 20, 20  # a squeezed triangular lattice, periodic both ways
+    box = floes.Box(lo=(0.0, 0.0), hi=(cols * a, rows * a * np.sqrt(3) / 2), periodic=(True, True))
+    r, c = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+    pos = np.c_[((c + 0.5 * (r % 2)) * a).ravel(), (r * a * np.sqrt(3) / 2).ravel()]
+    rng = np.random.default_rng(7)
+    rad = 10.0 * (1 + 0.03 * rng.random(len(pos)))
+    pack = floes.Simulation(dt=2e-3, contact=law, box=box, limit_force=limit, check_dt=False)
+    mats = [ICE, floes.Material(young=3e9, poisson=0.25, friction=0.5, restitution=0.3,
+                                density=900.0)][:n_mat]
+    for k, mat in enumerate(mats):
+        sel = np.arange(len(pos)) % n_mat == k
+        pack.add_grains(position=pos[sel], radius=rad[sel], thickness=1.0, material=mat,
+                        velocity=rng.normal(0, 0.5, (sel.sum(), 2)), allow_overlap=True)
+    packs.append(pack)
 out = {}
-for name, s, steps in (("all", sim, 25), ("bonded", bonded, 200)):
+for name, s, steps in (("all", sim, 25), ("bonded", bonded, 200), ("pack2", packs[0], 60),
+                       ("hertz", packs[1], 60)):
     s.run(steps=steps)
     g = s.grains
     for k in ("position", "velocity", "omega", "tilt", "force", "moment"):
@@ -479,7 +498,8 @@ def generic_run(tmp_path_factory):
 
 @pytest.mark.parametrize("variant", LEVELS[1:])
 def test_bitwise_identical_for_every_instruction_set_variant(tmp_path, variant, generic_run):
-    """The forcing kernels and the bond loop exist per instruction set (docs/design.md); a whole
+    """The forcing kernels, the bond loop and the contact loop exist per instruction set
+    (docs/design.md); a whole
     run gives the same bits with each as with the baseline. A variant this CPU lacks is reported
     as skipped (it would compare the baseline, or a lower variant, with itself)."""
     supported = floes.build_info()["simd_supported"]
@@ -490,6 +510,7 @@ def test_bitwise_identical_for_every_instruction_set_variant(tmp_path, variant, 
     assert ref["simd"][0] == "generic"
     assert np.abs(ref["all_tilt"]).max() > 0 and np.abs(ref["bonded_tilt"]).max() > 0
     assert ref["broken"][0] > 0
+    assert np.abs(ref["pack2_force"]).max() > 0 and np.abs(ref["hertz_moment"]).max() > 0
     got = _variant_run(tmp_path, variant)
     assert got["simd"][0] == variant  # FLOES_SIMD took effect
     for k in ref:

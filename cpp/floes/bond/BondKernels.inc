@@ -9,15 +9,6 @@
 
 namespace FLOES_ISA {
 
-/// Box::minimum_image's wrap along one axis of length L (L = infinity: not periodic).
-/// Both arms are computed and then selected: under -ftrapping-math (the default) the compiler
-/// may not speculate a division, so a conditional one would keep the loop scalar.
-FLOES_ALWAYS_INLINE double wrap_delta(double d, double L) {
-  const double h = 0.5 * L;
-  const double up = d - L * std::floor((d + h) / L), down = d + L * std::floor((h - d) / L);
-  return d > h ? up : (d < -h ? down : d);
-}
-
 /// Q: 0 planar, 1 vertical shear without heave, 2 with the heave rate.
 template <bool Increment, int Q>
 int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, std::int64_t p1) {
@@ -63,11 +54,8 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
   const double* __restrict sc = A.compressive;
   const double* __restrict ss = A.shear;
   const double dt = K.dt_;
-  // periodic lengths (infinity along an open axis: wrap_delta then leaves d as it is)
-  const Box& box = K.box_;
-  const double inf = std::numeric_limits<double>::infinity();
-  const double Lx = box.bounded && box.periodic[0] ? box.length(0) : inf;
-  const double Ly = box.bounded && box.periodic[1] ? box.length(1) : inf;
+  // periodic lengths (infinity along an open axis: periodic_delta then leaves d as it is)
+  const double Lx = K.box_.period(0), Ly = K.box_.period(1);
   int any = 0;
   // the arrays are distinct (GCC does not take __restrict from local pointers)
 #pragma GCC ivdep
@@ -75,7 +63,8 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     const bool on = intact[p] != 0;
     const int ty = type[p];
     const Index i = a[p], j = b[p];
-    const double dx = wrap_delta(x[j] - x[i], Lx), dy = wrap_delta(y[j] - y[i], Ly);
+    const double dx = Box::periodic_delta(x[j] - x[i], Lx);
+    const double dy = Box::periodic_delta(y[j] - y[i], Ly);
     const double d = std::sqrt(dx * dx + dy * dy);
     const double inv_d = 1.0 / d;
     const double nx = dx * inv_d, ny = dy * inv_d, tx = -ny, ty_ = nx;

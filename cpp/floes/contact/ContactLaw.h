@@ -37,26 +37,29 @@ struct ContactForce {
 
 /// Normal and tangential force of a contact with relative normal/tangential velocities vn, vt
 /// (j w.r.t. i; vn < 0 approaching). Updates the spring history xi when `increment`.
-inline ContactForce resolve(const ContactCoefficients& c, double delta, double vn, double vt,
-                            double mu, double dt, bool increment, bool limit_force, double& xi) {
+/// Written without branches (every arm computed, then selected; the same bits as branches), so
+/// that the grain-contact loop (ContactKernels.inc) vectorises across pairs.
+FLOES_ALWAYS_INLINE ContactForce resolve(const ContactCoefficients& c, double delta, double vn,
+                                         double vt, double mu, double dt, bool increment,
+                                         bool limit_force, double& xi) {
   ContactForce f;
-  f.fn = c.kn * delta - c.cn * vn;  // F_n,i = -(k_n delta - c_n v_n) n
-  if (limit_force && f.fn < 0.0) f.fn = 0.0;
-  double hist = increment ? xi + vt * dt : xi;
-  f.ft = c.kt * hist + c.ct * vt;
+  const double fn = c.kn * delta - c.cn * vn;  // F_n,i = -(k_n delta - c_n v_n) n
+  f.fn = limit_force && fn < 0.0 ? 0.0 : fn;
+  const double hist = increment ? xi + vt * dt : xi;
+  const double ft = c.kt * hist + c.ct * vt;
   const double cap = mu * std::fabs(f.fn);  // Eq. 10
-  if (std::fabs(f.ft) > cap) {
-    f.ft = std::copysign(cap, f.ft);
-    if (increment) hist = c.kt > 0.0 ? f.ft / c.kt : 0.0;  // |k_t xi| = mu |F_n|
-  }
-  if (increment) xi = hist;
+  const bool slip = std::fabs(ft) > cap;
+  const double ft_cap = std::copysign(cap, ft);
+  const double hist_cap = ft_cap / c.kt;  // |k_t xi| = mu |F_n| (k_t = 0: no spring, xi = 0)
+  f.ft = slip ? ft_cap : ft;
+  if (increment) xi = slip ? (c.kt > 0.0 ? hist_cap : 0.0) : hist;
   return f;
 }
 
 /// One contact of `law` (grain-grain or grain-wall): its coefficients at the overlap, then
 /// resolve(); the force on i, F = -f_n n + f_t t with t = z x n, into fx, fy.
 template <class Law>
-inline ContactForce contact_force(const Law& law, const ContactGeometry& geo,
+FLOES_ALWAYS_INLINE ContactForce contact_force(const Law& law, const ContactGeometry& geo,
                                   const PairMaterial& pm, double nx, double ny, double vn,
                                   double vt, double dt, bool increment, bool limit_force,
                                   double& xi, double& fx, double& fy) {

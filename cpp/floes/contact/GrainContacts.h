@@ -5,7 +5,9 @@
 #pragma once
 
 #include "floes/ForceComponent.h"
+#include "floes/contact/ContactKernel.h"
 #include "floes/contact/ContactLaw.h"
+#include "floes/forcing/Simd.h"
 #include "floes/neighbor/VerletList.h"
 #include "floes/state/Material.h"
 
@@ -21,7 +23,7 @@ class GrainContacts final : public ForceComponent {
   /// The pairs live in the Verlet list (rebuilt by Simulation); materials are looked up per pair.
   GrainContacts(const Law& law, VerletList& verlet, const MaterialTable& materials,
                 bool limit_force)
-      : law_(law), verlet_(verlet), materials_(materials), limit_(limit_force) {}
+      : law_(law), model_(law), verlet_(verlet), materials_(materials), limit_(limit_force) {}
 
   const char* name() const override { return "contacts"; }
   ForceKind kind() const override { return ForceKind::Contact; }
@@ -29,43 +31,17 @@ class GrainContacts final : public ForceComponent {
 
   void compute(const ForceContext& ctx) override {
     auto& P = verlet_.contacts;
-    const auto& g = ctx.grains;
-    const Box& box = ctx.box;
     const std::int64_t np = static_cast<std::int64_t>(P.size());
-    const double dt = ctx.dt;
-    const bool increment = ctx.increment;
-    const bool limit = limit_;
+    if (np == 0) return;
+    const ContactKernel kernel(P, ctx.grains, ctx.box, materials_, ctx.dt, ctx.increment, limit_);
+    const int level = simd::best_level();
+    // blocks of pairs: vectorised across the pairs of a block (ContactKernels.inc)
+    constexpr std::int64_t kB = 256;
+    const std::int64_t nblocks = (np + kB - 1) / kB;
 #pragma omp parallel for schedule(static) if(np > parallel_min())
-    for (std::int64_t p = 0; p < np; ++p) {
-      const Index i = P.a[p], j = P.b[p];
-      double dx = g.x[j] - g.x[i], dy = g.y[j] - g.y[i];
-      box.minimum_image(dx, dy);
-      const double rsum = g.r[i] + g.r[j];
-      const double d2 = dx * dx + dy * dy;
-      if (d2 >= rsum * rsum) {
-        P.on[p] = 0;
-        P.xi[p] = 0.0;  // a contact's history ends when the disks separate
-        P.fx[p] = P.fy[p] = P.ta[p] = P.tb[p] = 0.0;
-        continue;
-      }
-      const double d = std::sqrt(d2);
-      const double nx = dx / d, ny = dy / d;  // unit normal from i to j
-      const double tx = -ny, ty = nx;         // t = z x n
-      const double li = d * g.r[i] / rsum, lj = d * g.r[j] / rsum;  // lever arms (docs/model.md §2)
-      const double rvx = g.vx[j] - g.vx[i], rvy = g.vy[j] - g.vy[i];
-      const double vn = rvx * nx + rvy * ny;
-      const double vt = rvx * tx + rvy * ty - (li * g.wz[i] + lj * g.wz[j]);
-      ContactGeometry geo;
-      geo.delta = rsum - d;
-      geo.Rstar = g.r[i] * g.r[j] / rsum;
-      geo.mstar = g.m[i] * g.m[j] / (g.m[i] + g.m[j]);
-      geo.hc = g.h[i] + g.h[j];  // DESIgn passes the sum (docs/model.md §3)
-      const PairMaterial& pm = materials_.pair(g.material[i], g.material[j]);
-      const ContactForce f = contact_force(law_, geo, pm, nx, ny, vn, vt, dt, increment, limit,
-                                           P.xi[p], P.fx[p], P.fy[p]);
-      P.on[p] = 1;
-      P.ta[p] = li * f.ft;  // M = l n x F_t (z only), the same sign on both grains
-      P.tb[p] = lj * f.ft;
+    for (std::int64_t blk = 0; blk < nblocks; ++blk) {
+      const std::int64_t p0 = blk * kB;
+      contact_range(level, model_, kernel, p0, std::min(np, p0 + kB));
     }
   }
 
@@ -132,6 +108,7 @@ class GrainContacts final : public ForceComponent {
 
  private:
   Law law_;
+  ContactModel model_;  // the same law, for the compiled pair loop (ContactKernel.h)
   VerletList& verlet_;
   const MaterialTable& materials_;
   bool limit_;

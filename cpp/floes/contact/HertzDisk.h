@@ -14,7 +14,8 @@ struct HertzDisk {
       "(the default; docs/model.md §3)";
   static std::vector<LawParameter> parameters() { return {}; }
 
-  ContactCoefficients coefficients(const ContactGeometry& g, const PairMaterial& pm) const {
+  FLOES_ALWAYS_INLINE ContactCoefficients coefficients(const ContactGeometry& g,
+                                                      const PairMaterial& pm) const {
     // x = delta R* / (2 h_c^2); f(x) a rational fit of the plane Hertz solution
     const double x = g.delta * g.Rstar / (2.0 * g.hc * g.hc);
     const double f = (0.9117 * x * x + 0.2722 * x + 0.003324) / (x * x + 1.524 * x + 0.03159);

@@ -13,7 +13,8 @@ struct HertzSphere {
       "LIGGGHTS' sphere-like Hertz law, F_n ~ delta^(3/2) (docs/model.md §3)";
   static std::vector<LawParameter> parameters() { return {}; }
 
-  ContactCoefficients coefficients(const ContactGeometry& g, const PairMaterial& pm) const {
+  FLOES_ALWAYS_INLINE ContactCoefficients coefficients(const ContactGeometry& g,
+                                                      const PairMaterial& pm) const {
     const double root = std::sqrt(g.Rstar * g.delta);
     const double Sn = 2.0 * pm.Estar * root;
     const double St = 8.0 * pm.Gstar * root;

@@ -19,7 +19,8 @@ struct Linear {
     return parameter_group(name);  // Parameters.cc: stiffness k_n [N/m], > 0
   }
 
-  ContactCoefficients coefficients(const ContactGeometry& g, const PairMaterial& pm) const {
+  FLOES_ALWAYS_INLINE ContactCoefficients coefficients(const ContactGeometry& g,
+                                                      const PairMaterial& pm) const {
     ContactCoefficients c;
     c.kn = params.stiffness;
     c.kt = 4.0 * (pm.Gstar / pm.Estar) * c.kn;  // = k_n 2(1-nu)/(2-nu) for equal materials

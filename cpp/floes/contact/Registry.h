@@ -1,14 +1,13 @@
 // Maps a contact law's config name to its type, and makes its force components (grain and wall
-// contacts templated on the law). Adding a law: one header + its type in ContactModel below.
+// contacts templated on the law). Adding a law: one header + its type in ContactModel
+// (ContactModel.h).
 // The names and descriptions are defined here once, each law's parameters (with units and ranges)
 // once in the parameter table (Parameters.cc, the group named after the law); Python reads both
 // through floes._core.contact_laws().
 #pragma once
 
+#include "floes/contact/ContactModel.h"
 #include "floes/contact/GrainContacts.h"
-#include "floes/contact/HertzDisk.h"
-#include "floes/contact/HertzSphere.h"
-#include "floes/contact/Linear.h"
 #include "floes/contact/WallContacts.h"
 
 #include <memory>
@@ -18,8 +17,6 @@
 #include <vector>
 
 namespace floes {
-
-using ContactModel = std::variant<HertzDisk, HertzSphere, Linear>;
 
 /// What a law is, for the bindings and the docs.
 struct ContactLawInfo {

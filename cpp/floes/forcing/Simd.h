@@ -8,6 +8,8 @@
 // target), so all give identical bits; only the vector width differs.
 #pragma once
 
+#include "floes/common.h"  // FLOES_ALWAYS_INLINE
+
 #include <cmath>
 
 // The SIMD variants need GCC's #pragma GCC target (Clang ignores it); elsewhere only the
@@ -17,11 +19,6 @@
 #include <immintrin.h>  // the SIMD variants' fused multiply-adds and gathers
 #endif
 
-#if defined(__GNUC__) || defined(__clang__)
-#define FLOES_ALWAYS_INLINE inline __attribute__((always_inline))
-#else
-#define FLOES_ALWAYS_INLINE inline
-#endif
 
 namespace floes::simd {
 

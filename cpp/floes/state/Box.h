@@ -3,6 +3,9 @@
 
 #include "floes/common.h"
 
+#include <cmath>
+#include <limits>
+
 namespace floes {
 
 struct Box {
@@ -19,8 +22,23 @@ struct Box {
   /// Minimum-image displacement along periodic axes (exact negation symmetric: f(-d) = -f(d)).
   void minimum_image(double& dx, double& dy) const {
     if (!bounded) return;
-    if (periodic[0]) dx = wrap_delta(dx, length(0));
-    if (periodic[1]) dy = wrap_delta(dy, length(1));
+    if (periodic[0]) dx = periodic_delta(dx, length(0));
+    if (periodic[1]) dy = periodic_delta(dy, length(1));
+  }
+
+  /// The minimum image of a displacement d along an axis of length L (L = infinity: not
+  /// periodic, d is returned). Both arms are computed and then selected, so that the pair loops
+  /// that call it vectorise: under -ftrapping-math (the default) the compiler may not speculate
+  /// a division, so a conditional one would keep a loop scalar. The same bits as the branches.
+  static FLOES_ALWAYS_INLINE double periodic_delta(double d, double L) {
+    const double h = 0.5 * L;
+    const double up = d - L * std::floor((d + h) / L), down = d + L * std::floor((h - d) / L);
+    return d > h ? up : (d < -h ? down : d);
+  }
+
+  /// The periodic length along axis k, infinity along an open axis (for periodic_delta).
+  double period(int k) const {
+    return bounded && periodic[k] ? length(k) : std::numeric_limits<double>::infinity();
   }
 
   /// Puts a position back into [lo, hi) along periodic axes.
@@ -31,12 +49,6 @@ struct Box {
   }
 
  private:
-  static double wrap_delta(double d, double L) {
-    const double h = 0.5 * L;
-    if (d > h) return d - L * std::floor((d + h) / L);
-    if (d < -h) return d + L * std::floor((h - d) / L);
-    return d;
-  }
   static double wrap_coord(double x, double lo, double L) {
     if (x >= lo && x < lo + L) return x;
     double y = x - L * std::floor((x - lo) / L);

@@ -35,6 +35,8 @@ class MaterialTable {
   int size() const { return static_cast<int>(materials_.size()); }
   const Material& operator[](int k) const { return materials_[k]; }
   const PairMaterial& pair(int a, int b) const { return pairs_[a * size() + b]; }
+  /// The table as one array, row a * size() + b (for the vectorised contact loop).
+  const PairMaterial* pairs() const { return pairs_.data(); }
 
  private:
   std::vector<Material> materials_;

@@ -1,0 +1,48 @@
+// The arrays of a step's grain-grain contact evaluation (GrainContacts.h): raw pointers taken
+// once, so that the per-pair work (contact_range(), ContactKernels.inc: the arithmetic of
+// docs/model.md §3 for one law) is nothing else.
+#pragma once
+
+#include "floes/common.h"
+#include "floes/contact/ContactModel.h"
+#include "floes/neighbor/VerletList.h"
+#include "floes/state/Box.h"
+#include "floes/state/Grains.h"
+#include "floes/state/Material.h"
+
+#include <cstdint>
+
+namespace floes {
+
+struct ContactKernel {
+  ContactKernel(ContactPairs& P, const Grains& g, const Box& box, const MaterialTable& materials,
+                double dt, bool increment, bool limit_force)
+      : Lx(box.period(0)), Ly(box.period(1)), dt(dt), increment(increment),
+        limit_force(limit_force), n_materials(materials.size()), pairs(materials.pairs()),
+        a(P.a.data()), b(P.b.data()), material(g.material.data()),
+        x(g.x.data()), y(g.y.data()), vx(g.vx.data()), vy(g.vy.data()), wz(g.wz.data()),
+        r(g.r.data()), m(g.m.data()), h(g.h.data()),
+        xi(P.xi.data()), fx(P.fx.data()), fy(P.fy.data()), ta(P.ta.data()), tb(P.tb.data()),
+        on(P.on.data()) {}
+
+  const double Lx, Ly;  // periodic lengths (infinity along an open axis)
+  const double dt;
+  const bool increment, limit_force;
+  const int n_materials;
+  const PairMaterial* pairs;  // n_materials^2, row material[i] * n + material[j]
+  const Index *a, *b;
+  const int* material;
+  const double *x, *y, *vx, *vy, *wz, *r, *m, *h;
+  double *xi, *fx, *fy, *ta, *tb;
+  std::uint8_t* on;
+};
+
+/// Evaluates the candidate pairs [p0, p1) of the Verlet list with the contact law `model` and
+/// the instruction-set variant `level` (forcing/Simd.h): for a touching pair its force on a
+/// (fx, fy), the z-torques on a and b, on = 1 and (if `increment`) the new spring history; for a
+/// separated pair zeros, on = 0 and the history cleared. Each pair's bits depend neither on the
+/// variant nor on the blocking.
+void contact_range(int level, const ContactModel& model, const ContactKernel& K,
+                   std::int64_t p0, std::int64_t p1);
+
+}  // namespace floes
