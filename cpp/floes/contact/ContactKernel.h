@@ -10,9 +10,13 @@
 #include "floes/state/Grains.h"
 #include "floes/state/Material.h"
 
+#include <algorithm>
 #include <cstdint>
 
 namespace floes {
+
+/// Pairs per block of the vectorised loop (and of the threads' work in GrainContacts).
+constexpr std::int64_t kContactBlock = 256;
 
 struct ContactKernel {
   ContactKernel(ContactPairs& P, const Grains& g, const Box& box, const MaterialTable& materials,

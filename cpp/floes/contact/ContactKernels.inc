@@ -10,8 +10,12 @@
 namespace FLOES_ISA {
 
 /// OneMaterial: every grain has material 0 (the pair's properties are loop invariants).
+/// At most kContactBlock pairs: the touching flags go through a 64-bit buffer, so that the loop
+/// has no 8-bit element (GCC would then vectorise 32 pairs at a time on AVX2, spilling most of
+/// its registers).
 template <class Law, bool Increment, bool Limit, bool OneMaterial>
 void loop(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t p1) {
+  std::int64_t touching[kContactBlock];
   const Index* __restrict a = K.a;
   const Index* __restrict b = K.b;
   const int* __restrict mat = K.material;
@@ -28,7 +32,7 @@ void loop(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t 
   double* __restrict ofy = K.fy;
   double* __restrict ota = K.ta;
   double* __restrict otb = K.tb;
-  std::uint8_t* __restrict on = K.on;
+  std::int64_t* __restrict tbuf = touching;
   const PairMaterial* __restrict table = K.pairs;
   const int nm = K.n_materials;
   const double dt = K.dt, Lx = K.Lx, Ly = K.Ly;
@@ -67,12 +71,13 @@ void loop(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t 
     ofy[p] = touch ? fy : 0.0;
     ota[p] = touch ? li * f.ft : 0.0;  // M = l n x F_t (z only), the same sign on both grains
     otb[p] = touch ? lj * f.ft : 0.0;
-    on[p] = touch ? 1 : 0;
+    tbuf[p - p0] = touch ? 1 : 0;
   }
+  for (std::int64_t p = p0; p < p1; ++p) K.on[p] = static_cast<std::uint8_t>(tbuf[p - p0]);
 }
 
 template <class Law>
-void contact_range(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t p1) {
+void contact_block(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t p1) {
   const bool one = K.n_materials == 1;
 #define FLOES_CONTACT_CASE(inc, lim)                          \
   if (K.increment == inc && K.limit_force == lim) {           \
@@ -84,6 +89,12 @@ void contact_range(const Law& law, const ContactKernel& K, std::int64_t p0, std:
   FLOES_CONTACT_CASE(false, true)
   FLOES_CONTACT_CASE(false, false)
 #undef FLOES_CONTACT_CASE
+}
+
+template <class Law>
+void contact_range(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t p1) {
+  for (std::int64_t q = p0; q < p1; q += kContactBlock)
+    contact_block(law, K, q, std::min(p1, q + kContactBlock));
 }
 
 }  // namespace FLOES_ISA

@@ -36,7 +36,7 @@ class GrainContacts final : public ForceComponent {
     const ContactKernel kernel(P, ctx.grains, ctx.box, materials_, ctx.dt, ctx.increment, limit_);
     const int level = simd::best_level();
     // blocks of pairs: vectorised across the pairs of a block (ContactKernels.inc)
-    constexpr std::int64_t kB = 256;
+    constexpr std::int64_t kB = kContactBlock;
     const std::int64_t nblocks = (np + kB - 1) / kB;
 #pragma omp parallel for schedule(static) if(np > parallel_min())
     for (std::int64_t blk = 0; blk < nblocks; ++blk) {
