@@ -134,7 +134,7 @@ void BondForces::compute(const ForceContext& ctx) {
   const ParallelBondKernel kernel(B, g_, ctx.box, dt, q3d_, zdot, ctx.increment);
   const int level = simd::best_level();
   // blocks of bonds: vectorised across the bonds of a block (BondKernels.inc)
-  constexpr std::int64_t kB = 256;
+  constexpr std::int64_t kB = kBondBlock;
   const std::int64_t nblocks = (nb + kB - 1) / kB;
   int any = 0;
 #pragma omp parallel for schedule(static) reduction(| : any) if(nb > parallel_min())

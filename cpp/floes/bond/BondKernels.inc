@@ -9,9 +9,17 @@
 
 namespace FLOES_ISA {
 
-/// Q: 0 planar, 1 vertical shear without heave, 2 with the heave rate.
+/// Q: 0 planar, 1 vertical shear without heave, 2 with the heave rate. At most kBondBlock
+/// bonds: the intact and failure flags go through 64-bit block buffers, so that the loop has no
+/// 8-bit element (GCC would then vectorise 32 bonds at a time on AVX2, spilling most of its
+/// registers).
 template <bool Increment, int Q>
 int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, std::int64_t p1) {
+  std::int64_t intact_buf[kBondBlock], failing_buf[kBondBlock];
+  for (std::int64_t p = p0; p < p1; ++p) {
+    intact_buf[p - p0] = A.intact[p];
+    failing_buf[p - p0] = K.failing_[p];
+  }
   const Index* __restrict a = K.a_;
   const Index* __restrict b = K.b_;
   const double* __restrict x = K.x_;
@@ -46,8 +54,8 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
   double* __restrict omjx_ = K.mjx_;
   double* __restrict omjy_ = K.mjy_;
   double* __restrict omjz_ = K.mjz_;
-  std::int8_t* __restrict failing = K.failing_;
-  const std::uint8_t* __restrict intact = A.intact;
+  std::int64_t* __restrict failing = failing_buf;
+  const std::int64_t* __restrict intact = intact_buf;
   const int* __restrict type = A.type;
   const double* __restrict gam = A.gamma;
   const double* __restrict st = A.tensile;
@@ -56,11 +64,11 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
   const double dt = K.dt_;
   // periodic lengths (infinity along an open axis: periodic_delta then leaves d as it is)
   const double Lx = K.box_.period(0), Ly = K.box_.period(1);
-  int any = 0;
+  std::int64_t any = 0;
   // the arrays are distinct (GCC does not take __restrict from local pointers)
 #pragma GCC ivdep
   for (std::int64_t p = p0; p < p1; ++p) {
-    const bool on = intact[p] != 0;
+    const bool on = intact[p - p0] != 0;
     const int ty = type[p];
     const Index i = a[p], j = b[p];
     const double dx = Box::periodic_delta(x[j] - x[i], Lx);
@@ -118,15 +126,16 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     // Eqs. 19-21, then the test of Eq. 22 (the mode: the caller, classify_failures())
     const BondStress sig = bond_stress(invS_[p], RJ[p], hIx[p], RIz[p], fn, ft, fz, mtw, mbt, mbz);
     const int over = exceeds_strength(sig, st[ty], sc[ty], ss[ty]);
-    const int flag = on ? over : 0;
-    const std::int8_t ofail = failing[p];
-    failing[p] = on ? static_cast<std::int8_t>(flag ? kClassify : 0) : ofail;
+    const std::int64_t flag = on ? over : 0;
+    const std::int64_t ofail = failing[p - p0];
+    failing[p - p0] = on ? (flag ? kClassify : 0) : ofail;
     any |= flag;
   }
-  return any;
+  for (std::int64_t p = p0; p < p1; ++p) K.failing_[p] = static_cast<std::int8_t>(failing_buf[p - p0]);
+  return any != 0;
 }
 
-inline int bond_range(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0,
+inline int bond_block(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0,
                       std::int64_t p1) {
   const int q = K.q3d_ == Quasi3D::Planar ? 0 : (K.zdot_ != nullptr ? 2 : 1);
   if (K.increment_) {
@@ -135,6 +144,14 @@ inline int bond_range(const ParallelBondKernel& K, const BondLoopArgs& A, std::i
     return loop<true, 2>(K, A, p0, p1);
   }
   return loop<false, 0>(K, A, p0, p1);  // without increments the state is read, not changed
+}
+
+inline int bond_range(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0,
+                      std::int64_t p1) {
+  int any = 0;
+  for (std::int64_t q = p0; q < p1; q += kBondBlock)
+    any |= bond_block(K, A, q, std::min(p1, q + kBondBlock));
+  return any;
 }
 
 }  // namespace FLOES_ISA

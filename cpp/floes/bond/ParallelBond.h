@@ -123,6 +123,9 @@ class ParallelBondKernel {
 /// Failure flag of a bond whose stress exceeds a strength, before its mode is known.
 constexpr std::int8_t kClassify = 4;
 
+/// Bonds per block of the vectorised loop (and of the threads' work in BondForces).
+constexpr std::int64_t kBondBlock = 256;
+
 /// Per-type data and flags of the vectorised bond loop.
 struct BondLoopArgs {
   const std::uint8_t* intact;
