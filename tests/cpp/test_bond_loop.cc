@@ -20,8 +20,8 @@ using namespace floes;
 
 namespace {
 
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+template <class T, class A>
+bool same_bits(const std::vector<T, A>& a, const std::vector<T, A>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
@@ -62,7 +62,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
   for (size_t p = 0; p < ref0.size(); p += 17) {
     ref0.intact[p] = 0;
     ref0.fn[p] = 123.0;
-    ref0.fx[p] = -7.0;
+    ref0.result[floes::kBondResults * p + floes::kFx] = -7.0;
     ref0.failing[p] = 2;
   }
   std::vector<double> zdot(g.size());
@@ -94,7 +94,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
           if (ref.intact[p] && ref.failing[p]) modes.insert(ref.failing[p]);
         for (size_t p = 0; p < ref.size(); p += 17) {  // the broken bonds kept their values
           CHECK(ref.fn[p] == 123.0);
-          CHECK(ref.fx[p] == -7.0);
+          CHECK(ref.result[floes::kBondResults * p + floes::kFx] == -7.0);
           CHECK(ref.failing[p] == 2);
         }
         if (increment) CHECK(!same_bits(ref.fn, ref0.fn));
@@ -126,14 +126,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
         CHECK(same_bits(v.mtw, ref.mtw));
         CHECK(same_bits(v.mbt, ref.mbt));
         CHECK(same_bits(v.mbz, ref.mbz));
-        CHECK(same_bits(v.fx, ref.fx));
-        CHECK(same_bits(v.fy, ref.fy));
-        CHECK(same_bits(v.mix, ref.mix));
-        CHECK(same_bits(v.miy, ref.miy));
-        CHECK(same_bits(v.miz, ref.miz));
-        CHECK(same_bits(v.mjx, ref.mjx));
-        CHECK(same_bits(v.mjy, ref.mjy));
-        CHECK(same_bits(v.mjz, ref.mjz));
+        CHECK(same_bits(v.result, ref.result));  // the forces and moments on i and j
         CHECK(same_bits(v.failing, ref.failing));
       }
     }

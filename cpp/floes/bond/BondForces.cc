@@ -158,18 +158,19 @@ bool BondForces::gather_block(const Grains&, size_t i0, size_t m, double*,
     for (std::int64_t k = B.gather.offsets[i]; k < B.gather.offsets[i + 1]; ++k) {
       const std::int64_t e = B.gather.entries[k], p = e >> 1;
       if (!B.intact[p]) continue;
+      const double* r = B.result.data() + kBondResults * p;  // one cache line
       if (e & 1) {
-        fx -= B.fx[p];
-        fy -= B.fy[p];
-        mx += B.mjx[p];
-        my += B.mjy[p];
-        mz += B.mjz[p];
+        fx -= r[kFx];
+        fy -= r[kFy];
+        mx += r[kMjx];
+        my += r[kMjy];
+        mz += r[kMjz];
       } else {
-        fx += B.fx[p];
-        fy += B.fy[p];
-        mx += B.mix[p];
-        my += B.miy[p];
-        mz += B.miz[p];
+        fx += r[kFx];
+        fy += r[kFy];
+        mx += r[kMix];
+        my += r[kMiy];
+        mz += r[kMiz];
       }
     }
     out.fx[l] = fx;
@@ -234,13 +235,15 @@ void BondForces::add_stress(const Grains& g, const Box& box, double, std::vector
     const Index i = g.index_of[B.i[p]], j = g.index_of[B.j[p]];
     double nx, ny, li, lj;
     pair_geometry(g, box, i, j, nx, ny, li, lj);
-    add_pair_stress(g, i, li, nx, ny, B.fx[p], B.fy[p], s);
-    add_pair_stress(g, j, lj, -nx, -ny, -B.fx[p], -B.fy[p], s);
+    const double fx = B.result[kBondResults * p + kFx], fy = B.result[kBondResults * p + kFy];
+    add_pair_stress(g, i, li, nx, ny, fx, fy, s);
+    add_pair_stress(g, j, lj, -nx, -ny, -fx, -fy, s);
   }
 }
 
 size_t BondForces::bytes() const {
-  // 2 ids, type, 23 doubles, 4 bytes of flags, 2 storage positions, gather entries
+  // 2 ids, type, 23 doubles (the 8 results in one cache line), 4 bytes of flags, 2 storage
+  // positions, gather entries
   return bonds_.size() * (2 * sizeof(Id) + sizeof(int) + 23 * sizeof(double) + 4 + 2 * sizeof(Index)) +
          bonds_.gather.entries.capacity() * 8 + bonds_.gather.offsets.capacity() * 8;
 }

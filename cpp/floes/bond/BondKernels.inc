@@ -9,6 +9,34 @@
 
 namespace FLOES_ISA {
 
+/// The grains' states of the block's bonds, gathered into contiguous buffers by plain scalar
+/// loads (independent loads keep many cache misses in flight; the compiler's emulated vector
+/// gathers would chain them), so that the arithmetic below runs on streams.
+enum BondGathered : int { gDX, gDY, gVX, gVY, gWXi, gWXj, gWYi, gWYj, gWZi, gWZj, gZ, kGathered };
+
+template <int Q>
+__attribute__((noinline, optimize("no-tree-vectorize"))) void gather_states(
+    const ParallelBondKernel& K, std::int64_t p0, std::int64_t p1,
+    double (*__restrict g)[kBondBlock]) {
+  const Index* __restrict a = K.a_;
+  const Index* __restrict b = K.b_;
+  for (std::int64_t p = p0; p < p1; ++p) {
+    const std::int64_t k = p - p0;
+    const Index i = a[p], j = b[p];
+    g[gDX][k] = K.x_[j] - K.x_[i];
+    g[gDY][k] = K.y_[j] - K.y_[i];
+    g[gVX][k] = K.vx_[j] - K.vx_[i];
+    g[gVY][k] = K.vy_[j] - K.vy_[i];
+    g[gWXi][k] = K.wx_[i];
+    g[gWXj][k] = K.wx_[j];
+    g[gWYi][k] = K.wy_[i];
+    g[gWYj][k] = K.wy_[j];
+    g[gWZi][k] = K.wz_[i];
+    g[gWZj][k] = K.wz_[j];
+    if constexpr (Q == 2) g[gZ][k] = K.zdot_[j] - K.zdot_[i];
+  }
+}
+
 /// Q: 0 planar, 1 vertical shear without heave, 2 with the heave rate. At most kBondBlock
 /// bonds: the intact and failure flags go through 64-bit block buffers, so that the loop has no
 /// 8-bit element (GCC would then vectorise 32 bonds at a time on AVX2, spilling most of its
@@ -20,16 +48,19 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     intact_buf[p - p0] = A.intact[p];
     failing_buf[p - p0] = K.failing_[p];
   }
-  const Index* __restrict a = K.a_;
-  const Index* __restrict b = K.b_;
-  const double* __restrict x = K.x_;
-  const double* __restrict y = K.y_;
-  const double* __restrict vx = K.vx_;
-  const double* __restrict vy = K.vy_;
-  const double* __restrict wx = K.wx_;
-  const double* __restrict wy = K.wy_;
-  const double* __restrict wz = K.wz_;
-  const double* __restrict zdot = K.zdot_;
+  double gbuf[kGathered][kBondBlock];
+  gather_states<Q>(K, p0, p1, gbuf);
+  const double* __restrict gdx = gbuf[gDX];
+  const double* __restrict gdy = gbuf[gDY];
+  const double* __restrict gvx = gbuf[gVX];
+  const double* __restrict gvy = gbuf[gVY];
+  const double* __restrict wxi = gbuf[gWXi];
+  const double* __restrict wxj = gbuf[gWXj];
+  const double* __restrict wyi = gbuf[gWYi];
+  const double* __restrict wyj = gbuf[gWYj];
+  const double* __restrict wzi = gbuf[gWZi];
+  const double* __restrict wzj = gbuf[gWZj];
+  const double* __restrict gz = gbuf[gZ];
   const double* __restrict lfrac = K.lfrac_;
   const double* __restrict kSn = K.kSn_;
   const double* __restrict kSt = K.kSt_;
@@ -46,14 +77,17 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
   double* __restrict smtw = K.mtw_;
   double* __restrict smbt = K.mbt_;
   double* __restrict smbz = K.mbz_;
-  double* __restrict ofx_ = K.fx_;
-  double* __restrict ofy_ = K.fy_;
-  double* __restrict omix_ = K.mix_;
-  double* __restrict omiy_ = K.miy_;
-  double* __restrict omiz_ = K.miz_;
-  double* __restrict omjx_ = K.mjx_;
-  double* __restrict omjy_ = K.mjy_;
-  double* __restrict omjz_ = K.mjz_;
+  // the results through block buffers too: the loop writes them as streams, the copy below
+  // into each intact bond's cache line (Bonds::result; broken bonds keep their stored values)
+  double rbuf[kBondResults][kBondBlock];
+  double* __restrict rfx = rbuf[kFx];
+  double* __restrict rfy = rbuf[kFy];
+  double* __restrict rmix = rbuf[kMix];
+  double* __restrict rmiy = rbuf[kMiy];
+  double* __restrict rmiz = rbuf[kMiz];
+  double* __restrict rmjx = rbuf[kMjx];
+  double* __restrict rmjy = rbuf[kMjy];
+  double* __restrict rmjz = rbuf[kMjz];
   std::int64_t* __restrict failing = failing_buf;
   const std::int64_t* __restrict intact = intact_buf;
   const int* __restrict type = A.type;
@@ -68,11 +102,11 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
   // the arrays are distinct (GCC does not take __restrict from local pointers)
 #pragma GCC ivdep
   for (std::int64_t p = p0; p < p1; ++p) {
-    const bool on = intact[p - p0] != 0;
+    const bool on = intact[p - p0] != 0;  // broken bonds keep their stored values
     const int ty = type[p];
-    const Index i = a[p], j = b[p];
-    const double dx = Box::periodic_delta(x[j] - x[i], Lx);
-    const double dy = Box::periodic_delta(y[j] - y[i], Ly);
+    const std::int64_t k = p - p0;
+    const double dx = Box::periodic_delta(gdx[k], Lx);
+    const double dy = Box::periodic_delta(gdy[k], Ly);
     const double d = std::sqrt(dx * dx + dy * dy);
     const double inv_d = 1.0 / d;
     const double nx = dx * inv_d, ny = dy * inv_d, tx = -ny, ty_ = nx;
@@ -83,16 +117,16 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     if constexpr (Increment) {
       const double gamma = gam[ty];
       // relative velocity of j's bond point w.r.t. i's (Eqs. 14-15)
-      const double rvx = vx[j] - vx[i], rvy = vy[j] - vy[i];
+      const double rvx = gvx[k], rvy = gvy[k];
       const double du_n = rvx * nx + rvy * ny;
-      const double du_t = rvx * tx + rvy * ty_ - (li * wz[i] + lj * wz[j]);
-      const double dwx = wx[j] - wx[i], dwy = wy[j] - wy[i], dwz = wz[j] - wz[i];
+      const double du_t = rvx * tx + rvy * ty_ - (li * wzi[k] + lj * wzj[k]);
+      const double dwx = wxj[k] - wxi[k], dwy = wyj[k] - wyi[k], dwz = wzj[k] - wzi[k];
       const double dw_n = dwx * nx + dwy * ny, dw_t = dwx * tx + dwy * ty_;
       fn = gamma * fn - kSn[p] * dt * du_n;  // Eqs. 14-17
       ft = gamma * ft + kSt[p] * dt * du_t;
       if constexpr (Q != 0) {
-        double du_z = li * (wx[i] * tx + wy[i] * ty_) + lj * (wx[j] * tx + wy[j] * ty_);
-        if constexpr (Q == 2) du_z += zdot[j] - zdot[i];
+        double du_z = li * (wxi[k] * tx + wyi[k] * ty_) + lj * (wxj[k] * tx + wyj[k] * ty_);
+        if constexpr (Q == 2) du_z += gz[k];
         fz = gamma * fz + kSt[p] * dt * du_z;
       }
       mtw = gamma * mtw + kJ[p] * dt * dw_n;
@@ -106,32 +140,35 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
       smbz[p] = on ? mbz : mbz0;
     }
     const double own_x = mtw * nx + mbt * tx, own_y = mtw * ny + mbt * ty_;
-    // broken bonds keep their stored values (read unconditionally: plain selects)
-    const double ofx = ofx_[p], ofy = ofy_[p], omix = omix_[p], omiy = omiy_[p],
-                 omiz = omiz_[p], omjx = omjx_[p], omjy = omjy_[p], omjz = omjz_[p];
     // force on i: -f_n n + f_t t (in the plane); on j the negative
     const double nfx = -fn * nx + ft * tx, nfy = -fn * ny + ft * ty_;
     // moment on i (Eq. 18): l_i f_t z - l_i f_z t + m_tw n + m_bt t + m_bz z;
     // on j: l_j f_t z - l_j f_z t - (m_tw n + m_bt t + m_bz z)
     const double nmix = -li * fz * tx + own_x, nmiy = -li * fz * ty_ + own_y, nmiz = li * ft + mbz;
     const double nmjx = -lj * fz * tx - own_x, nmjy = -lj * fz * ty_ - own_y, nmjz = lj * ft - mbz;
-    ofx_[p] = on ? nfx : ofx;
-    ofy_[p] = on ? nfy : ofy;
-    omix_[p] = on ? nmix : omix;
-    omiy_[p] = on ? nmiy : omiy;
-    omiz_[p] = on ? nmiz : omiz;
-    omjx_[p] = on ? nmjx : omjx;
-    omjy_[p] = on ? nmjy : omjy;
-    omjz_[p] = on ? nmjz : omjz;
+    rfx[k] = nfx;
+    rfy[k] = nfy;
+    rmix[k] = nmix;
+    rmiy[k] = nmiy;
+    rmiz[k] = nmiz;
+    rmjx[k] = nmjx;
+    rmjy[k] = nmjy;
+    rmjz[k] = nmjz;
     // Eqs. 19-21, then the test of Eq. 22 (the mode: the caller, classify_failures())
     const BondStress sig = bond_stress(invS_[p], RJ[p], hIx[p], RIz[p], fn, ft, fz, mtw, mbt, mbz);
     const int over = exceeds_strength(sig, st[ty], sc[ty], ss[ty]);
     const std::int64_t flag = on ? over : 0;
-    const std::int64_t ofail = failing[p - p0];
-    failing[p - p0] = on ? (flag ? kClassify : 0) : ofail;
+    const std::int64_t ofail = failing[k];
+    failing[k] = on ? (flag ? kClassify : 0) : ofail;
     any |= flag;
   }
-  for (std::int64_t p = p0; p < p1; ++p) K.failing_[p] = static_cast<std::int8_t>(failing_buf[p - p0]);
+  for (std::int64_t p = p0; p < p1; ++p) {
+    const std::int64_t k = p - p0;
+    K.failing_[p] = static_cast<std::int8_t>(failing_buf[k]);
+    if (!intact_buf[k]) continue;
+    double* out = K.result_ + kBondResults * p;
+    for (int c = 0; c < kBondResults; ++c) out[c] = rbuf[c][k];
+  }
   return any != 0;
 }
 

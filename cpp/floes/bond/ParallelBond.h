@@ -103,8 +103,7 @@ class ParallelBondKernel {
         RIz_(B.RIz.data()), lfrac_(B.lfrac.data()),
         fn_(B.fn.data()), ft_(B.ft.data()), fz_(B.fz.data()), mtw_(B.mtw.data()),
         mbt_(B.mbt.data()), mbz_(B.mbz.data()),
-        fx_(B.fx.data()), fy_(B.fy.data()), mix_(B.mix.data()), miy_(B.miy.data()),
-        miz_(B.miz.data()), mjx_(B.mjx.data()), mjy_(B.mjy.data()), mjz_(B.mjz.data()),
+        result_(B.result.data()),
         failing_(B.failing.data()) {}
 
   const Box& box_;
@@ -116,7 +115,7 @@ class ParallelBondKernel {
   const double *x_, *y_, *vx_, *vy_, *wx_, *wy_, *wz_;
   const double *kSn_, *kSt_, *kJ_, *kIx_, *kIz_, *invS_, *RJ_, *hIx_, *RIz_, *lfrac_;
   double *fn_, *ft_, *fz_, *mtw_, *mbt_, *mbz_;
-  double *fx_, *fy_, *mix_, *miy_, *miz_, *mjx_, *mjy_, *mjz_;
+  double* result_;  // kBondResults per bond (Bonds::result)
   std::int8_t* failing_;
 };
 

@@ -10,8 +10,8 @@ void Bonds::add(Id gi, Id gj, int t, double thickness, double time) {
   type.push_back(t);
   h.push_back(thickness);
   created.push_back(time);
-  for (auto* v : {&fn, &ft, &fz, &mtw, &mbt, &mbz, &fx, &fy, &mix, &miy, &miz, &mjx, &mjy, &mjz})
-    v->push_back(0.0);
+  for (auto* v : {&fn, &ft, &fz, &mtw, &mbt, &mbz}) v->push_back(0.0);
+  result.resize(result.size() + kBondResults, 0.0);
   intact.push_back(1);
   failed.push_back(std::numeric_limits<double>::quiet_NaN());
   mode.push_back(0);

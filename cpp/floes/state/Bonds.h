@@ -4,12 +4,33 @@
 
 #include "floes/neighbor/VerletList.h"
 
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 namespace floes {
 
 enum class FailureMode : std::int8_t { None = 0, Tension = 1, Compression = 2, Shear = 3 };
+
+/// A bond's results in Bonds::result: the force on i [N], the moments on i and on j [N m].
+enum BondResult : int { kFx, kFy, kMix, kMiy, kMiz, kMjx, kMjy, kMjz, kBondResults };
+
+/// An allocator of 64-byte aligned storage (a cache line on x86-64 and most ARM cores).
+template <class T>
+struct CacheAligned {
+  using value_type = T;
+  static constexpr std::align_val_t kAlign{64};
+  CacheAligned() = default;
+  template <class U>
+  CacheAligned(const CacheAligned<U>&) {}
+  T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+  void deallocate(T* p, size_t) { ::operator delete(p, kAlign); }
+  template <class U>
+  bool operator==(const CacheAligned<U>&) const { return true; }
+  template <class U>
+  bool operator!=(const CacheAligned<U>&) const { return false; }
+};
 
 struct Bonds {
   // identity (id_i < id_j) and fixed properties
@@ -23,10 +44,9 @@ struct Bonds {
   std::vector<std::uint8_t> intact;
   std::vector<double> failed;           // failure time [s] (NaN while intact)
   std::vector<std::int8_t> mode;        // FailureMode
-  // per-bond results of the latest evaluation
-  std::vector<double> fx, fy;                  // force on i [N]
-  std::vector<double> mix, miy, miz;           // moment on i [N m]
-  std::vector<double> mjx, mjy, mjz;           // moment on j [N m]
+  // per-bond results of the latest evaluation, one cache line per bond (the gather reads them
+  // through the grains' lists, in no order of the bonds): result[kBondResults * p + BondResult]
+  std::vector<double, CacheAligned<double>> result;
   std::vector<std::int8_t> failing;            // mode of failure found in this step (0: none)
   // storage positions of i and j (refreshed after re-sorting) and the gather lists
   std::vector<Index> a, b;
