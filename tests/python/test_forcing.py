@@ -440,8 +440,10 @@ bonded.set_waves(disk)
 # dense periodic packs (the contact loop's variants): hertz-disk with two materials and the
 # tensile-force limit, and the sphere-like Hertz law with one material
 packs = []
-for law, limit, n_mat in (("hertz-disk", True, 2), ("hertz", False, 1)):
-    a, cols, rows = 19.8, 20, 20  # a squeezed triangular lattice, periodic both ways
+# (a loose one too: about one candidate in eight touches, the contact loop's sparse path)
+for law, limit, n_mat, a in (("hertz-disk", True, 2, 19.8), ("hertz", False, 1, 19.8),
+                             ("hertz-disk", False, 1, 20.45)):
+    cols, rows = 20, 20  # a (squeezed) triangular lattice, periodic both ways
     box = floes.Box(lo=(0.0, 0.0), hi=(cols * a, rows * a * np.sqrt(3) / 2), periodic=(True, True))
     r, c = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
     pos = np.c_[((c + 0.5 * (r % 2)) * a).ravel(), (r * a * np.sqrt(3) / 2).ravel()]
@@ -457,7 +459,7 @@ for law, limit, n_mat in (("hertz-disk", True, 2), ("hertz", False, 1)):
     packs.append(pack)
 out = {}
 for name, s, steps in (("all", sim, 25), ("bonded", bonded, 200), ("pack2", packs[0], 60),
-                       ("hertz", packs[1], 60)):
+                       ("hertz", packs[1], 60), ("loose", packs[2], 60)):
     s.run(steps=steps)
     g = s.grains
     for k in ("position", "velocity", "omega", "tilt", "force", "moment"):
@@ -511,6 +513,7 @@ def test_bitwise_identical_for_every_instruction_set_variant(tmp_path, variant, 
     assert np.abs(ref["all_tilt"]).max() > 0 and np.abs(ref["bonded_tilt"]).max() > 0
     assert ref["broken"][0] > 0
     assert np.abs(ref["pack2_force"]).max() > 0 and np.abs(ref["hertz_moment"]).max() > 0
+    assert 0.2 < np.mean(np.abs(ref["loose_force"]).max(axis=1) > 0) < 0.9  # partly touching
     got = _variant_run(tmp_path, variant)
     assert got["simd"][0] == variant  # FLOES_SIMD took effect
     for k in ref:

@@ -20,9 +20,9 @@ constexpr std::int64_t kContactBlock = 256;
 
 struct ContactKernel {
   ContactKernel(ContactPairs& P, const Grains& g, const Box& box, const MaterialTable& materials,
-                double dt, bool increment, bool limit_force)
+                double dt, bool increment, bool limit_force, bool dense)
       : Lx(box.period(0)), Ly(box.period(1)), dt(dt), increment(increment),
-        limit_force(limit_force), n_materials(materials.size()), pairs(materials.pairs()),
+        limit_force(limit_force), dense(dense), n_materials(materials.size()), pairs(materials.pairs()),
         a(P.a.data()), b(P.b.data()), material(g.material.data()),
         x(g.x.data()), y(g.y.data()), vx(g.vx.data()), vy(g.vy.data()), wz(g.wz.data()),
         r(g.r.data()), m(g.m.data()), h(g.h.data()),
@@ -32,6 +32,7 @@ struct ContactKernel {
   const double Lx, Ly;  // periodic lengths (infinity along an open axis)
   const double dt;
   const bool increment, limit_force;
+  const bool dense;  // most candidates touch: evaluate all of them (else the touching ones only)
   const int n_materials;
   const PairMaterial* pairs;  // n_materials^2, row material[i] * n + material[j]
   const Index *a, *b;
@@ -45,8 +46,8 @@ struct ContactKernel {
 /// the instruction-set variant `level` (forcing/Simd.h): for a touching pair its force on a
 /// (fx, fy), the z-torques on a and b, on = 1 and (if `increment`) the new spring history; for a
 /// separated pair zeros, on = 0 and the history cleared. Each pair's bits depend neither on the
-/// variant nor on the blocking.
-void contact_range(int level, const ContactModel& model, const ContactKernel& K,
+/// variant nor on the blocking nor on `dense`. Returns the number of touching pairs.
+std::int64_t contact_range(int level, const ContactModel& model, const ContactKernel& K,
                    std::int64_t p0, std::int64_t p1);
 
 }  // namespace floes

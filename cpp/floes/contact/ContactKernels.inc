@@ -9,16 +9,14 @@
 
 namespace FLOES_ISA {
 
+/// One candidate pair (i, j): the contact of docs/model.md §3 evaluated whether or not the disks
+/// touch (the caller selects). Returns d^2 < (r_i + r_j)^2; xi in: the stored history, out: the
+/// new one; fx, fy: the force on i; ta, tb: the z-torques on i and j.
 /// OneMaterial: every grain has material 0 (the pair's properties are loop invariants).
-/// At most kContactBlock pairs: the touching flags go through a 64-bit buffer, so that the loop
-/// has no 8-bit element (GCC would then vectorise 32 pairs at a time on AVX2, spilling most of
-/// its registers).
 template <class Law, bool Increment, bool Limit, bool OneMaterial>
-void loop(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t p1) {
-  std::int64_t touching[kContactBlock];
-  const Index* __restrict a = K.a;
-  const Index* __restrict b = K.b;
-  const int* __restrict mat = K.material;
+FLOES_ALWAYS_INLINE bool pair_contact(const Law& law, const ContactKernel& K,
+                                      const PairMaterial& pm0, Index i, Index j, double& xi,
+                                      double& fx, double& fy, double& ta, double& tb) {
   const double* __restrict x = K.x;
   const double* __restrict y = K.y;
   const double* __restrict vx = K.vx;
@@ -27,57 +25,118 @@ void loop(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t 
   const double* __restrict r = K.r;
   const double* __restrict m = K.m;
   const double* __restrict h = K.h;
+  const double dx = Box::periodic_delta(x[j] - x[i], K.Lx);
+  const double dy = Box::periodic_delta(y[j] - y[i], K.Ly);
+  const double rsum = r[i] + r[j];
+  const double d2 = dx * dx + dy * dy;
+  const bool touch = d2 < rsum * rsum;
+  const double d = std::sqrt(d2);
+  const double nx = dx / d, ny = dy / d;  // unit normal from i to j
+  const double tx = -ny, ty = nx;         // t = z x n
+  const double li = d * r[i] / rsum, lj = d * r[j] / rsum;  // lever arms (docs/model.md §2)
+  const double rvx = vx[j] - vx[i], rvy = vy[j] - vy[i];
+  const double vn = rvx * nx + rvy * ny;
+  const double vt = rvx * tx + rvy * ty - (li * wz[i] + lj * wz[j]);
+  ContactGeometry geo;
+  geo.delta = rsum - d;
+  geo.Rstar = r[i] * r[j] / rsum;
+  geo.mstar = m[i] * m[j] / (m[i] + m[j]);
+  geo.hc = h[i] + h[j];  // DESIgn passes the sum (docs/model.md §3)
+  PairMaterial pm = pm0;
+  if constexpr (!OneMaterial) pm = K.pairs[K.material[i] * K.n_materials + K.material[j]];
+  const ContactForce f = contact_force(law, geo, pm, nx, ny, vn, vt, K.dt, Increment, Limit, xi,
+                                       fx, fy);
+  ta = li * f.ft;  // M = l n x F_t (z only), the same sign on both grains
+  tb = lj * f.ft;
+  return touch;
+}
+
+/// The pairs [p0, p1), at most kContactBlock; returns how many touch. Dense (most candidates
+/// touched at the last evaluation, as in a packed granular layer): one loop evaluates every pair
+/// in place. Otherwise (bonded ice: most candidates are bonded neighbours a little apart) first
+/// which of them touch (the same test as pair_contact's), then only those are evaluated, from a
+/// compacted list, and the rest get zeros. Both give every pair the same bits. Every buffer has 64-bit elements,
+/// so that no loop has an 8-bit one (GCC would then vectorise 32 pairs at a time on AVX2,
+/// spilling most of its registers).
+template <class Law, bool Increment, bool Limit, bool OneMaterial>
+std::int64_t loop(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t p1) {
+  std::int64_t touching[kContactBlock], sel[kContactBlock];
+  const Index* __restrict a = K.a;
+  const Index* __restrict b = K.b;
+  const double* __restrict x = K.x;
+  const double* __restrict y = K.y;
+  const double* __restrict r = K.r;
   double* __restrict sxi = K.xi;
   double* __restrict ofx = K.fx;
   double* __restrict ofy = K.fy;
   double* __restrict ota = K.ta;
   double* __restrict otb = K.tb;
   std::int64_t* __restrict tbuf = touching;
-  const PairMaterial* __restrict table = K.pairs;
-  const int nm = K.n_materials;
-  const double dt = K.dt, Lx = K.Lx, Ly = K.Ly;
-  const PairMaterial pm0 = table[0];
-  // the arrays are distinct (GCC does not take __restrict from local pointers)
+  const PairMaterial pm0 = K.pairs[0];
+  const std::int64_t count = p1 - p0;
+  std::int64_t n = count;
+  if (!K.dense) {
 #pragma GCC ivdep
-  for (std::int64_t p = p0; p < p1; ++p) {
-    const Index i = a[p], j = b[p];
-    const double dx = Box::periodic_delta(x[j] - x[i], Lx);
-    const double dy = Box::periodic_delta(y[j] - y[i], Ly);
-    const double rsum = r[i] + r[j];
-    const double d2 = dx * dx + dy * dy;
-    const bool touch = d2 < rsum * rsum;
-    const double d = std::sqrt(d2);
-    const double nx = dx / d, ny = dy / d;  // unit normal from i to j
-    const double tx = -ny, ty = nx;         // t = z x n
-    const double li = d * r[i] / rsum, lj = d * r[j] / rsum;  // lever arms (docs/model.md §2)
-    const double rvx = vx[j] - vx[i], rvy = vy[j] - vy[i];
-    const double vn = rvx * nx + rvy * ny;
-    const double vt = rvx * tx + rvy * ty - (li * wz[i] + lj * wz[j]);
-    ContactGeometry geo;
-    geo.delta = rsum - d;
-    geo.Rstar = r[i] * r[j] / rsum;
-    geo.mstar = m[i] * m[j] / (m[i] + m[j]);
-    geo.hc = h[i] + h[j];  // DESIgn passes the sum (docs/model.md §3)
-    PairMaterial pm = pm0;
-    if constexpr (!OneMaterial) pm = table[mat[i] * nm + mat[j]];
-    const double xi0 = sxi[p];
-    double xi = xi0;
-    double fx, fy;
-    const ContactForce f = contact_force(law, geo, pm, nx, ny, vn, vt, dt, Increment, Limit, xi,
-                                         fx, fy);
-    // a contact's history ends when the disks separate
-    sxi[p] = touch ? xi : 0.0;
-    ofx[p] = touch ? fx : 0.0;
-    ofy[p] = touch ? fy : 0.0;
-    ota[p] = touch ? li * f.ft : 0.0;  // M = l n x F_t (z only), the same sign on both grains
-    otb[p] = touch ? lj * f.ft : 0.0;
-    tbuf[p - p0] = touch ? 1 : 0;
+    for (std::int64_t p = p0; p < p1; ++p) {
+      const Index i = a[p], j = b[p];
+      const double dx = Box::periodic_delta(x[j] - x[i], K.Lx);
+      const double dy = Box::periodic_delta(y[j] - y[i], K.Ly);
+      const double rsum = r[i] + r[j];
+      tbuf[p - p0] = dx * dx + dy * dy < rsum * rsum ? 1 : 0;
+    }
+    n = 0;
+    for (std::int64_t k = 0; k < count; ++k) {
+      sel[n] = k;
+      n += tbuf[k];
+    }
+  }
+  if (n == count) {
+    // the arrays are distinct (GCC does not take __restrict from local pointers)
+#pragma GCC ivdep
+    for (std::int64_t p = p0; p < p1; ++p) {
+      double xi = sxi[p], fx, fy, ta, tb;
+      const bool touch = pair_contact<Law, Increment, Limit, OneMaterial>(law, K, pm0, a[p], b[p],
+                                                                          xi, fx, fy, ta, tb);
+      // a contact's history ends when the disks separate
+      sxi[p] = touch ? xi : 0.0;
+      ofx[p] = touch ? fx : 0.0;
+      ofy[p] = touch ? fy : 0.0;
+      ota[p] = touch ? ta : 0.0;
+      otb[p] = touch ? tb : 0.0;
+      tbuf[p - p0] = touch ? 1 : 0;
+    }
+    n = 0;
+    for (std::int64_t k = 0; k < count; ++k) n += tbuf[k];
+  } else {
+    double cxi[kContactBlock], cfx[kContactBlock], cfy[kContactBlock], cta[kContactBlock],
+        ctb[kContactBlock];
+    const std::int64_t* __restrict s = sel;
+#pragma GCC ivdep
+    for (std::int64_t q = 0; q < n; ++q) {
+      const std::int64_t p = p0 + s[q];
+      double xi = sxi[p];
+      pair_contact<Law, Increment, Limit, OneMaterial>(law, K, pm0, a[p], b[p], xi, cfx[q],
+                                                       cfy[q], cta[q], ctb[q]);
+      cxi[q] = xi;
+    }
+    for (std::int64_t p = p0; p < p1; ++p)  // a contact's history ends when the disks separate
+      sxi[p] = ofx[p] = ofy[p] = ota[p] = otb[p] = 0.0;
+    for (std::int64_t q = 0; q < n; ++q) {
+      const std::int64_t p = p0 + s[q];
+      sxi[p] = cxi[q];
+      ofx[p] = cfx[q];
+      ofy[p] = cfy[q];
+      ota[p] = cta[q];
+      otb[p] = ctb[q];
+    }
   }
   for (std::int64_t p = p0; p < p1; ++p) K.on[p] = static_cast<std::uint8_t>(tbuf[p - p0]);
+  return n;
 }
 
 template <class Law>
-void contact_block(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t p1) {
+std::int64_t contact_block(const Law& law, const ContactKernel& K, std::int64_t p0,
+                           std::int64_t p1) {
   const bool one = K.n_materials == 1;
 #define FLOES_CONTACT_CASE(inc, lim)                          \
   if (K.increment == inc && K.limit_force == lim) {           \
@@ -87,14 +146,18 @@ void contact_block(const Law& law, const ContactKernel& K, std::int64_t p0, std:
   FLOES_CONTACT_CASE(true, true)
   FLOES_CONTACT_CASE(true, false)
   FLOES_CONTACT_CASE(false, true)
-  FLOES_CONTACT_CASE(false, false)
 #undef FLOES_CONTACT_CASE
+  if (one) return loop<Law, false, false, true>(law, K, p0, p1);
+  return loop<Law, false, false, false>(law, K, p0, p1);
 }
 
 template <class Law>
-void contact_range(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t p1) {
+std::int64_t contact_range(const Law& law, const ContactKernel& K, std::int64_t p0,
+                           std::int64_t p1) {
+  std::int64_t n = 0;
   for (std::int64_t q = p0; q < p1; q += kContactBlock)
-    contact_block(law, K, q, std::min(p1, q + kContactBlock));
+    n += contact_block(law, K, q, std::min(p1, q + kContactBlock));
+  return n;
 }
 
 }  // namespace FLOES_ISA

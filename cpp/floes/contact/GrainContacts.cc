@@ -14,11 +14,12 @@ namespace contact_isa {
 #undef FLOES_SIMD_KERNELS
 }  // namespace contact_isa
 
-void contact_range(int level, const ContactModel& model, const ContactKernel& K,
-                   std::int64_t p0, std::int64_t p1) {
+std::int64_t contact_range(int level, const ContactModel& model, const ContactKernel& K,
+                           std::int64_t p0, std::int64_t p1) {
   using namespace contact_isa;
-  std::visit([&](const auto& law) { FLOES_SIMD_DISPATCH(level, contact_range, law, K, p0, p1); },
-             model);
+  return std::visit(
+      [&](const auto& law) { return FLOES_SIMD_DISPATCH(level, contact_range, law, K, p0, p1); },
+      model);
 }
 
 }  // namespace floes

@@ -33,16 +33,22 @@ class GrainContacts final : public ForceComponent {
     auto& P = verlet_.contacts;
     const std::int64_t np = static_cast<std::int64_t>(P.size());
     if (np == 0) return;
-    const ContactKernel kernel(P, ctx.grains, ctx.box, materials_, ctx.dt, ctx.increment, limit_);
+    // dense when more than 3/4 of the candidates touched at the last evaluation (the choice
+    // changes no bit, only the cost)
+    const bool dense = 4 * touching_ > 3 * np;
+    const ContactKernel kernel(P, ctx.grains, ctx.box, materials_, ctx.dt, ctx.increment, limit_,
+                               dense);
     const int level = simd::best_level();
     // blocks of pairs: vectorised across the pairs of a block (ContactKernels.inc)
     constexpr std::int64_t kB = kContactBlock;
     const std::int64_t nblocks = (np + kB - 1) / kB;
-#pragma omp parallel for schedule(static) if(np > parallel_min())
+    std::int64_t touching = 0;
+#pragma omp parallel for schedule(static) reduction(+ : touching) if(np > parallel_min())
     for (std::int64_t blk = 0; blk < nblocks; ++blk) {
       const std::int64_t p0 = blk * kB;
-      contact_range(level, model_, kernel, p0, std::min(np, p0 + kB));
+      touching += contact_range(level, model_, kernel, p0, std::min(np, p0 + kB));
     }
+    touching_ = touching;
   }
 
   bool gather_block(const Grains&, size_t i0, size_t m, double*,
@@ -112,6 +118,7 @@ class GrainContacts final : public ForceComponent {
   VerletList& verlet_;
   const MaterialTable& materials_;
   bool limit_;
+  std::int64_t touching_ = 0;  // touching pairs at the last evaluation
 };
 
 }  // namespace floes
