@@ -153,7 +153,9 @@ void Simulation::gather(const ForceContext& ctx) {
   std::uint64_t failed = 0;  // bit c: component c could not evaluate some grain
 #pragma omp parallel reduction(| : failed) if (static_cast<std::int64_t>(n) > parallel_min())
   {
-    std::vector<double> scratch(nscratch);
+    // per thread, kept between calls: no allocation a step
+    thread_local std::vector<double> scratch;
+    scratch.resize(nscratch);
 #pragma omp for schedule(static)
     for (std::int64_t blk = 0; blk < nblocks; ++blk) {
       const size_t i0 = static_cast<size_t>(blk) * kB, m = std::min(kB, n - i0);

@@ -120,17 +120,17 @@ void BondForces::compute(const ForceContext& ctx) {
     forcing_.heave_rate(g_, ctx.time - 0.5 * dt, zdot_);
     zdot = zdot_.data();
   }
-  std::vector<double> gamma(types_.size());
-  for (size_t k = 0; k < types_.size(); ++k) gamma[k] = types_[k].gamma(dt);
   const size_t nt = types_.size();
-  std::vector<double> strengths(3 * nt);
+  gamma_.resize(nt);
+  strengths_.resize(3 * nt);
   for (size_t k = 0; k < nt; ++k) {
-    strengths[k] = types_[k].tensile_strength;
-    strengths[nt + k] = types_[k].compressive_strength;
-    strengths[2 * nt + k] = types_[k].shear_strength;
+    gamma_[k] = types_[k].gamma(dt);
+    strengths_[k] = types_[k].tensile_strength;
+    strengths_[nt + k] = types_[k].compressive_strength;
+    strengths_[2 * nt + k] = types_[k].shear_strength;
   }
-  const BondLoopArgs args{B.intact.data(), B.type.data(), gamma.data(), strengths.data(),
-                          strengths.data() + nt, strengths.data() + 2 * nt};
+  const BondLoopArgs args{B.intact.data(), B.type.data(), gamma_.data(), strengths_.data(),
+                          strengths_.data() + nt, strengths_.data() + 2 * nt};
   const ParallelBondKernel kernel(B, g_, ctx.box, dt, q3d_, zdot, ctx.increment);
   const int level = simd::best_level();
   // blocks of bonds: vectorised across the bonds of a block (BondKernels.inc)

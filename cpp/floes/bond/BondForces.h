@@ -79,6 +79,8 @@ class BondForces final : public ForceComponent {
   std::vector<Failure> failures_;
   std::vector<BondingSchedule> schedules_;
   std::vector<double> zdot_;  // the `heave` variant's heave rates of one evaluation
+  // per bond type: retention of one step and the three strengths (reused: no allocation a step)
+  std::vector<double> gamma_, strengths_;
   bool dirty_ = true;         // storage positions and gather lists to refresh
   std::uint64_t generation_ = 0;  // see generation()
   bool any_failing_ = false;  // some intact bond failed in the latest evaluation

@@ -236,7 +236,9 @@ bool for_blocks(size_t n, size_t nscratch, const Fn& fn) {
   int any = 0;
 #pragma omp parallel reduction(| : any) if (static_cast<std::int64_t>(n) > parallel_min())
   {
-    std::vector<double> scratch(nscratch);
+    // per thread, kept between calls: no allocation a step
+    thread_local std::vector<double> scratch;
+    scratch.resize(nscratch);
 #pragma omp for schedule(static)
     for (std::int64_t b = 0; b < nb; ++b) {
       const size_t i0 = static_cast<size_t>(b) * B;
