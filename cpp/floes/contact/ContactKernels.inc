@@ -9,6 +9,16 @@
 
 namespace FLOES_ISA {
 
+/// The minimum-image separation (dx, dy) from i to j, r_i + r_j and d^2 (the pair touches when
+/// d^2 < (r_i + r_j)^2).
+FLOES_ALWAYS_INLINE double separation(const ContactKernel& K, Index i, Index j, double& dx,
+                                      double& dy, double& rsum) {
+  dx = Box::periodic_delta(K.x[j] - K.x[i], K.Lx);
+  dy = Box::periodic_delta(K.y[j] - K.y[i], K.Ly);
+  rsum = K.r[i] + K.r[j];
+  return dx * dx + dy * dy;
+}
+
 /// One candidate pair (i, j): the contact of docs/model.md §3 evaluated whether or not the disks
 /// touch (the caller selects). Returns d^2 < (r_i + r_j)^2; xi in: the stored history, out: the
 /// new one; fx, fy: the force on i; ta, tb: the z-torques on i and j.
@@ -17,18 +27,14 @@ template <class Law, bool Increment, bool Limit, bool OneMaterial>
 FLOES_ALWAYS_INLINE bool pair_contact(const Law& law, const ContactKernel& K,
                                       const PairMaterial& pm0, Index i, Index j, double& xi,
                                       double& fx, double& fy, double& ta, double& tb) {
-  const double* __restrict x = K.x;
-  const double* __restrict y = K.y;
   const double* __restrict vx = K.vx;
   const double* __restrict vy = K.vy;
   const double* __restrict wz = K.wz;
   const double* __restrict r = K.r;
   const double* __restrict m = K.m;
   const double* __restrict h = K.h;
-  const double dx = Box::periodic_delta(x[j] - x[i], K.Lx);
-  const double dy = Box::periodic_delta(y[j] - y[i], K.Ly);
-  const double rsum = r[i] + r[j];
-  const double d2 = dx * dx + dy * dy;
+  double dx, dy, rsum;
+  const double d2 = separation(K, i, j, dx, dy, rsum);
   const bool touch = d2 < rsum * rsum;
   const double d = std::sqrt(d2);
   const double nx = dx / d, ny = dy / d;  // unit normal from i to j
@@ -55,17 +61,14 @@ FLOES_ALWAYS_INLINE bool pair_contact(const Law& law, const ContactKernel& K,
 /// touched at the last evaluation, as in a packed granular layer): one loop evaluates every pair
 /// in place. Otherwise (bonded ice: most candidates are bonded neighbours a little apart) first
 /// which of them touch (the same test as pair_contact's), then only those are evaluated, from a
-/// compacted list, and the rest get zeros. Both give every pair the same bits. Every buffer has 64-bit elements,
-/// so that no loop has an 8-bit one (GCC would then vectorise 32 pairs at a time on AVX2,
-/// spilling most of its registers).
+/// compacted list, and the rest get zeros. Both give every pair the same bits. Every buffer has
+/// 64-bit elements, so that no loop has an 8-bit one (GCC would then vectorise 32 pairs at a time
+/// on AVX2, spilling most of its registers).
 template <class Law, bool Increment, bool Limit, bool OneMaterial>
 std::int64_t loop(const Law& law, const ContactKernel& K, std::int64_t p0, std::int64_t p1) {
   std::int64_t touching[kContactBlock], sel[kContactBlock];
   const Index* __restrict a = K.a;
   const Index* __restrict b = K.b;
-  const double* __restrict x = K.x;
-  const double* __restrict y = K.y;
-  const double* __restrict r = K.r;
   double* __restrict sxi = K.xi;
   double* __restrict ofx = K.fx;
   double* __restrict ofy = K.fy;
@@ -78,11 +81,8 @@ std::int64_t loop(const Law& law, const ContactKernel& K, std::int64_t p0, std::
   if (!K.dense) {
 #pragma GCC ivdep
     for (std::int64_t p = p0; p < p1; ++p) {
-      const Index i = a[p], j = b[p];
-      const double dx = Box::periodic_delta(x[j] - x[i], K.Lx);
-      const double dy = Box::periodic_delta(y[j] - y[i], K.Ly);
-      const double rsum = r[i] + r[j];
-      tbuf[p - p0] = dx * dx + dy * dy < rsum * rsum ? 1 : 0;
+      double dx, dy, rsum;
+      tbuf[p - p0] = separation(K, a[p], b[p], dx, dy, rsum) < rsum * rsum ? 1 : 0;
     }
     n = 0;
     for (std::int64_t k = 0; k < count; ++k) {
