@@ -4,6 +4,7 @@
 // physics itself is tested through Simulation in tests/python/test_bonds.py.)
 #include <catch2/catch.hpp>
 
+#include "bits.h"
 #include "skips.h"
 
 #include "floes/Simulation.h"
@@ -18,14 +19,7 @@
 
 using namespace floes;
 
-namespace {
-
-template <class T, class A>
-bool same_bits(const std::vector<T, A>& a, const std::vector<T, A>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
-
-}  // namespace
+using floes::test::same_bits;
 
 TEST_CASE("the bond loop gives the same bits on every instruction-set variant and blocking") {
   BenchmarkSpec spec;

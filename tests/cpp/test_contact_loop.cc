@@ -6,6 +6,7 @@
 // tests/python/test_contacts.py.)
 #include <catch2/catch.hpp>
 
+#include "bits.h"
 #include "skips.h"
 
 #include "floes/Simulation.h"
@@ -18,14 +19,7 @@
 
 using namespace floes;
 
-namespace {
-
-template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
-
-}  // namespace
+using floes::test::same_bits;
 
 TEST_CASE("the contact loop gives the same bits on every variant, blocking and path") {
   BenchmarkSpec spec;
