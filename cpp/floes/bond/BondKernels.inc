@@ -102,9 +102,9 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
   // the arrays are distinct (GCC does not take __restrict from local pointers)
 #pragma GCC ivdep
   for (std::int64_t p = p0; p < p1; ++p) {
-    const bool on = intact[p - p0] != 0;  // broken bonds keep their stored values
+    const std::int64_t k = p - p0;  // the bond's place in the block's buffers
+    const bool on = intact[k] != 0;  // broken bonds keep their stored values
     const int ty = type[p];
-    const std::int64_t k = p - p0;
     const double dx = Box::periodic_delta(gdx[k], Lx);
     const double dy = Box::periodic_delta(gdy[k], Ly);
     const double d = std::sqrt(dx * dx + dy * dy);
