@@ -549,21 +549,21 @@ void H5mdWriter::sync_bonds(Simulation& sim) {
       const hsize_t row = n_bonds_, rows = nb - n_bonds_;
       if (name == "bonds") {
         std::vector<std::int64_t> ij;
-        for (size_t p = n_bonds_; p < nb; ++p) {
-          ij.push_back(B.i[p]);
-          ij.push_back(B.j[p]);
+        for (size_t r = n_bonds_; r < nb; ++r) {  // the table's rows (Bonds.h)
+          ij.push_back(B.i[B.stored[r]]);
+          ij.push_back(B.j[B.stored[r]]);
         }
         write_rows(d, row, rows, ij.data());
       } else if (name == "type") {
-        write_rows(d, row, rows, B.type.data() + n_bonds_);
+        write_rows(d, row, rows, B.table(B.type, n_bonds_, nb).data());
       } else if (name == "thickness") {
-        write_rows(d, row, rows, B.h.data() + n_bonds_);
+        write_rows(d, row, rows, B.table(B.h, n_bonds_, nb).data());
       } else if (name == "created") {
-        write_rows(d, row, rows, B.created.data() + n_bonds_);
+        write_rows(d, row, rows, B.table(B.created, n_bonds_, nb).data());
       } else if (name == "failure_time") {
-        write_rows(d, row, rows, B.failed.data() + n_bonds_);
+        write_rows(d, row, rows, B.table(B.failed, n_bonds_, nb).data());
       } else if (name == "failure_mode") {
-        write_rows(d, row, rows, B.mode.data() + n_bonds_);
+        write_rows(d, row, rows, B.table(B.mode, n_bonds_, nb).data());
       } else {
         throw H5Error("H5MD writer: no bond column for " + path);
       }

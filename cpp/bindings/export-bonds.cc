@@ -77,31 +77,31 @@ void export_bonds(py::module_& m) {
       .def(
           "bonds",
           [](const Simulation& s, const std::vector<std::string>& columns) {
-            // copies of the named columns of the bond table (all of them by default), each one
-            // allocation and one memcpy; read-only (floes.Table columns are snapshots)
+            // copies of the named columns of the bond table (all of them by default), in the
+            // table's order (Bonds.h); read-only (floes.Table columns are snapshots)
             const Bonds& B = s.bonds();
             py::dict d;
             for (const std::string& c : columns) {
               py::array a;
-              if (c == "i") a = to_array(B.i);
-              else if (c == "j") a = to_array(B.j);
-              else if (c == "type") a = to_array(B.type);
-              else if (c == "thickness") a = to_array(B.h);
-              else if (c == "created") a = to_array(B.created);
-              else if (c == "normal_force") a = to_array(B.fn);
-              else if (c == "shear_force") a = to_array(B.ft);
-              else if (c == "vertical_shear") a = to_array(B.fz);
-              else if (c == "twist") a = to_array(B.mtw);
-              else if (c == "bend_horizontal") a = to_array(B.mbt);
-              else if (c == "bend_vertical") a = to_array(B.mbz);
+              if (c == "i") a = to_array(B.table(B.i));
+              else if (c == "j") a = to_array(B.table(B.j));
+              else if (c == "type") a = to_array(B.table(B.type));
+              else if (c == "thickness") a = to_array(B.table(B.h));
+              else if (c == "created") a = to_array(B.table(B.created));
+              else if (c == "normal_force") a = to_array(B.table(B.fn));
+              else if (c == "shear_force") a = to_array(B.table(B.ft));
+              else if (c == "vertical_shear") a = to_array(B.table(B.fz));
+              else if (c == "twist") a = to_array(B.table(B.mtw));
+              else if (c == "bend_horizontal") a = to_array(B.table(B.mbt));
+              else if (c == "bend_vertical") a = to_array(B.table(B.mbz));
               else if (c == "intact") {
                 static_assert(sizeof(bool) == sizeof(std::uint8_t), "bool is one byte");
                 py::array_t<bool> ia(static_cast<py::ssize_t>(B.size()));
                 auto w = ia.mutable_unchecked<1>();
-                for (size_t p = 0; p < B.size(); ++p) w(p) = B.intact[p] != 0;
+                for (size_t r = 0; r < B.size(); ++r) w(r) = B.intact[B.stored[r]] != 0;
                 a = ia;
-              } else if (c == "failure_time") a = to_array(B.failed);
-              else if (c == "failure_mode") a = to_array(B.mode);
+              } else if (c == "failure_time") a = to_array(B.table(B.failed));
+              else if (c == "failure_mode") a = to_array(B.table(B.mode));
               else throw ParameterError("bonds: unknown column '" + c + "'");
               a.attr("setflags")(py::arg("write") = false);
               d[py::str(c)] = a;

@@ -124,3 +124,64 @@ def test_a_table_after_set_state_is_the_put_back_state():
     assert np.array_equal(now.bend_vertical, other["bond_mbz"])
     assert same(now, fresh(sim))
     assert same(taken, early_table)  # the table taken before is unchanged
+
+
+def stirred_pack(order: str, sort_every: int = 1):
+    """A bonded dense pack, stirred hard enough to rebuild its lists often (re-sorting the grains
+    at every `sort_every`-th build) and to break a part of its bonds; the bonds are made in the
+    given order of the pairs ('sorted' by grain ids, or 'shuffled')."""
+    from scipy.spatial import cKDTree
+
+    pos, rad = floes.sample.dense_packing(size=(60.0, 40.0), radius=(1.0, 2.0), seed=4)
+    n = len(rad)
+    tree = cKDTree(pos)
+    pairs = np.array(sorted(tree.query_pairs(2 * rad.max() + 0.2)))
+    gap = np.hypot(*(pos[pairs[:, 1]] - pos[pairs[:, 0]]).T) - rad[pairs].sum(1)
+    pairs = pairs[gap < 0.2]
+    shuffle = np.random.default_rng(5).permutation(len(pairs))
+    if order == "shuffled":
+        pairs = pairs[shuffle][:, ::-1]  # and each pair given as (j, i)
+    rng = np.random.default_rng(6)
+    sim = floes.Simulation(dt=2e-4, sort_every=sort_every, skin=0.05)
+    sim.add_grains(position=pos, radius=rad, thickness=1.0,
+                   material=floes.Material(young=1e8, restitution=0.5),
+                   velocity=rng.normal(0.0, 0.6, (n, 2)))
+    weak = floes.BondType(young=1e8, tensile_strength=2e5, compressive_strength=1e6,
+                          shear_strength=3e5, retention=0.999)
+    sim.add_bonds(pairs[:, 0], pairs[:, 1], weak)
+    return sim, pairs, shuffle
+
+
+def test_bonds_made_in_any_order_give_the_same_physics_and_keep_their_rows():
+    """The core stores the bonds in the order of their grains' storage, renewed at every re-sort
+    (docs/design.md); the bond table keeps the order in which they were made, and a failure's
+    `bond` is its row there. The reference `c` re-sorts its grains only once, before the first
+    step (its bonds are stored anew only then, with no state to carry)."""
+    a, pairs_a, shuffle = stirred_pack("shuffled")
+    b, pairs_b, _ = stirred_pack("sorted")
+    c, _, _ = stirred_pack("sorted", sort_every=10**6)
+    for s in (a, b, c):
+        s.run(steps=2000)
+    assert a._cpp.list_builds() > 5  # re-sorted several times along the way
+    ta, tb = a.bonds, b.bonds
+    nb = len(tb)
+    assert 0.1 * nb < np.count_nonzero(~tb.intact) < 0.9 * nb  # a part of the bonds broke
+    # the rows: in the order made
+    assert np.array_equal(ta.i, pairs_a.min(1)) and np.array_equal(ta.j, pairs_a.max(1))
+    assert np.array_equal(tb.i, pairs_b[:, 0]) and np.array_equal(tb.j, pairs_b[:, 1])
+    # the same physics, bit for bit
+    for s in (b, c):
+        for k in ("position", "velocity", "omega", "force", "moment"):
+            assert np.asarray(a.grains[k]).tobytes() == np.asarray(s.grains[k]).tobytes(), k
+        for k in tb:
+            assert np.array_equal(ta[k], s.bonds[k][shuffle], equal_nan=True), k
+    # the failures: the same records, each naming its bond's row
+    fa, fb = a.failures, b.failures
+    assert len(fa) == len(fb) > 0
+    for f, t in ((fa, ta), (fb, tb)):
+        assert np.array_equal(t.i[f.bond], f.i) and np.array_equal(t.j[f.bond], f.j)
+        assert np.array_equal(t.failure_time[f.bond], f.time)
+        for s in np.unique(f.time):  # within a step in the order of the rows
+            assert np.all(np.diff(f.bond[f.time == s]) > 0)
+    key = lambda f: sorted(zip(f.time, f.i, f.j, f.x, f.y, f.mode))  # noqa: E731
+    assert key(fa) == key(fb)

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 namespace floes {
 
@@ -92,6 +93,20 @@ void BondForces::schedule_bonding(double max_gap, int type, double every, std::v
 void BondForces::refresh() {
   auto& B = bonds_;
   const size_t nb = B.size();
+  // the bonds in the order of their grains' storage positions (Bonds.h): the bond loop then
+  // reads its grains and the gather its bonds' results nearly in memory order
+  std::vector<std::uint64_t> key(nb);
+  for (size_t p = 0; p < nb; ++p) {
+    const auto a = static_cast<std::uint64_t>(g_.index_of[B.i[p]]);
+    const auto b = static_cast<std::uint64_t>(g_.index_of[B.j[p]]);
+    key[p] = std::min(a, b) << 32 | std::max(a, b);
+  }
+  if (!std::is_sorted(key.begin(), key.end())) {
+    std::vector<size_t> order(nb);
+    std::iota(order.begin(), order.end(), size_t{0});
+    std::sort(order.begin(), order.end(), [&](size_t p, size_t q) { return key[p] < key[q]; });
+    B.reorder(order);
+  }
   std::vector<Id> ka(nb), kb(nb);
   for (size_t p = 0; p < nb; ++p) {
     B.a[p] = g_.index_of[B.i[p]];
@@ -187,8 +202,12 @@ void BondForces::end_of_step(const ForceContext& ctx) {
   const std::int64_t nb = static_cast<std::int64_t>(B.size());
   const double t = ctx.time;
   if (any_failing_) {
-    for (std::int64_t p = 0; p < nb; ++p) {
-      if (!B.intact[p] || !B.failing[p]) continue;
+    // the step's failures in the order of the bond table's rows
+    std::vector<std::pair<std::int64_t, std::int64_t>> found;  // (row, storage position)
+    for (std::int64_t p = 0; p < nb; ++p)
+      if (B.intact[p] && B.failing[p]) found.emplace_back(B.row[p], p);
+    std::sort(found.begin(), found.end());
+    for (const auto& [row, p] : found) {
       const Index i = g_.index_of[B.i[p]], j = g_.index_of[B.j[p]];
       double dx = g_.x[j] - g_.x[i], dy = g_.y[j] - g_.y[i];
       box_.minimum_image(dx, dy);
@@ -198,7 +217,7 @@ void BondForces::end_of_step(const ForceContext& ctx) {
       B.intact[p] = 0;
       B.failed[p] = t;
       B.mode[p] = B.failing[p];
-      failures_.push_back(Failure{t, B.i[p], B.j[p], px, py, B.failing[p], p});
+      failures_.push_back(Failure{t, B.i[p], B.j[p], px, py, B.failing[p], row});
     }
     // No refresh of the gather lists: they skip broken bonds by their intact flag.
   }
@@ -230,7 +249,8 @@ double BondForces::fastest_rate(const Grains& g) const {
 
 void BondForces::add_stress(const Grains& g, const Box& box, double, std::vector<double>& s) const {
   const auto& B = bonds_;
-  for (size_t p = 0; p < B.size(); ++p) {
+  for (size_t r = 0; r < B.size(); ++r) {  // in the table's order: the sums' order
+    const auto p = static_cast<size_t>(B.stored[r]);
     if (!B.intact[p]) continue;
     const Index i = g.index_of[B.i[p]], j = g.index_of[B.j[p]];
     double nx, ny, li, lj;
@@ -242,9 +262,10 @@ void BondForces::add_stress(const Grains& g, const Box& box, double, std::vector
 }
 
 size_t BondForces::bytes() const {
-  // 2 ids, type, 23 doubles (the 8 results in one cache line), 4 bytes of flags, 2 storage
-  // positions, gather entries
-  return bonds_.size() * (2 * sizeof(Id) + sizeof(int) + 23 * sizeof(double) + 4 + 2 * sizeof(Index)) +
+  // 2 ids, type, 27 doubles (h, created, the state, failed, the 8 results in one cache line, the
+  // 10 constants), 4 bytes of flags, 2 storage positions, row and stored, gather entries
+  return bonds_.size() * (2 * sizeof(Id) + sizeof(int) + 27 * sizeof(double) + 4 +
+                          2 * sizeof(Index) + 2 * sizeof(std::int64_t)) +
          bonds_.gather.entries.capacity() * 8 + bonds_.gather.offsets.capacity() * 8;
 }
 

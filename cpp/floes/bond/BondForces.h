@@ -22,7 +22,7 @@ struct Failure {
   Id i, j;         // grain ids
   double x, y;     // the bond point [m]
   int mode;        // FailureMode
-  std::int64_t bond;  // bond index
+  std::int64_t bond;  // the bond's row in the bond table (Bonds.h)
 };
 
 class BondForces final : public ForceComponent {
@@ -43,6 +43,7 @@ class BondForces final : public ForceComponent {
   size_t bond_neighbours(double max_gap, int type, double t);
   void schedule_bonding(double max_gap, int type, double every, std::vector<double> at, double t);
 
+  /// The bonds in storage order; Bonds::table() gives a column in the bond table's order.
   const Bonds& bonds() const { return bonds_; }
   Bonds& mutable_bonds() { dirty_ = true; ++generation_; return bonds_; }
   const std::vector<BondType>& types() const { return types_; }

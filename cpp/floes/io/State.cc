@@ -60,21 +60,23 @@ StateArrays capture_state(Simulation& s) {
     for (size_t i = 0; i < n; ++i) out[i] = (*fields[q])[g.index_of[i]];
   }
   const Bonds& B = s.bonds();
-  st.i64["bond_i"] = B.i;
-  st.i64["bond_j"] = B.j;
-  st.i32["bond_type"] = std::vector<std::int32_t>(B.type.begin(), B.type.end());
-  st.f64["bond_h"] = B.h;
-  st.f64["bond_created"] = B.created;
-  st.f64["bond_fn"] = B.fn;
-  st.f64["bond_ft"] = B.ft;
-  st.f64["bond_fz"] = B.fz;
-  st.f64["bond_mtw"] = B.mtw;
-  st.f64["bond_mbt"] = B.mbt;
-  st.f64["bond_mbz"] = B.mbz;
-  st.u8["bond_intact"] = B.intact;
-  st.f64["bond_failed"] = B.failed;
-  st.i8["bond_mode"] = B.mode;
-  st.i8["bond_failing"] = B.failing;
+  // the bond table's order (Bonds.h): a restored simulation stores them anew
+  st.i64["bond_i"] = B.table(B.i);
+  st.i64["bond_j"] = B.table(B.j);
+  const auto type = B.table(B.type);
+  st.i32["bond_type"] = std::vector<std::int32_t>(type.begin(), type.end());
+  st.f64["bond_h"] = B.table(B.h);
+  st.f64["bond_created"] = B.table(B.created);
+  st.f64["bond_fn"] = B.table(B.fn);
+  st.f64["bond_ft"] = B.table(B.ft);
+  st.f64["bond_fz"] = B.table(B.fz);
+  st.f64["bond_mtw"] = B.table(B.mtw);
+  st.f64["bond_mbt"] = B.table(B.mbt);
+  st.f64["bond_mbz"] = B.table(B.mbz);
+  st.u8["bond_intact"] = B.table(B.intact);
+  st.f64["bond_failed"] = B.table(B.failed);
+  st.i8["bond_mode"] = B.table(B.mode);
+  st.i8["bond_failing"] = B.table(B.failing);
   for (const char* k : {"failure_time", "failure_x", "failure_y"}) st.f64[k];
   for (const char* k : {"failure_i", "failure_j", "failure_mode", "failure_bond"}) st.i64[k];
   for (const auto& f : s.failures()) {

@@ -18,7 +18,38 @@ void Bonds::add(Id gi, Id gj, int t, double thickness, double time) {
   failing.push_back(0);
   a.push_back(0);
   b.push_back(0);
+  row.push_back(static_cast<std::int64_t>(stored.size()));
+  stored.push_back(static_cast<std::int64_t>(i.size() - 1));
   for (auto* v : {&kSn, &kSt, &kJ, &kIx, &kIz, &invS, &RJ, &hIx, &RIz, &lfrac}) v->push_back(0.0);
+}
+
+namespace {
+template <class V>
+void permute(V& v, const std::vector<size_t>& order) {
+  V out(v.size());
+  for (size_t q = 0; q < order.size(); ++q) out[q] = v[order[q]];
+  v.swap(out);
+}
+}  // namespace
+
+void Bonds::reorder(const std::vector<size_t>& order) {
+  const size_t n = size();
+  permute(i, order);
+  permute(j, order);
+  permute(type, order);
+  permute(h, order);
+  permute(created, order);
+  for (auto* v : {&fn, &ft, &fz, &mtw, &mbt, &mbz, &failed}) permute(*v, order);
+  permute(intact, order);
+  permute(mode, order);
+  permute(failing, order);
+  permute(row, order);
+  decltype(result) res(result.size());
+  for (size_t q = 0; q < n; ++q)
+    for (int c = 0; c < kBondResults; ++c)
+      res[kBondResults * q + c] = result[kBondResults * order[q] + c];
+  result.swap(res);
+  for (size_t q = 0; q < n; ++q) stored[row[q]] = static_cast<std::int64_t>(q);
 }
 
 size_t Bonds::intact_count() const {

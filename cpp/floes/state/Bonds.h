@@ -1,5 +1,12 @@
 // Bonds: parallel bonds between grain pairs, by grain ids (docs/model.md §4). Structure of arrays.
 // Broken bonds stay (intact = 0) with their last state and failure record (docs/model.md §9.6).
+//
+// Two orders. The bond table (sim.bonds, the outputs, checkpoints, the failures' `bond`) lists
+// the bonds by row, in the order they were made; the arrays here hold them in the order of the
+// grains' storage (by the storage positions of their two grains, refreshed after each re-sort),
+// so that the bond loop and the gather walk memory nearly in order. `row[p]` is the table row of
+// the bond stored at p, `stored[r]` where row r is stored; `table(column)` gives a column in
+// the table's order.
 #pragma once
 
 #include "floes/neighbor/VerletList.h"
@@ -55,9 +62,31 @@ struct Bonds {
   // fixed): k_n S, k_t S, k_t J, k_n I_x, k_n I_z, 1/S, R/J, h/I_x, R/I_z, r_i/(r_i + r_j)
   std::vector<double> kSn, kSt, kJ, kIx, kIz, invS, RJ, hIx, RIz, lfrac;
 
+  // the two orders (see the top of this file)
+  std::vector<std::int64_t> row, stored;
+
   size_t size() const { return i.size(); }
+  /// Appends a bond (stored last, the table's next row).
   void add(Id gi, Id gj, int type, double h, double time);
   size_t intact_count() const;
+
+  /// Rows r0 <= r < r1 of a per-bond column, in the table's order.
+  template <class V>
+  std::vector<typename V::value_type> table(const V& column, size_t r0, size_t r1) const {
+    std::vector<typename V::value_type> out;
+    out.reserve(r1 - r0);
+    for (size_t r = r0; r < r1; ++r) out.push_back(column[stored[r]]);
+    return out;
+  }
+  template <class V>
+  std::vector<typename V::value_type> table(const V& column) const {
+    return table(column, 0, size());
+  }
+
+  /// Stores the bonds in a new order: the bond stored at order[q] moves to q (every per-bond
+  /// array, its result record, row and stored follow; a, b, gather and the constants are the
+  /// caller's to refresh).
+  void reorder(const std::vector<size_t>& order);
 };
 
 }  // namespace floes
