@@ -63,10 +63,11 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   # The wave kernels pass 8-lane vectors only between always-inlined functions: GCC's note on
   # the vector ABI of out-of-line calls does not apply.
   set_source_files_properties(cpp/floes/forcing/Waves.cc PROPERTIES COMPILE_OPTIONS -Wno-psabi)
-  # The bond and contact loops are written branch-free so that they vectorise across pairs; GCC
-  # speculates their divisions and comparisons only when told that they do not trap (floes never
-  # reads the floating-point exception flags; no value changes).
+  # The bond and contact loops and the kick are written branch-free so that they vectorise across
+  # pairs and grains; GCC speculates their divisions and comparisons only when told that they do
+  # not trap (floes never reads the floating-point exception flags; no value changes).
   set_source_files_properties(cpp/floes/bond/ParallelBond.cc cpp/floes/contact/GrainContacts.cc
+                              cpp/floes/integrate/VelocityVerlet.cc
                               PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
   if(FLOES_NATIVE)
     target_compile_options(floes_core PUBLIC -march=native)

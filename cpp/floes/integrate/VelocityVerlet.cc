@@ -1,6 +1,11 @@
 #include "floes/integrate/VelocityVerlet.h"
 
+#include "floes/forcing/Simd.h"
+
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace floes {
 
@@ -37,21 +42,39 @@ struct Arrays {
         prescribed_omega(g.prescribed_omega.data()) {}
 };
 
-/// One grain's half kick (u += F/m h; omega by Eqs. 7-8); returns 1 if a velocity is not finite.
-inline int kick_one(const Arrays& g, std::int64_t i, double h) {
-  if (g.prescribed[i] < 0) {
-    const double inv_m = 1.0 / g.m[i];
-    g.vx[i] += h * g.fx[i] * inv_m;
-    g.vy[i] += h * g.fy[i] * inv_m;
+constexpr std::int64_t kKickBlock = 128;
+
+}  // namespace
+
+// The half kick, once per instruction set (forcing/Simd.h).
+namespace kick_isa {
+#define FLOES_SIMD_KERNELS "floes/integrate/KickKernels.inc"
+#include "floes/forcing/SimdVariants.inc"
+#undef FLOES_SIMD_KERNELS
+}  // namespace kick_isa
+
+namespace {
+
+/// Block buffers of the grains [i0, i1): free_v, free_w = 1 where the velocity, the rotation
+/// is integrated (not prescribed); 64-bit so that the kick loop has no narrow element.
+inline void free_flags(const Arrays& g, std::int64_t i0, std::int64_t i1, std::int64_t* free_v,
+                       std::int64_t* free_w) {
+  for (std::int64_t i = i0; i < i1; ++i) {
+    free_v[i - i0] = g.prescribed[i] < 0;
+    free_w[i - i0] = g.prescribed_omega[i] == 0;
   }
-  if (g.prescribed_omega[i]) return std::isfinite(g.vx[i] + g.vy[i]) ? 0 : 1;
-  // Eq. 7: I_x d(omega_h)/dt = (I_z - I_x) omega_z (n x omega)_h + M_h, n x omega = (-w2, w1)
-  const double w1 = g.wx[i], w2 = g.wy[i], w3 = g.wz[i];
-  const double gyro = (g.Iz[i] - g.Ix[i]) * w3;
-  g.wx[i] = w1 + h * (g.mx[i] - gyro * w2) / g.Ix[i];
-  g.wy[i] = w2 + h * (g.my[i] + gyro * w1) / g.Ix[i];
-  g.wz[i] = w3 + h * g.mz[i] / g.Iz[i];  // Eq. 8
-  return std::isfinite(g.vx[i] + g.vy[i] + g.wx[i] + g.wy[i] + g.wz[i]) ? 0 : 1;
+}
+
+/// Half kicks of the block [i0, i1) by the variant `level`; returns nonzero where some
+/// velocity is not finite (bad[k] = 1 for those grains).
+inline std::int64_t kick_block(int level, const Arrays& g, std::int64_t i0, std::int64_t i1,
+                               double h, const std::int64_t* free_v, const std::int64_t* free_w,
+                               std::int64_t* bad) {
+  using namespace kick_isa;
+  FLOES_SIMD_DISPATCH(level, kick_range, g, i0, i1, h, free_v, free_w, bad);
+  std::int64_t any = 0;
+  for (std::int64_t k = 0; k < i1 - i0; ++k) any |= bad[k];
+  return any;
 }
 
 /// One grain's drift and the rebuild test against (x0, y0); returns kMoved | kNonFinite bits.
@@ -91,32 +114,33 @@ bool VelocityVerlet::kick_kick_drift(Grains& g, const Box& box, double h, double
                                      const double* set_now, const double* set_next,
                                      const std::uint8_t* set_omega, const double* x0,
                                      const double* y0, double limit2, int& flags) {
-  // Block by block (the block's arrays stay in the L1 cache between its three loops; each loop
-  // over independent grains, so that the divisions of many grains overlap).
-  constexpr std::int64_t kB = 128;
+  // Block by block (the block's arrays stay in the L1 cache between its passes: two kicks, each
+  // vectorised across the grains, the prescribed values, the drift).
+  constexpr std::int64_t kB = kKickBlock;
   const std::int64_t n = static_cast<std::int64_t>(g.size());
   const std::int64_t nblocks = (n + kB - 1) / kB;
   const Arrays a(g);
   const Box bx = box;  // a local copy: no store to a grain can change it
+  const int level = simd::best_level();
   int bad = 0, fl = 0;
 #pragma omp parallel for schedule(static) reduction(| : bad, fl) if(n > parallel_min())
   for (std::int64_t blk = 0; blk < nblocks; ++blk) {
     const std::int64_t i0 = blk * kB, i1 = std::min(n, i0 + kB);
-    int any = 0;
-    std::uint8_t b[kB];
-    for (std::int64_t i = i0; i < i1; ++i) {
-      b[i - i0] = static_cast<std::uint8_t>(kick_one(a, i, h));
-      any |= b[i - i0];
-      const int k = a.prescribed[i];
-      if (set_now && k >= 0) set_one(a, i, k, set_now, set_omega);
-    }
-    bad |= any;
-    for (std::int64_t i = i0; i < i1; ++i) {
-      if (any && b[i - i0]) continue;
-      kick_one(a, i, h);
-      const int k = a.prescribed[i];
-      if (set_next && k >= 0) set_one(a, i, k, set_next, set_omega);
-    }
+    std::int64_t free_v[kB], free_w[kB], b[kB], b2[kB];
+    free_flags(a, i0, i1, free_v, free_w);
+    const std::int64_t any = kick_block(level, a, i0, i1, h, free_v, free_w, b);
+    if (set_now)
+      for (std::int64_t i = i0; i < i1; ++i)
+        if (a.prescribed[i] >= 0) set_one(a, i, a.prescribed[i], set_now, set_omega);
+    bad |= any != 0;
+    if (any)  // a grain that is not finite stays as it is (reported by the caller)
+      for (std::int64_t k = 0; k < i1 - i0; ++k)
+        if (b[k]) free_v[k] = free_w[k] = 0;
+    kick_block(level, a, i0, i1, h, free_v, free_w, b2);
+    if (set_next)
+      for (std::int64_t i = i0; i < i1; ++i)
+        if (a.prescribed[i] >= 0 && !(any && b[i - i0]))
+          set_one(a, i, a.prescribed[i], set_next, set_omega);
     for (std::int64_t i = i0; i < i1; ++i) {
       if (any && b[i - i0]) continue;
       fl |= drift_one(a, bx, i, dt, x0, y0, limit2);
@@ -127,31 +151,41 @@ bool VelocityVerlet::kick_kick_drift(Grains& g, const Box& box, double h, double
 }
 
 bool VelocityVerlet::kick(Grains& g, double h) {
+  constexpr std::int64_t kB = kKickBlock;
   const std::int64_t n = static_cast<std::int64_t>(g.size());
+  const std::int64_t nblocks = (n + kB - 1) / kB;
   const Arrays a(g);
+  const int level = simd::best_level();
   int bad = 0;
 #pragma omp parallel for schedule(static) reduction(| : bad) if(n > parallel_min())
-  for (std::int64_t i = 0; i < n; ++i) bad |= kick_one(a, i, h);
+  for (std::int64_t blk = 0; blk < nblocks; ++blk) {
+    const std::int64_t i0 = blk * kB, i1 = std::min(n, i0 + kB);
+    std::int64_t free_v[kB], free_w[kB], b[kB];
+    free_flags(a, i0, i1, free_v, free_w);
+    bad |= kick_block(level, a, i0, i1, h, free_v, free_w, b) != 0;
+  }
   return bad == 0;
 }
 
 int VelocityVerlet::kick_drift(Grains& g, const Box& box, double h, double dt, const double* set,
                                const std::uint8_t* set_omega, const double* x0, const double* y0,
                                double limit2) {
-  constexpr std::int64_t kB = 128;  // as kick_kick_drift
+  constexpr std::int64_t kB = kKickBlock;  // as kick_kick_drift
   const std::int64_t n = static_cast<std::int64_t>(g.size());
   const std::int64_t nblocks = (n + kB - 1) / kB;
   const Arrays a(g);
   const Box bx = box;
+  const int level = simd::best_level();
   int flags = 0;
 #pragma omp parallel for schedule(static) reduction(| : flags) if(n > parallel_min())
   for (std::int64_t blk = 0; blk < nblocks; ++blk) {
     const std::int64_t i0 = blk * kB, i1 = std::min(n, i0 + kB);
-    for (std::int64_t i = i0; i < i1; ++i) {
-      kick_one(a, i, h);
-      const int k = a.prescribed[i];
-      if (set && k >= 0) set_one(a, i, k, set, set_omega);  // apply_prescribed at the half step
-    }
+    std::int64_t free_v[kB], free_w[kB], b[kB];
+    free_flags(a, i0, i1, free_v, free_w);
+    kick_block(level, a, i0, i1, h, free_v, free_w, b);
+    if (set)  // apply_prescribed at the half step
+      for (std::int64_t i = i0; i < i1; ++i)
+        if (a.prescribed[i] >= 0) set_one(a, i, a.prescribed[i], set, set_omega);
     for (std::int64_t i = i0; i < i1; ++i) flags |= drift_one(a, bx, i, dt, x0, y0, limit2);
   }
   return flags;
