@@ -205,7 +205,7 @@ void BondForces::end_of_step(const ForceContext& ctx) {
     // the step's failures in the order of the bond table's rows
     std::vector<std::pair<std::int64_t, std::int64_t>> found;  // (row, storage position)
     for (std::int64_t p = 0; p < nb; ++p)
-      if (B.intact[p] && B.failing[p]) found.emplace_back(B.row[p], p);
+      if (B.intact[p] && B.failing[p]) found.emplace_back(std::int64_t{B.row[p]}, p);
     std::sort(found.begin(), found.end());
     for (const auto& [row, p] : found) {
       const Index i = g_.index_of[B.i[p]], j = g_.index_of[B.j[p]];
@@ -265,8 +265,9 @@ size_t BondForces::bytes() const {
   // 2 ids, type, 27 doubles (h, created, the state, failed, the 8 results in one cache line, the
   // 10 constants), 4 bytes of flags, 2 storage positions, row and stored, gather entries
   return bonds_.size() * (2 * sizeof(Id) + sizeof(int) + 27 * sizeof(double) + 4 +
-                          2 * sizeof(Index) + 2 * sizeof(std::int64_t)) +
-         bonds_.gather.entries.capacity() * 8 + bonds_.gather.offsets.capacity() * 8;
+                          2 * sizeof(Index) + 2 * sizeof(std::int32_t)) +
+         (bonds_.gather.entries.capacity() + bonds_.gather.offsets.capacity()) *
+             sizeof(GatherIndex::Entry);
 }
 
 }  // namespace floes

@@ -18,7 +18,7 @@ void ContactPairs::resize(size_t n) {
 
 size_t ContactPairs::bytes() const {
   return a.capacity() * sizeof(Index) * 2 + xi.capacity() * sizeof(double) * 5 + on.capacity() +
-         gather.offsets.capacity() * 8 + gather.entries.capacity() * 8;
+         (gather.offsets.capacity() + gather.entries.capacity()) * sizeof(GatherIndex::Entry);
 }
 
 void WallPairs::resize(size_t n) {
@@ -65,6 +65,9 @@ void build_gather(size_t n_grains, const std::vector<Index>& a, const std::vecto
                   const std::vector<Id>& key_a, const std::vector<Id>& key_b, GatherIndex& out) {
   // key_a[p]: the sort key of pair p as seen from a (the partner's id); key_b likewise from b.
   const size_t np = a.size();
+  require(static_cast<std::int64_t>(np) <= kMaxGatherPairs,
+          cat("pair count = ", np, " is too large for the 32-bit gather lists; at most ",
+              kMaxGatherPairs, " candidate pairs (or bonds) per simulation"));
   out.offsets.assign(n_grains + 1, 0);
   for (size_t p = 0; p < np; ++p) {
     ++out.offsets[a[p] + 1];
@@ -73,15 +76,16 @@ void build_gather(size_t n_grains, const std::vector<Index>& a, const std::vecto
   for (size_t i = 0; i < n_grains; ++i) out.offsets[i + 1] += out.offsets[i];
   out.entries.resize(out.offsets[n_grains]);
   std::vector<std::int64_t> fill(out.offsets.begin(), out.offsets.end() - 1);
+  using Entry = GatherIndex::Entry;
   for (size_t p = 0; p < np; ++p) {
-    out.entries[fill[a[p]]++] = static_cast<std::int64_t>(p) << 1;
-    if (!b.empty()) out.entries[fill[b[p]]++] = (static_cast<std::int64_t>(p) << 1) | 1;
+    out.entries[fill[a[p]]++] = static_cast<Entry>(p << 1);
+    if (!b.empty()) out.entries[fill[b[p]]++] = static_cast<Entry>((p << 1) | 1);
   }
 #pragma omp parallel for schedule(dynamic, 1024) if(static_cast<std::int64_t>(n_grains) > parallel_min())
   for (size_t i = 0; i < n_grains; ++i) {
     auto first = out.entries.begin() + out.offsets[i], last = out.entries.begin() + out.offsets[i + 1];
     if (last - first < 2) continue;
-    std::sort(first, last, [&](std::int64_t e, std::int64_t f) {
+    std::sort(first, last, [&](GatherIndex::Entry e, GatherIndex::Entry f) {
       const Id ke = (e & 1) ? key_b[e >> 1] : key_a[e >> 1];
       const Id kf = (f & 1) ? key_b[f >> 1] : key_a[f >> 1];
       return ke < kf;

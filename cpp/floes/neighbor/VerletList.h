@@ -18,11 +18,14 @@ namespace floes {
 using HistoryTable = std::vector<std::pair<std::uint64_t, double>>;
 
 /// Per-grain lists of pair entries (pair index << 1 | role) in a fixed order: the gather side of
-/// pair-first-then-gather (docs/model.md §8).
+/// pair-first-then-gather (docs/model.md §8). 32-bit (4 bytes an entry, half the memory and the
+/// traffic of 64-bit ones): at most kMaxGatherPairs pairs per list.
 struct GatherIndex {
-  std::vector<std::int64_t> offsets;  // N + 1
-  std::vector<std::int64_t> entries;  // pair << 1 | role (role 0: the grain is the pair's a)
+  using Entry = std::int32_t;
+  std::vector<Entry> offsets;  // N + 1
+  std::vector<Entry> entries;  // pair << 1 | role (role 0: the grain is the pair's a)
 };
+constexpr std::int64_t kMaxGatherPairs = (std::int64_t{1} << 30) - 1;
 
 /// Grain-grain candidate pairs and their per-pair results.
 struct ContactPairs {

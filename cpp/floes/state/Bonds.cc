@@ -18,8 +18,8 @@ void Bonds::add(Id gi, Id gj, int t, double thickness, double time) {
   failing.push_back(0);
   a.push_back(0);
   b.push_back(0);
-  row.push_back(static_cast<std::int64_t>(stored.size()));
-  stored.push_back(static_cast<std::int64_t>(i.size() - 1));
+  row.push_back(static_cast<std::int32_t>(stored.size()));
+  stored.push_back(static_cast<std::int32_t>(i.size() - 1));
   for (auto* v : {&kSn, &kSt, &kJ, &kIx, &kIz, &invS, &RJ, &hIx, &RIz, &lfrac}) v->push_back(0.0);
 }
 
@@ -49,7 +49,7 @@ void Bonds::reorder(const std::vector<size_t>& order) {
     for (int c = 0; c < kBondResults; ++c)
       res[kBondResults * q + c] = result[kBondResults * order[q] + c];
   result.swap(res);
-  for (size_t q = 0; q < n; ++q) stored[row[q]] = static_cast<std::int64_t>(q);
+  for (size_t q = 0; q < n; ++q) stored[row[q]] = static_cast<std::int32_t>(q);
 }
 
 size_t Bonds::intact_count() const {

@@ -62,8 +62,8 @@ struct Bonds {
   // fixed): k_n S, k_t S, k_t J, k_n I_x, k_n I_z, 1/S, R/J, h/I_x, R/I_z, r_i/(r_i + r_j)
   std::vector<double> kSn, kSt, kJ, kIx, kIz, invS, RJ, hIx, RIz, lfrac;
 
-  // the two orders (see the top of this file)
-  std::vector<std::int64_t> row, stored;
+  // the two orders (see the top of this file; 32-bit: fewer than 2^30 bonds, GatherIndex)
+  std::vector<std::int32_t> row, stored;
 
   size_t size() const { return i.size(); }
   /// Appends a bond (stored last, the table's next row).
