@@ -14,10 +14,14 @@ namespace FLOES_ISA {
 /// gathers would chain them), so that the arithmetic below runs on streams.
 enum BondGathered : int { gDX, gDY, gVX, gVY, gWXi, gWXj, gWYi, gWYj, gWZi, gWZj, gZ, kGathered };
 
+/// Rows of the block buffers: kBondBlock doubles and one cache line more, so that the rows
+/// (2 KB each unpadded) do not all fall into the same two sets of a 4 KB-periodic L1 cache.
+constexpr std::int64_t kRow = kBondBlock + 8;
+
 template <int Q>
 __attribute__((noinline, optimize("no-tree-vectorize"))) void gather_states(
     const ParallelBondKernel& K, std::int64_t p0, std::int64_t p1,
-    double (*__restrict g)[kBondBlock]) {
+    double (*__restrict g)[kRow]) {
   const Index* __restrict a = K.a_;
   const Index* __restrict b = K.b_;
   for (std::int64_t p = p0; p < p1; ++p) {
@@ -48,7 +52,7 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     intact_buf[p - p0] = A.intact[p];
     failing_buf[p - p0] = K.failing_[p];
   }
-  double gbuf[kGathered][kBondBlock];
+  alignas(64) double gbuf[kGathered][kRow];
   gather_states<Q>(K, p0, p1, gbuf);
   const double* __restrict gdx = gbuf[gDX];
   const double* __restrict gdy = gbuf[gDY];
@@ -79,7 +83,7 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
   double* __restrict smbz = K.mbz_;
   // the results through block buffers too: the loop writes them as streams, the copy below
   // into each intact bond's cache line (Bonds::result; broken bonds keep their stored values)
-  double rbuf[kBondResults][kBondBlock];
+  alignas(64) double rbuf[kBondResults][kRow];
   double* __restrict rfx = rbuf[kFx];
   double* __restrict rfy = rbuf[kFy];
   double* __restrict rmix = rbuf[kMix];
