@@ -127,12 +127,30 @@ void apply_state(Simulation& s, const StateArrays& st) {
     g.at(bj[p]);
     B.add(bi[p], bj[p], bt[p], bh[p], bc[p]);
   }
-  B.fn = get(st.f64, "bond_fn", nb);
-  B.ft = get(st.f64, "bond_ft", nb);
-  B.fz = get(st.f64, "bond_fz", nb);
-  B.mtw = get(st.f64, "bond_mtw", nb);
-  B.mbt = get(st.f64, "bond_mbt", nb);
-  B.mbz = get(st.f64, "bond_mbz", nb);
+  {
+    const auto& v = get(st.f64, "bond_fn", nb);
+    B.fn.assign(v.begin(), v.end());
+  }
+  {
+    const auto& v = get(st.f64, "bond_ft", nb);
+    B.ft.assign(v.begin(), v.end());
+  }
+  {
+    const auto& v = get(st.f64, "bond_fz", nb);
+    B.fz.assign(v.begin(), v.end());
+  }
+  {
+    const auto& v = get(st.f64, "bond_mtw", nb);
+    B.mtw.assign(v.begin(), v.end());
+  }
+  {
+    const auto& v = get(st.f64, "bond_mbt", nb);
+    B.mbt.assign(v.begin(), v.end());
+  }
+  {
+    const auto& v = get(st.f64, "bond_mbz", nb);
+    B.mbz.assign(v.begin(), v.end());
+  }
   B.intact = get(st.u8, "bond_intact", nb);
   B.failed = get(st.f64, "bond_failed", nb);
   B.mode = get(st.i8, "bond_mode", nb);

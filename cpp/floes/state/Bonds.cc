@@ -39,7 +39,8 @@ void Bonds::reorder(const std::vector<size_t>& order) {
   permute(type, order);
   permute(h, order);
   permute(created, order);
-  for (auto* v : {&fn, &ft, &fz, &mtw, &mbt, &mbz, &failed}) permute(*v, order);
+  for (auto* v : {&fn, &ft, &fz, &mtw, &mbt, &mbz}) permute(*v, order);
+  permute(failed, order);
   permute(intact, order);
   permute(mode, order);
   permute(failing, order);

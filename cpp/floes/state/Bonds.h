@@ -11,8 +11,10 @@
 
 #include "floes/neighbor/VerletList.h"
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <new>
 #include <vector>
 
@@ -39,6 +41,41 @@ struct CacheAligned {
   bool operator!=(const CacheAligned<U>&) const { return false; }
 };
 
+/// An allocator that starts each allocation at its own cache-line offset within a 4 KB page,
+/// cycling through the page's 64 lines. Arrays that one loop reads at the same index then fall
+/// into different sets of the L1 cache (4 KB-periodic on x86-64): the system allocator places
+/// equal-size large arrays 16 bytes apart in the page, so that a bond's constants all shared
+/// one set and evicted each other. Only addresses change, never a value.
+template <class T>
+struct Staggered {
+  using value_type = T;
+  static constexpr std::align_val_t kAlign{64};
+  Staggered() = default;
+  template <class U>
+  Staggered(const Staggered<U>&) {}
+  T* allocate(size_t n) {
+    static std::atomic<unsigned> next{0};
+    const size_t shift = 64 * (1 + next.fetch_add(1, std::memory_order_relaxed) % 64);
+    char* base = static_cast<char*>(::operator new(n * sizeof(T) + shift, kAlign));
+    char* p = base + shift;
+    std::memcpy(p - sizeof(char*), &base, sizeof(char*));  // for deallocate
+    return reinterpret_cast<T*>(p);
+  }
+  void deallocate(T* p, size_t) {
+    char* base;
+    std::memcpy(&base, reinterpret_cast<char*>(p) - sizeof(char*), sizeof(char*));
+    ::operator delete(base, kAlign);
+  }
+  template <class U>
+  bool operator==(const Staggered<U>&) const { return true; }
+  template <class U>
+  bool operator!=(const Staggered<U>&) const { return false; }
+};
+
+/// A per-bond array the bond loop streams (see Staggered).
+template <class T>
+using BondArray = std::vector<T, Staggered<T>>;
+
 struct Bonds {
   // identity (id_i < id_j) and fixed properties
   std::vector<Id> i, j;
@@ -46,8 +83,8 @@ struct Bonds {
   std::vector<double> h;        // bond thickness h_ij [m]
   std::vector<double> created;  // creation time [s]
   // state in the co-rotating bond frame (docs/model.md §4)
-  std::vector<double> fn, ft, fz;       // normal (+ compression), shear along t, vertical shear [N]
-  std::vector<double> mtw, mbt, mbz;    // twist about n, bending about t, bending about z [N m]
+  BondArray<double> fn, ft, fz;       // normal (+ compression), shear along t, vertical shear [N]
+  BondArray<double> mtw, mbt, mbz;    // twist about n, bending about t, bending about z [N m]
   std::vector<std::uint8_t> intact;
   std::vector<double> failed;           // failure time [s] (NaN while intact)
   std::vector<std::int8_t> mode;        // FailureMode
@@ -60,7 +97,7 @@ struct Bonds {
   GatherIndex gather;
   // per-bond constants of Eqs. 11-21, precomputed with the storage positions (radii and h are
   // fixed): k_n S, k_t S, k_t J, k_n I_x, k_n I_z, 1/S, R/J, h/I_x, R/I_z, r_i/(r_i + r_j)
-  std::vector<double> kSn, kSt, kJ, kIx, kIz, invS, RJ, hIx, RIz, lfrac;
+  BondArray<double> kSn, kSt, kJ, kIx, kIz, invS, RJ, hIx, RIz, lfrac;
 
   // the two orders (see the top of this file; 32-bit: fewer than 2^30 bonds, GatherIndex)
   std::vector<std::int32_t> row, stored;
