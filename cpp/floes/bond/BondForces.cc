@@ -114,7 +114,7 @@ void BondForces::refresh() {
     ka[p] = B.j[p];
     kb[p] = B.i[p];
   }
-  build_gather(g_.size(), B.a, B.b, ka, kb, B.gather);
+  build_gather(g_.size(), nb, B.a.data(), B.b.data(), ka, kb, B.gather);
   for (size_t p = 0; p < nb; ++p) ParallelBond::prepare(B, p, g_, types_[B.type[p]]);
   dirty_ = false;
 }

@@ -61,17 +61,18 @@ bool VerletList::needs_rebuild(const Grains& g, const Box& box, const std::vecto
   return moved != 0;
 }
 
-void build_gather(size_t n_grains, const std::vector<Index>& a, const std::vector<Index>& b,
+void build_gather(size_t n_grains, size_t n_pairs, const Index* a, const Index* b,
                   const std::vector<Id>& key_a, const std::vector<Id>& key_b, GatherIndex& out) {
-  // key_a[p]: the sort key of pair p as seen from a (the partner's id); key_b likewise from b.
-  const size_t np = a.size();
+  // key_a[p]: the sort key of pair p as seen from a (the partner's id); key_b likewise from b
+  // (b null: one-sided pairs, the grain-wall ones).
+  const size_t np = n_pairs;
   require(static_cast<std::int64_t>(np) <= kMaxGatherPairs,
           cat("pair count = ", np, " is too large for the 32-bit gather lists; at most ",
               kMaxGatherPairs, " candidate pairs (or bonds) per simulation"));
   out.offsets.assign(n_grains + 1, 0);
   for (size_t p = 0; p < np; ++p) {
     ++out.offsets[a[p] + 1];
-    if (!b.empty()) ++out.offsets[b[p] + 1];
+    if (b) ++out.offsets[b[p] + 1];
   }
   for (size_t i = 0; i < n_grains; ++i) out.offsets[i + 1] += out.offsets[i];
   out.entries.resize(out.offsets[n_grains]);
@@ -79,7 +80,7 @@ void build_gather(size_t n_grains, const std::vector<Index>& a, const std::vecto
   using Entry = GatherIndex::Entry;
   for (size_t p = 0; p < np; ++p) {
     out.entries[fill[a[p]]++] = static_cast<Entry>(p << 1);
-    if (!b.empty()) out.entries[fill[b[p]]++] = static_cast<Entry>((p << 1) | 1);
+    if (b) out.entries[fill[b[p]]++] = static_cast<Entry>((p << 1) | 1);
   }
 #pragma omp parallel for schedule(dynamic, 1024) if(static_cast<std::int64_t>(n_grains) > parallel_min())
   for (size_t i = 0; i < n_grains; ++i) {
@@ -141,7 +142,7 @@ void VerletList::build(const Grains& g, const Box& box, const CellList& cells,
       ka[p] = g.id[P.b[p]];
       kb[p] = g.id[P.a[p]];
     }
-    build_gather(n, P.a, P.b, ka, kb, P.gather);
+    build_gather(n, P.size(), P.a.data(), P.b.data(), ka, kb, P.gather);
   }
 
   // grain-wall pairs: few walls, so every grain checks every wall
@@ -165,7 +166,7 @@ void VerletList::build(const Grains& g, const Box& box, const CellList& cells,
     W.fy.assign(nw, 0.0);
     W.tz.assign(nw, 0.0);
     std::vector<Id> kw(W.wall.begin(), W.wall.end());
-    build_gather(n, W.grain, {}, kw, kw, W.gather);
+    build_gather(n, W.size(), W.grain.data(), nullptr, kw, kw, W.gather);
   } else {
     W.gather.offsets.assign(n + 1, 0);
     W.gather.entries.clear();

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "floes/neighbor/CellList.h"
+#include "floes/state/Allocators.h"
 #include "floes/state/Walls.h"
 
 #include <cstdint>
@@ -29,11 +30,12 @@ constexpr std::int64_t kMaxGatherPairs = (std::int64_t{1} << 30) - 1;
 
 /// Grain-grain candidate pairs and their per-pair results.
 struct ContactPairs {
-  std::vector<Index> a, b;          // storage positions; id[a] < id[b]
-  std::vector<double> xi;           // tangential spring history along t [m]
-  std::vector<std::uint8_t> on;     // touching in the latest evaluation
-  std::vector<double> fx, fy;       // force on a [N]
-  std::vector<double> ta, tb;       // z-torque on a and on b [N m]
+  // streamed by the contact loop at the same index: staggered (Allocators.h)
+  StaggeredVector<Index> a, b;          // storage positions; id[a] < id[b]
+  StaggeredVector<double> xi;           // tangential spring history along t [m]
+  StaggeredVector<std::uint8_t> on;     // touching in the latest evaluation
+  StaggeredVector<double> fx, fy;       // force on a [N]
+  StaggeredVector<double> ta, tb;       // z-torque on a and on b [N m]
   GatherIndex gather;
 
   size_t size() const { return a.size(); }
@@ -92,7 +94,7 @@ double lookup(const HistoryTable& table, std::uint64_t key);
 
 /// Builds per-grain gather lists: for each grain its pairs, sorted by the partner's id (walls:
 /// by wall index), so sums do not depend on storage order or on the pair list.
-void build_gather(size_t n_grains, const std::vector<Index>& a, const std::vector<Index>& b,
+void build_gather(size_t n_grains, size_t n_pairs, const Index* a, const Index* b,
                   const std::vector<Id>& partner_key_a, const std::vector<Id>& partner_key_b,
                   GatherIndex& out);
 
