@@ -1,6 +1,8 @@
 #include "floes/io/State.h"
 
 #include <algorithm>
+#include <array>
+#include <utility>
 
 namespace floes {
 
@@ -48,6 +50,20 @@ const std::vector<std::pair<std::string, StateKind>>& state_fields() {
   return fields;
 }
 
+namespace {
+/// The bond table's six state columns (Eqs. 14-17) by their names in a state.
+template <class B>
+auto bond_state_columns(B& b) {
+  using Column = std::pair<const char*, decltype(&b.fn)>;
+  return std::array<Column, 6>{{{"bond_fn", &b.fn},
+                                {"bond_ft", &b.ft},
+                                {"bond_fz", &b.fz},
+                                {"bond_mtw", &b.mtw},
+                                {"bond_mbt", &b.mbt},
+                                {"bond_mbz", &b.mbz}}};
+}
+}  // namespace
+
 StateArrays capture_state(Simulation& s) {
   s.ensure_forces();
   StateArrays st;
@@ -67,12 +83,7 @@ StateArrays capture_state(Simulation& s) {
   st.i32["bond_type"] = std::vector<std::int32_t>(type.begin(), type.end());
   st.f64["bond_h"] = B.table(B.h);
   st.f64["bond_created"] = B.table(B.created);
-  st.f64["bond_fn"] = B.table(B.fn);
-  st.f64["bond_ft"] = B.table(B.ft);
-  st.f64["bond_fz"] = B.table(B.fz);
-  st.f64["bond_mtw"] = B.table(B.mtw);
-  st.f64["bond_mbt"] = B.table(B.mbt);
-  st.f64["bond_mbz"] = B.table(B.mbz);
+  for (const auto& [name, column] : bond_state_columns(B)) st.f64[name] = B.table(*column);
   st.u8["bond_intact"] = B.table(B.intact);
   st.f64["bond_failed"] = B.table(B.failed);
   st.i8["bond_mode"] = B.table(B.mode);
@@ -127,29 +138,9 @@ void apply_state(Simulation& s, const StateArrays& st) {
     g.at(bj[p]);
     B.add(bi[p], bj[p], bt[p], bh[p], bc[p]);
   }
-  {
-    const auto& v = get(st.f64, "bond_fn", nb);
-    B.fn.assign(v.begin(), v.end());
-  }
-  {
-    const auto& v = get(st.f64, "bond_ft", nb);
-    B.ft.assign(v.begin(), v.end());
-  }
-  {
-    const auto& v = get(st.f64, "bond_fz", nb);
-    B.fz.assign(v.begin(), v.end());
-  }
-  {
-    const auto& v = get(st.f64, "bond_mtw", nb);
-    B.mtw.assign(v.begin(), v.end());
-  }
-  {
-    const auto& v = get(st.f64, "bond_mbt", nb);
-    B.mbt.assign(v.begin(), v.end());
-  }
-  {
-    const auto& v = get(st.f64, "bond_mbz", nb);
-    B.mbz.assign(v.begin(), v.end());
+  for (const auto& [name, column] : bond_state_columns(B)) {
+    const auto& v = get(st.f64, name, nb);
+    column->assign(v.begin(), v.end());
   }
   B.intact = get(st.u8, "bond_intact", nb);
   B.failed = get(st.f64, "bond_failed", nb);
