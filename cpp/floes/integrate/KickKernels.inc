@@ -10,7 +10,7 @@ namespace FLOES_ISA {
 /// Half kicks of grains [i0, i1) (at most kKickBlock): u += F/m h where free_v[k], omega by
 /// Eqs. 7-8 where free_w[k] (k = i - i0); bad[k] = 1 where the grain's velocities are not
 /// finite afterwards (u alone where its rotation is prescribed), else 0.
-inline void kick_block(const Arrays& g, std::int64_t i0, std::int64_t i1, double h,
+inline void kick_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double h,
                        const std::int64_t* __restrict free_v,
                        const std::int64_t* __restrict free_w, std::int64_t* __restrict bad) {
   double* __restrict vx = g.vx;
@@ -49,12 +49,6 @@ inline void kick_block(const Arrays& g, std::int64_t i0, std::int64_t i1, double
     const double s = free_w[k] ? u + v + a1 + a2 + a3 : u + v;
     bad[k] = std::fabs(s) <= kMax ? 0 : 1;  // NaN and infinities fail the comparison
   }
-}
-
-inline void kick_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double h,
-                       const std::int64_t* free_v, const std::int64_t* free_w,
-                       std::int64_t* bad) {
-  kick_block(g, i0, i1, h, free_v, free_w, bad);
 }
 
 }  // namespace FLOES_ISA
