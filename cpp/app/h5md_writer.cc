@@ -292,7 +292,12 @@ Handle& H5mdWriter::ds(const std::string& path) {
 void H5mdWriter::create(const std::string& file, const std::string& case_path, Simulation& sim) {
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), "file access list");
   check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110), "setting the file format");
-  file_ = Handle(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "output file " + file);
+  // Paged file space: every metadata block lies within one page of kPageBytes, so a write the
+  // kernel cuts short at a page boundary (a kill in the middle of it) never tears a block.
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE), "file creation list");
+  check(H5Pset_file_space_strategy(fcpl, H5F_FSPACE_STRATEGY_PAGE, 0, 1), "setting paged file space");
+  check(H5Pset_file_space_page_size(fcpl, h5md::kPageBytes), "setting the file space page size");
+  file_ = Handle(H5Fcreate(file.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "output file " + file);
   {
     Handle h5md = create_group(file_, "h5md");
     put_attr(h5md, "h5md", "version", std::vector<std::int32_t>{h5md::kVersion[0], h5md::kVersion[1]});

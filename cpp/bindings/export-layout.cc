@@ -67,6 +67,7 @@ void export_layout(py::module_& m) {
         out["version"] = py::make_tuple(h5md::kVersion[0], h5md::kVersion[1]);
         out["format"] = h5md::kFormat;
         out["gzip_level"] = h5md::kGzipLevel;
+        out["page_bytes"] = h5md::kPageBytes;
         out["commit_path"] = h5md::kCommitPath;
         out["commit_columns"] = py::make_tuple(h5md::kCommitColumns[0], h5md::kCommitColumns[1],
                                                h5md::kCommitColumns[2]);
@@ -75,7 +76,7 @@ void export_layout(py::module_& m) {
       "The H5MD layout of outputs (floes/io/H5mdLayout.h): a dict of datasets (each a dict of path, "
       "name, role, dtype, shape per frame or row with 'N' grains and 'K' grains of a group, unit, "
       "when, provenance, compressed, extendible, links_clock, description), attributes (path, "
-      "name, dtype, size, when, provenance, description), version, format, gzip_level, commit_path and commit_columns.");
+      "name, dtype, size, when, provenance, description), version, format, gzip_level, page_bytes, commit_path and commit_columns.");
   m.def(
       "h5md_shape",
       [](const std::string& path, std::int64_t n, std::int64_t k) {

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from . import _core, analysis, sample
 from ._build import __version__, build_info, get_num_threads, set_num_threads
-from .errors import NonFiniteError, OutputError, ParameterError, StabilityError
+from .errors import DamagedFileError, NonFiniteError, OutputError, ParameterError, StabilityError
 from .bonds import BondType, Ramp
 from .materials import Material
 from .table import Table
@@ -21,7 +21,7 @@ __all__ = [
     "BondType", "Box", "Grains", "Ramp", "Linear", "Material", "NonFiniteError", "ParameterError", "Simulation",
     "StabilityError", "build_info", "get_num_threads", "set_num_threads", "__version__",
 ]
-__all__ += ["Case", "CaseError", "CheckpointError", "OutputError", "Trajectory", "load"]
+__all__ += ["Case", "CaseError", "CheckpointError", "DamagedFileError", "OutputError", "Trajectory", "load"]
 __all__ += ["Table", "Waves", "fields"]
 from .study import Study  # noqa: E402  parameter studies on Dask (docs/studies.md)
 

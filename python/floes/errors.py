@@ -19,6 +19,12 @@ class OutputError(OSError):
     written before stay readable (docs/output.md, "Kill safety")."""
 
 
+class DamagedFileError(OSError):
+    """An HDF5 file of floes cannot be read: a block of its metadata fails its checksum (a write
+    cut short by a kill in a file made before floes wrote metadata in whole pages, or a disk
+    fault). The message names the file and the object (docs/output.md, "Kill safety")."""
+
+
 class CheckpointError(ParameterError):
     """The simulation cannot be checkpointed (e.g. a Python callable in its configuration), or a
     file is not a usable checkpoint."""

@@ -20,6 +20,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 import floes
+from floes import cli
+from cli_tools import ENV, floes_sim, run_program
+from test_io import bonded_sim
 
 HERE = Path(__file__).resolve().parent
 
@@ -195,3 +198,93 @@ def test_a_kill_at_any_instant_leaves_complete_frames_only(tmp_path):
             assert f["particles/ice/position/value"].shape[0] >= n
         frames.append(n)
     assert len(set(frames)) >= 5, frames  # the kills hit at different frames
+
+
+# ----------------------------------------------------------------------------- torn writes
+def metadata_blocks(path: Path) -> tuple:
+    """(object headers, those of one chunk that cross a 4 096-byte page boundary) of an HDF5 file:
+    a kill in the middle of writing such a header can leave it half old, half new."""
+    crossing, seen = [], set()
+
+    def visit(name, obj):
+        info = h5py.h5o.get_info(obj.id)
+        if info.addr not in seen:
+            seen.add(info.addr)
+            if info.hdr.nchunks == 1 and info.addr % 4096 + info.hdr.space.total > 4096:
+                crossing.append(name)
+
+    with floes.io.open_for_reading(path) as f:
+        f.visititems(visit)
+    return len(seen), crossing
+
+
+def _paged(path: Path) -> tuple:
+    with floes.io.open_for_reading(path) as f:
+        plist = f.id.get_create_plist()
+        return plist.get_file_space_strategy()[0], plist.get_file_space_page_size()
+
+
+def test_no_metadata_block_of_an_output_crosses_a_page(tmp_path):
+    """Outputs are made with paged file space, so that a write cut short at a page boundary by a
+    kill cannot tear a block (docs/output.md, "Kill safety"): checked on every object header of a
+    Python writer's output and of floes-sim's, which hold ~100 objects; without paging some 10 %
+    of them cross a page boundary."""
+    sim = bonded_sim()
+    out = tmp_path / "py.h5"
+    sim.add_output(out, every=25, stress="all")
+    sim.run(steps=100)
+    sim.close_outputs()
+    paths = [out]
+    exe = floes_sim()
+    if exe is not None:
+        case = tmp_path / "case.h5"
+        tension = HERE.parents[1] / "examples" / "tension.toml"
+        assert cli.main(["prepare", str(tension), "-o", str(case)]) == 0
+        run_program([exe, str(case), "-o", str(tmp_path / "sim.h5"), "--quiet"], env=ENV, check=0)
+        paths.append(tmp_path / "sim.h5")
+    for path in paths:
+        n, crossing = metadata_blocks(path)
+        assert n > 60, (path.name, n)
+        assert crossing == [], (path.name, crossing)
+        assert _paged(path) == (h5py.h5f.FSPACE_STRATEGY_PAGE, 4096), path.name
+
+
+KILLED = textwrap.dedent(
+    r"""
+    import os, sys
+    sys.path.insert(0, {here!r})
+    from test_io import bonded_sim
+    sim = bonded_sim()
+    sim.add_output({out!r}, every=20, stress="all")
+    sim.run(steps=100)  # returns with its frames on disk
+    os._exit(0)  # dead without closing: the file keeps its open-for-write flags (SWMR read)
+    """
+)
+
+
+def test_a_torn_metadata_block_gives_an_error_naming_it_and_never_a_hang(tmp_path):
+    """A block that fails its checksum in an output whose writer died (so read in SWMR mode, where
+    HDF5 retries with ever longer sleeps, 100 times by default): `floes.load` raises
+    DamagedFileError naming the file and the object within seconds."""
+    out = tmp_path / "killed.h5"
+    script = tmp_path / "killed.py"
+    script.write_text(KILLED.format(here=str(HERE), out=str(out)))
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    subprocess.run([sys.executable, str(script)], env=env, timeout=240, check=True)
+    with floes.io.open_for_reading(out) as f:
+        assert f.swmr_mode  # the flags are set: the SWMR path is what is tested
+        addr = h5py.h5o.get_info(f["observables/breaking_rate/value"].id).addr
+    assert floes.load(out).n_frames == 6
+    with open(out, "r+b") as fh:  # the second half of the header as before a rewrite: torn
+        fh.seek(addr + 60)
+        b = fh.read(1)
+        fh.seek(addr + 60)
+        fh.write(bytes([b[0] ^ 0xFF]))
+    reader = "import floes, sys; floes.load(sys.argv[1])"
+    p = subprocess.run(
+        [sys.executable, "-c", reader, str(out)], env=env, capture_output=True, text=True, timeout=60
+    )
+    assert p.returncode == 1
+    last = p.stderr.strip().splitlines()[-1]
+    assert last.startswith("floes.errors.DamagedFileError: "), p.stderr[-2000:]
+    assert f"{out}: observables/breaking_rate/value cannot be read" in last

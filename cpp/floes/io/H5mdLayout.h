@@ -51,6 +51,9 @@ constexpr std::int64_t kScalarSeriesChunk = 64;  // frames per chunk of a series
 constexpr std::int64_t kClockChunk = 1024;       // frames per chunk of step and time
 constexpr std::int64_t kTableChunk = 4096;       // rows per chunk of a table
 constexpr int kGzipLevel = 1;
+// Outputs are made with paged file space of this page size: no metadata block crosses a page
+// boundary, so a kill cannot leave one half-written (docs/output.md "Kill safety").
+constexpr std::int64_t kPageBytes = 4096;
 
 struct Dataset {
   const char* path;     // from the root; "<group>": a prescribed group's sanitized label

@@ -39,7 +39,7 @@ import numpy as np
 from .. import _core
 from .._record import recipe_summary
 from .._validate import number
-from ..errors import ParameterError
+from ..errors import DamagedFileError, ParameterError
 from ..table import Table
 
 # The layout of outputs, one description for this writer and floes-sim's (cpp/floes/io/H5mdLayout.h,
@@ -328,6 +328,75 @@ def _require_hdf5(path: Path, expected: str) -> None:
         raise ParameterError(f"{path} is {what}; expected {expected}")
 
 
+# In SWMR reading, HDF5 reads a metadata entry whose checksum fails again (a live writer may be
+# half-way through rewriting it), sleeping 1, 2, 4, ... ns between its default 100 attempts: the
+# later sleeps alone last longer than any run, so a file whose writer died in the middle of writing
+# an entry (a torn write) would hang its reader. floes bounds the attempts: 24 give a live writer
+# about 17 ms to finish a write, and a damaged file an error at once (docs/output.md "Kill safety").
+SWMR_READ_ATTEMPTS = 24
+
+
+def _loaded_libraries() -> list:
+    """Paths of the shared libraries loaded in this process (Linux and macOS; else empty)."""
+    import sys
+
+    if sys.platform.startswith("linux"):
+        try:
+            with open("/proc/self/maps") as fh:
+                return sorted({line.split()[-1] for line in fh if "/" in line})
+        except OSError:
+            return []
+    if sys.platform == "darwin":
+        import ctypes
+
+        dyld = ctypes.CDLL("/usr/lib/libSystem.dylib")
+        dyld._dyld_image_count.restype = ctypes.c_uint32
+        dyld._dyld_get_image_name.restype = ctypes.c_char_p
+        dyld._dyld_get_image_name.argtypes = [ctypes.c_uint32]
+        return [
+            os.fsdecode(dyld._dyld_get_image_name(i)) for i in range(dyld._dyld_image_count())
+        ]
+    return []
+
+
+_HDF5_SET_READ_ATTEMPTS = []  # [the C function of h5py's HDF5, or None], looked up once
+
+
+def _set_read_attempts():
+    """HDF5's H5Pset_metadata_read_attempts from the library h5py runs on (h5py does not wrap it),
+    or None where that library cannot be found."""
+    if not _HDF5_SET_READ_ATTEMPTS:
+        import ctypes
+
+        fn = None
+        for lib in _loaded_libraries():
+            name = os.path.basename(lib)
+            if name.startswith("libhdf5") and not name.startswith("libhdf5_"):
+                try:
+                    fn = ctypes.CDLL(lib).H5Pset_metadata_read_attempts
+                except (OSError, AttributeError):
+                    continue
+                fn.argtypes = [ctypes.c_int64, ctypes.c_uint]
+                fn.restype = ctypes.c_int
+                break
+        _HDF5_SET_READ_ATTEMPTS.append(fn)
+    return _HDF5_SET_READ_ATTEMPTS[0]
+
+
+def open_swmr_read(path: str | Path) -> h5py.File:
+    """Opens an HDF5 file for SWMR reading with at most ``SWMR_READ_ATTEMPTS`` reads of a metadata
+    entry (HDF5's default sleeps without end on a torn entry)."""
+    fn = _set_read_attempts()
+    if fn is None:
+        return h5py.File(path, "r", swmr=True)
+    fapl = h5py.h5p.create(h5py.h5p.FILE_ACCESS)
+    fapl.set_fclose_degree(h5py.h5f.CLOSE_STRONG)
+    if fn(fapl.id, SWMR_READ_ATTEMPTS) < 0:
+        return h5py.File(path, "r", swmr=True)
+    fid = h5py.h5f.open(os.fsencode(str(path)), h5py.h5f.ACC_RDONLY | h5py.h5f.ACC_SWMR_READ, fapl)
+    return h5py.File(fid)
+
+
 def open_for_reading(path: str | Path, expected: str = "an HDF5 file of floes") -> h5py.File:
     """Opens a floes file read-only, also one whose writer was killed (SWMR read) or stopped by a
     full disk (its last metadata missing at the end: the complete frames are before it)."""
@@ -337,7 +406,7 @@ def open_for_reading(path: str | Path, expected: str = "an HDF5 file of floes") 
         return h5py.File(path, "r")
     except OSError as e:
         if _FLAG_MESSAGE in str(e) or _TRUNCATED_MESSAGE in str(e):
-            return h5py.File(path, "r", swmr=True)
+            return open_swmr_read(path)
         raise
 
 
@@ -416,17 +485,33 @@ def abandon_hdf5(f: h5py.File) -> None:
         sys.unraisablehook = hook
 
 
+def _damaged(f: h5py.File, where: str, error: BaseException) -> DamagedFileError:
+    return DamagedFileError(
+        f"{f.filename}: {where} cannot be read, the file is damaged ({error}). A write cut short "
+        "(a kill while an older floes wrote it, or a disk fault) leaves such a file; floes now "
+        "writes its metadata in whole pages so that a kill cannot (docs/output.md, \"Kill safety\")"
+    )
+
+
 def _series_lengths(f: h5py.File) -> list:
     """The lengths of every time series dataset (value, step, time) of an output."""
     out = []
 
-    def visit(name, obj):
-        if isinstance(obj, h5py.Dataset) and name.rsplit("/", 1)[-1] in ("value", "step", "time"):
-            out.append(obj.shape[0])
+    def walk(group, path):
+        for name in group:
+            try:
+                obj = group[name]
+                length = obj.shape[0] if isinstance(obj, h5py.Dataset) else None
+            except (OSError, RuntimeError, KeyError) as e:  # h5py: KeyError if it cannot open
+                raise _damaged(f, f"{path}/{name}", e) from None
+            if length is None:
+                walk(obj, f"{path}/{name}")
+            elif name in ("value", "step", "time"):
+                out.append(length)
 
     for top in ("particles", "observables"):
         if top in f:
-            f[top].visititems(visit)
+            walk(f[top], top)
     return out
 
 
@@ -807,7 +892,11 @@ class H5mdWriter:
 
     def _create(self, sim, tmp: Path) -> None:
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        f = self.f = h5py.File(tmp, "w", libver=LIBVER)
+        # paged file space (docs/output.md "Kill safety"): no metadata block crosses a page
+        # boundary, so a kill in the middle of a write cannot tear one
+        f = self.f = h5py.File(
+            tmp, "w", libver=LIBVER, fs_strategy="page", fs_page_size=LAYOUT["page_bytes"]
+        )
         write_h5md_header(f)
         put_attr(f, "", "floes_kind", "output")
         put_attr(f, "", "floes_format", FORMAT_VERSION)
