@@ -27,6 +27,7 @@ import argparse
 import importlib.util
 import json
 import math
+import os
 import sys
 import time as wallclock
 from pathlib import Path
@@ -236,22 +237,80 @@ STUDY_GRAINS, STUDY_T_RUN = 300, 4.9e4
 STUDY_T_END = {"compression": 300.0, "shear": 350.0, "tension": 150.0}
 
 
-def write_study_cases(folder: Path) -> list:
+def write_study_cases(folder: Path, grains: int = STUDY_GRAINS, t_run: float = STUDY_T_RUN) -> list:
     """The base cases of the study files examples/paper/sect81_<mode>_<parameter>.toml: the
-    reference setting on 300 grains with T_run = 4.9e4 s, a frame every second, one sample file."""
-    paths = []
+    reference setting on 300 grains with T_run = 4.9e4 s, a frame every second, one sample file.
+
+    Another size or ramp (`grains`, `t_run`): the base cases for them, and beside them a copy of
+    every study file (the same parameters and values), so that `floes sweep FOLDER/<study>.toml`
+    runs that study on them. The run lengths scale with sqrt(t_run / 4.9e4 s), so that every
+    point reaches the same imposed strain as on 300 grains."""
+    folder = Path(folder)
+    scale = math.sqrt(t_run / STUDY_T_RUN)
+    paths, eps0_studies = [], {}
     for mode in MODES:
-        s = dict(REFERENCE, mode=mode, grains=STUDY_GRAINS, t_run=STUDY_T_RUN)
-        path, _ = prepare(
+        s = dict(REFERENCE, mode=mode, grains=grains, t_run=t_run)
+        t_end = round(STUDY_T_END[mode] * scale)
+        path, geo = prepare(
             s,
             folder,
-            t_end=STUDY_T_END[mode],
-            sample_name=f"sect81_sample_{STUDY_GRAINS}.npz",
+            t_end=t_end,
+            sample_name=f"sect81_sample_{grains}.npz",
             case_name=f"sect81_case_{mode}.toml",
             output_interval=1.0,
         )
         paths.append(path)
+        eps0_studies[f"sect81_{mode}_eps0.toml"] = eps0_study(s, geo["L0"], t_end)
+    here = Path(__file__).resolve().parent
+    if folder.resolve() != here:
+        for study in sorted(here.glob("sect81_*_*.toml")):
+            if study.name.startswith("sect81_case_"):
+                continue
+            text = study.read_text()
+            if study.name in eps0_studies:  # the velocities and run lengths are the sample's
+                head, _, _ = text.partition("[study.parameters]")
+                text = head + eps0_studies[study.name]
+            metrics = os.path.relpath(here / "sect81_metrics.py", folder.resolve())
+            text = text.replace('"sect81_metrics.py:', f'"{Path(metrics).as_posix()}:')
+            note = (
+                f"# A copy of examples/paper/{study.name} for the base case beside it: {grains} "
+                f"grains, T_run = {t_run:g} s\n# (written by sect81.py --write-study-cases "
+                f"{folder} --study-grains {grains} --study-t-run {t_run:g}).\n"
+            )
+            (folder / study.name).write_text(note + text)
+            paths.append(folder / study.name)
     return paths
+
+
+STUDY_EPS0 = (0.0, 1e-6, 1e-4)  # [1/s] the initial strain rates of the eps0 studies
+
+
+def eps0_study(s: dict, L0: float, t_end: float) -> str:
+    """The [study.parameters] and [study.metrics] of an eps0 study for the settings s: the top
+    band's velocity ramp L0 eps_dot from eps_0 (each of STUDY_EPS0) to eps_e over T_run, each
+    run as long as it takes to reach the strain the reference (eps_0 = 0) reaches at t_end, with
+    about 300 frames."""
+    target = float(strain_at(s, t_end))
+    d = DIRECTION[s["mode"]]
+    vel, times, every = [], [], []
+    for e0 in STUDY_EPS0:
+        se = dict(s, eps0=e0)
+        t = t_end if e0 == 0.0 else round(time_at_strain(se, target), 1)
+        v0, v1 = L0 * e0, L0 * s["eps_e"]
+        vel.append(
+            f"    {{start = [{v0 * d[0]!r}, {v0 * d[1]!r}], end = [{v1 * d[0]!r}, {v1 * d[1]!r}], "
+            f"t0 = 0.0, t1 = {s['t_run']!r}}},"
+        )
+        times.append(float(t))
+        every.append(round(1.0 / s["dt"]) if e0 == 0.0 else max(1, round(t / s["dt"] / 300)))
+    return (
+        "[study.parameters]\n"
+        '"prescribe_motion[1].velocity" = [\n' + "\n".join(vel) + "\n]\n"
+        f'"run.time" = {times!r}   # [s]\n'
+        f'"output.every" = {every!r}\n\n'
+        "[study.metrics]\n"
+        'extra = ["sect81_metrics.py:sect81"]\n'
+    )
 
 
 # ---------------------------------------------------------------------------- the analysis
@@ -840,6 +899,19 @@ def main(argv=None):
         help="write the study files' base cases sect81_case_<mode>.toml (300 grains) to FOLDER",
     )
     p.add_argument(
+        "--study-grains",
+        type=int,
+        default=STUDY_GRAINS,
+        help="with --write-study-cases: grains of the base cases (another FOLDER than "
+        "examples/paper also gets a copy of every study file)",
+    )
+    p.add_argument(
+        "--study-t-run",
+        type=float,
+        default=STUDY_T_RUN,
+        help="with --write-study-cases: the ramp T_run of the base cases [s] (the reference: 4.9e5)",
+    )
+    p.add_argument(
         "--wall-limit",
         type=float,
         default=None,
@@ -864,7 +936,7 @@ def main(argv=None):
     if a.threads:
         floes.set_num_threads(a.threads)
     if a.write_study_cases:
-        for path in write_study_cases(a.write_study_cases):
+        for path in write_study_cases(a.write_study_cases, a.study_grains, a.study_t_run):
             print(path)
         return 0
     if a.out is None:
