@@ -14,7 +14,7 @@ Then (and with --report alone) it writes DIR/sweep.md (a table of every run) and
 DIR/fig12_periods.png (rank-order floe sizes in grains and in area for every T of `periods`).
 
 Run:  python examples/paper/sect82_sweep.py --grains 3000 --out DIR [--groups periods seeds ...]
-          [--jobs 2] [--report]
+          [--jobs 2] [--report] [--validation docs/validation.md]
 """
 
 from __future__ import annotations
@@ -167,6 +167,67 @@ def report(out: Path) -> None:
     plt.close(fig)
 
 
+def _pc(x: float) -> str:
+    return f"{100 * x:.1f} %"
+
+
+FIGURES = ("fig13_floes", "fig12_rank", "fig14_omega", "spectra")
+
+
+def _between(text: str, begin: str, end: str, body: list) -> str:
+    """text with the lines between the marker lines `begin` and `end` replaced by body."""
+    a = text.index(begin) + len(begin)
+    b = text.index(end)
+    return text[:a] + "\n" + "\n".join(body) + "\n" + text[b:]
+
+
+def validation_rows(out: Path, doc: Path, figure_dir: Path, label: str = "full-size") -> None:
+    """Writes the runs of `out` into docs/validation.md (`doc`): the table between the lines
+    <!-- LABEL table --> and <!-- end of the LABEL table -->, the figure rows between
+    <!-- LABEL figures --> and <!-- end of the LABEL figures -->. Each run's PNGs (DIR/<run>/*.png,
+    moved there by a run) are moved to figure_dir/<prefix><run>_<figure>.png, prefix "full_"."""
+    prefix = "full_" if label == "full-size" else f"{label}_"
+    rows, figs = [], []
+    head = (
+        "| run | T [s] | seed | grains | floes | largest [grains] | largest / all | 3 largest / all "
+        "| floes > 10 grains | broken | decades (grains / area) | solidity (floes > 10; largest) "
+        "| last break / end [s] | wall / CPU [s] |"
+    )
+    rows = [head, "|" + "---|" * (head.count("|") - 1)]
+    figure_dir.mkdir(parents=True, exist_ok=True)
+    for f in sorted(out.glob("*/summary.json"), key=lambda f: f.parent.name):
+        name, s = f.parent.name, json.loads(f.read_text())
+        st = s["settings"]
+        sol = s.get("solidity_median_over_10")
+        sol = "–" if sol is None else f"{sol:.2f}; {s['solidity_largest']:.2f}"
+        end = f"{s['t_end_s']:.0f}" + ("" if s["converged"] else " (wall limit)")
+        cpu = s.get("cpu_s")
+        rows.append(
+            f"| {name} | {st['period_s']:g} | {st['seed']} | {s['n_grains']} | {s['floe_count']} | "
+            f"{s['largest_floe']} | {_pc(s['largest_fraction'])} | {_pc(s['largest3_fraction'])} | "
+            f"{s['floes_over_10']} | {_pc(s['broken_fraction'])} | "
+            f"{s['orders_of_magnitude']:.2f} / {s['orders_of_magnitude_area']:.2f} | {sol} | "
+            f"{s['t_last_break_s']:.0f} / {end} | {s['wall_s']:.0f} / "
+            f"{'–' if cpu is None else f'{cpu:.0f}'} |"
+        )
+        for fig in FIGURES:
+            png = f.parent / f"{fig}.png"
+            if png.exists():
+                png.replace(figure_dir / f"{prefix}{name}_{fig}.png")
+        rel = os.path.relpath(figure_dir, doc.parent)
+        cells = [
+            f"![]({rel}/{prefix}{name}_{fig}.png)"
+            if (figure_dir / f"{prefix}{name}_{fig}.png").exists()
+            else "–"
+            for fig in FIGURES
+        ]
+        figs.append(f"| {name} | " + " | ".join(cells) + " |")
+    text = doc.read_text()
+    text = _between(text, f"<!-- {label} table -->", f"<!-- end of the {label} table -->", rows)
+    text = _between(text, f"<!-- {label} figures -->", f"<!-- end of the {label} figures -->", figs)
+    doc.write_text(text)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grains", type=int, default=3000)
@@ -179,6 +240,15 @@ def main():
     ap.add_argument("--only", nargs="+", default=None, help="run names to run (e.g. T25 T23)")
     ap.add_argument("--jobs", type=int, default=2, help="runs side by side (1 thread each)")
     ap.add_argument("--report", action="store_true", help="only write the table and figure")
+    ap.add_argument(
+        "--validation",
+        type=Path,
+        default=None,
+        metavar="DOC",
+        help="also write the runs' table and figure rows into DOC (docs/validation.md, between "
+        "its <!-- full-size table --> and <!-- full-size figures --> markers), the figures moved "
+        "to docs/figures/validation/sect82/full_<run>_<figure>.png",
+    )
     ap.add_argument("extra", nargs=argparse.REMAINDER, help="-- then more sect82.py arguments")
     a = ap.parse_args()
     extra = [x for x in a.extra if x != "--"]
@@ -189,6 +259,8 @@ def main():
             for line in pool.map(lambda r: run_one(r, a.grains, a.out, extra), todo):
                 print(line, flush=True)
     report(a.out)
+    if a.validation:
+        validation_rows(a.out, a.validation, a.validation.parent / "figures/validation/sect82")
 
 
 if __name__ == "__main__":
