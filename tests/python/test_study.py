@@ -234,9 +234,22 @@ def test_builtin_metrics_definitions():
 # ----------------------------------------------------------------------------- a 2 x 2 study
 @pytest.fixture(scope="module")
 def grid_study(tmp_path_factory):
+    """The 2 x 2 study, run while Dask's default HTTP port (8787) is taken, as by another Dask
+    cluster on the machine: the sweep's own cluster must not need it (a warning is an error)."""
+    import socket
+
     d = tmp_path_factory.mktemp("grid")
     p = write_study(d, '"bond_types.ice.thickness" = [0.8, 1.2]\n"simulation.seed" = [1, 2]')
-    table = floes.Study.from_toml(p).run(out=d / "out", workers=2, progress=False)
+    holder = socket.socket()
+    try:
+        holder.bind(("", 8787))
+        holder.listen()
+    except OSError:
+        pass  # taken already: the same test
+    try:
+        table = floes.Study.from_toml(p).run(out=d / "out", workers=2, progress=False)
+    finally:
+        holder.close()
     return p, d / "out", table
 
 

@@ -166,8 +166,10 @@ class Study:
         main = threading.current_thread() is threading.main_thread()
         previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
         try:
+            # the scheduler's HTTP server (dashboard, /health) on a free port: the default
+            # (8787, also for dashboard_address=None) is taken by any other Dask on the machine
             cluster = LocalCluster(
-                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+                n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0"
             )
         finally:
             if main:
