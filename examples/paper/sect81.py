@@ -742,7 +742,7 @@ def study_report(folders, out: Path) -> str:
         ax[0].legend(fontsize=7)
         fig.suptitle(f"{folder.name} (Figs. {'7, 9' if mode == 'shear' else '6, 8'})", fontsize=9)
         fig.tight_layout()
-        fig.savefig(out / f"{folder.name}.png", dpi=75)
+        _save(fig, out / f"{folder.name}.png", dpi=75)
         plt.close(fig)
         if damage:  # Fig. 5: the intact bonds at the end of each point
             from matplotlib.collections import LineCollection
@@ -762,7 +762,7 @@ def study_report(folders, out: Path) -> str:
                 a.set_title(label, fontsize=8)
             fig.suptitle(f"{folder.name}: intact bonds at the end (Fig. 5)", fontsize=9)
             fig.tight_layout()
-            fig.savefig(out / f"{folder.name}_damage.png", dpi=70)
+            _save(fig, out / f"{folder.name}_damage.png", dpi=70)
             plt.close(fig)
         md.append(f"\n**{folder.name}** ({len(rows)} points)\n")
         md.append(
