@@ -181,13 +181,13 @@ def _between(text: str, begin: str, end: str, body: list) -> str:
     return text[:a] + "\n" + "\n".join(body) + "\n" + text[b:]
 
 
-def validation_rows(out: Path, doc: Path, figure_dir: Path, label: str = "full-size") -> None:
+def validation_rows(out: Path, doc: Path, figure_dir: Path) -> None:
     """Writes the runs of `out` into docs/validation.md (`doc`): the table between the lines
-    <!-- LABEL table --> and <!-- end of the LABEL table -->, the figure rows between
-    <!-- LABEL figures --> and <!-- end of the LABEL figures -->. Each run's PNGs (DIR/<run>/*.png,
-    moved there by a run) are moved to figure_dir/<prefix><run>_<figure>.png, prefix "full_"."""
-    prefix = "full_" if label == "full-size" else f"{label}_"
-    rows, figs = [], []
+    <!-- full-size table --> and <!-- end of the full-size table -->, the figure rows between
+    <!-- full-size figures --> and <!-- end of the full-size figures -->. Each run's PNGs
+    (out/<run>/<figure>.png, as sect82.py writes them) are moved to
+    figure_dir/full_<run>_<figure>.png."""
+    label, prefix, figs = "full-size", "full_", []
     head = (
         "| run | T [s] | seed | grains | floes | largest [grains] | largest / all | 3 largest / all "
         "| floes > 10 grains | broken | decades (grains / area) | solidity (floes > 10; largest) "

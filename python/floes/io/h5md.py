@@ -23,6 +23,7 @@ Every frame is flushed in SWMR mode (libver v110): a run killed by SIGKILL leave
 from __future__ import annotations
 
 import dataclasses
+import functools
 import getpass
 import json
 import math
@@ -359,40 +360,34 @@ def _loaded_libraries() -> list:
     return []
 
 
-_HDF5_SET_READ_ATTEMPTS = []  # [the C function of h5py's HDF5, or None], looked up once
-
-
+@functools.cache
 def _set_read_attempts():
     """HDF5's H5Pset_metadata_read_attempts from the library h5py runs on (h5py does not wrap it),
-    or None where that library cannot be found."""
-    if not _HDF5_SET_READ_ATTEMPTS:
-        import ctypes
+    or None where that library cannot be found (looked up once)."""
+    import ctypes
 
-        fn = None
-        for lib in _loaded_libraries():
-            name = os.path.basename(lib)
-            if name.startswith("libhdf5") and not name.startswith("libhdf5_"):
-                try:
-                    fn = ctypes.CDLL(lib).H5Pset_metadata_read_attempts
-                except (OSError, AttributeError):
-                    continue
-                fn.argtypes = [ctypes.c_int64, ctypes.c_uint]
-                fn.restype = ctypes.c_int
-                break
-        _HDF5_SET_READ_ATTEMPTS.append(fn)
-    return _HDF5_SET_READ_ATTEMPTS[0]
+    for lib in _loaded_libraries():
+        name = os.path.basename(lib)
+        if name.startswith("libhdf5") and not name.startswith("libhdf5_"):
+            try:
+                fn = ctypes.CDLL(lib).H5Pset_metadata_read_attempts
+            except (OSError, AttributeError):
+                continue
+            fn.argtypes = [ctypes.c_int64, ctypes.c_uint]
+            fn.restype = ctypes.c_int
+            return fn
+    return None
 
 
 def open_swmr_read(path: str | Path) -> h5py.File:
     """Opens an HDF5 file for SWMR reading with at most ``SWMR_READ_ATTEMPTS`` reads of a metadata
-    entry (HDF5's default sleeps without end on a torn entry)."""
+    entry (HDF5's default sleeps without end on a torn entry); h5py's own SWMR open where the
+    attempts cannot be set."""
     fn = _set_read_attempts()
-    if fn is None:
-        return h5py.File(path, "r", swmr=True)
     fapl = h5py.h5p.create(h5py.h5p.FILE_ACCESS)
-    fapl.set_fclose_degree(h5py.h5f.CLOSE_STRONG)
-    if fn(fapl.id, SWMR_READ_ATTEMPTS) < 0:
+    if fn is None or fn(fapl.id, SWMR_READ_ATTEMPTS) < 0:
         return h5py.File(path, "r", swmr=True)
+    fapl.set_fclose_degree(h5py.h5f.CLOSE_STRONG)
     fid = h5py.h5f.open(os.fsencode(str(path)), h5py.h5f.ACC_RDONLY | h5py.h5f.ACC_SWMR_READ, fapl)
     return h5py.File(fid)
 
