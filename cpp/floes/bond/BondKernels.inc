@@ -100,7 +100,7 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
   const double* __restrict sc = A.compressive;
   const double* __restrict ss = A.shear;
   const double dt = K.dt_;
-  // periodic lengths (infinity along an open axis: periodic_delta then leaves d as it is)
+  // periodic lengths (infinity along an open axis: near_image then leaves d as it is)
   const double Lx = K.box_.period(0), Ly = K.box_.period(1);
   std::int64_t any = 0;
   // the arrays are distinct (GCC does not take __restrict from local pointers)
@@ -109,8 +109,8 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     const std::int64_t k = p - p0;  // the bond's place in the block's buffers
     const bool on = intact[k] != 0;  // broken bonds keep their stored values
     const int ty = type[p];
-    const double dx = Box::periodic_delta(gdx[k], Lx);
-    const double dy = Box::periodic_delta(gdy[k], Ly);
+    const double dx = Box::near_image(gdx[k], Lx);
+    const double dy = Box::near_image(gdy[k], Ly);
     const double d = std::sqrt(dx * dx + dy * dy);
     const double inv_d = 1.0 / d;
     const double nx = dx * inv_d, ny = dy * inv_d, tx = -ny, ty_ = nx;

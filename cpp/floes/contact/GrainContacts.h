@@ -58,18 +58,16 @@ class GrainContacts final : public ForceComponent {
     for (size_t l = 0; l < m; ++l) {
       const size_t i = i0 + l;
       double fx = out.fx[l], fy = out.fy[l], mz = out.mz[l];
+      // Branch-free: a separated pair's results are +0 (compute), and adding +0 or -0 to a sum
+      // that starts at +0 changes no bit (such a sum is never -0 under rounding to nearest), so
+      // every pair is added; x - y is x + (-y) exactly.
       for (std::int64_t k = P.gather.offsets[i]; k < P.gather.offsets[i + 1]; ++k) {
         const std::int64_t e = P.gather.entries[k], p = e >> 1;
-        if (!P.on[p]) continue;
-        if (e & 1) {
-          fx -= P.fx[p];
-          fy -= P.fy[p];
-          mz += P.tb[p];
-        } else {
-          fx += P.fx[p];
-          fy += P.fy[p];
-          mz += P.ta[p];
-        }
+        const bool second = (e & 1) != 0;  // the grain is b of the pair
+        const double sign = second ? -1.0 : 1.0;
+        fx += sign * P.fx[p];
+        fy += sign * P.fy[p];
+        mz += second ? P.tb[p] : P.ta[p];
       }
       out.fx[l] = fx;
       out.fy[l] = fy;

@@ -120,6 +120,18 @@ void apply_state(Simulation& s, const StateArrays& st) {
   Grains& g = s.mutable_grains();
   const size_t n = g.size();
   const auto fields = grain_fields(g);
+  // positions along a periodic axis lie in [lo, hi), as Simulation::add_grain requires and the
+  // drift keeps (the pair loops rely on it: Box::near_image)
+  const Box& box = s.box();
+  for (int k = 0; k < 2; ++k) {
+    if (!(box.bounded && box.periodic[k])) continue;
+    const auto& v = get(st.f64, kGrainFields[k], n);
+    for (size_t i = 0; i < n; ++i)
+      if (!(v[i] >= box.lo[k] && v[i] < box.hi[k]))
+        throw ParameterError(cat("state: ", kGrainFields[k], "[", i, "] = ", v[i],
+                                 " m lies outside the periodic box [", box.lo[k], ", ",
+                                 box.hi[k], ")"));
+  }
   for (size_t q = 0; q < fields.size(); ++q) {
     const auto& v = get(st.f64, kGrainFields[q], n);
     for (size_t i = 0; i < n; ++i) (*fields[q])[g.index_of[i]] = v[i];

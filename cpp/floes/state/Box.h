@@ -36,6 +36,17 @@ struct Box {
     return d > h ? up : (d < -h ? down : d);
   }
 
+  /// The minimum image of a displacement d = x_j - x_i between two positions inside a periodic
+  /// axis of length L (so |d| < L; any |d| < 1.5 L will do), without a division: d - L where
+  /// d > L/2, d + L where d < -L/2, else d. In that range periodic_delta's floor is 1 in the
+  /// arm it selects, so both give the same bits (L = infinity: d is returned). The pair loops
+  /// use it: the drift wraps every position into the box (VelocityVerlet), and grains and
+  /// states are refused outside it, so every pair of stored positions qualifies.
+  static FLOES_ALWAYS_INLINE double near_image(double d, double L) {
+    const double h = 0.5 * L;
+    return d > h ? d - L : (d < -h ? d + L : d);
+  }
+
   /// The periodic length along axis k, infinity along an open axis (for periodic_delta).
   double period(int k) const {
     return bounded && periodic[k] ? length(k) : std::numeric_limits<double>::infinity();
