@@ -51,4 +51,69 @@ inline void kick_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double
   }
 }
 
+/// A periodic axis's wrap into [lo, lo + L) (Box::wrap) without branches: every arm computed,
+/// then selected, the same bits as Box's.
+FLOES_ALWAYS_INLINE double wrap_axis(double x, double lo, double L) {
+  const double y0 = x - L * std::floor((x - lo) / L);
+  const double y1 = y0 >= lo + L ? y0 - L : y0;  // round-off at the upper edge
+  const double y = y1 < lo ? lo : y1;
+  return x >= lo && x < lo + L ? x : y;
+}
+
+/// The drift of grains [i0, i1) (at most kKickBlock) where go[k] (k = i - i0): x += u dt,
+/// wrapped along the periodic axes (wrap[a]: axis a is periodic, lo[a], L[a] its range),
+/// theta += omega_h dt, phi += omega_z dt; then, if x0 is given, the rebuild test against
+/// (x0, y0): out[k] = kMoved where the grain moved farther than sqrt(limit2), | kNonFinite where
+/// its position or tilt is not finite (0 where !go[k]). Branch-free (VelocityVerlet.cc's
+/// drift_one in vector form, the same bits).
+inline void drift_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt,
+                        const bool* wrap, const double* lo, const double* L,
+                        const double* __restrict x0, const double* __restrict y0, double limit2,
+                        const std::int64_t* __restrict go, std::int64_t* __restrict out) {
+  double* __restrict x = g.x;
+  double* __restrict y = g.y;
+  double* __restrict tx = g.tx;
+  double* __restrict ty = g.ty;
+  double* __restrict phi = g.phi;
+  const double* __restrict vx = g.vx;
+  const double* __restrict vy = g.vy;
+  const double* __restrict wx = g.wx;
+  const double* __restrict wy = g.wy;
+  const double* __restrict wz = g.wz;
+  const bool wrap_x = wrap[0], wrap_y = wrap[1];
+  const double lo_x = lo[0], lo_y = lo[1], Lx = L[0], Ly = L[1];
+  // near_image's length: infinity along an axis that is not periodic
+  const double Px = wrap_x ? Lx : std::numeric_limits<double>::infinity();
+  const double Py = wrap_y ? Ly : std::numeric_limits<double>::infinity();
+  constexpr double kMax = std::numeric_limits<double>::max();
+  const bool test = x0 != nullptr;
+#pragma GCC ivdep
+  for (std::int64_t i = i0; i < i1; ++i) {
+    const std::int64_t k = i - i0;
+    const bool on = go[k] != 0;
+    const double px0 = x[i] + dt * vx[i], py0 = y[i] + dt * vy[i];
+    const double px1 = wrap_x ? wrap_axis(px0, lo_x, Lx) : px0;
+    const double py1 = wrap_y ? wrap_axis(py0, lo_y, Ly) : py0;
+    const double px = on ? px1 : x[i], py = on ? py1 : y[i];
+    const double t1 = on ? tx[i] + dt * wx[i] : tx[i];  // Eq. 5, once per step
+    const double t2 = on ? ty[i] + dt * wy[i] : ty[i];
+    x[i] = px;
+    y[i] = py;
+    tx[i] = t1;
+    ty[i] = t2;
+    phi[i] = on ? phi[i] + dt * wz[i] : phi[i];
+    if (test) {
+      const double dx = Box::near_image(px - x0[i], Px), dy = Box::near_image(py - y0[i], Py);
+      const double d2 = dx * dx + dy * dy;
+      const std::int64_t f = (d2 > limit2 ? std::int64_t{VelocityVerlet::kMoved} : 0) |
+                             (std::fabs(d2 + t1 + t2) <= kMax
+                                  ? 0
+                                  : std::int64_t{VelocityVerlet::kNonFinite});
+      out[k] = on ? f : 0;
+    } else {
+      out[k] = 0;
+    }
+  }
+}
+
 }  // namespace FLOES_ISA

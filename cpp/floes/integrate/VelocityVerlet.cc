@@ -77,6 +77,33 @@ inline std::int64_t kick_block(int level, const Arrays& g, std::int64_t i0, std:
   return any;
 }
 
+/// The box as the vectorised drift takes it (drift_range, KickKernels.inc).
+struct DriftWrap {
+  bool wrap[2];
+  double lo[2], L[2];
+  explicit DriftWrap(const Box& box) {
+    for (int k = 0; k < 2; ++k) {
+      wrap[k] = box.bounded && box.periodic[k];
+      lo[k] = box.lo[k];
+      L[k] = box.length(k);
+    }
+  }
+};
+
+/// The drift of the block [i0, i1) where go[k] by the variant `level`, with the rebuild test
+/// against (x0, y0) when given; returns the OR of the grains' kMoved | kNonFinite bits (out:
+/// a buffer of the block's size).
+inline int drift_block(int level, const Arrays& g, const DriftWrap& w, std::int64_t i0,
+                       std::int64_t i1, double dt, const double* x0, const double* y0,
+                       double limit2, const std::int64_t* go, std::int64_t* out) {
+  using namespace kick_isa;
+  FLOES_SIMD_DISPATCH(level, drift_range, g, i0, i1, dt, w.wrap, w.lo, w.L, x0, y0, limit2, go,
+                      out);
+  std::int64_t f = 0;
+  for (std::int64_t k = 0; k < i1 - i0; ++k) f |= out[k];
+  return static_cast<int>(f);
+}
+
 /// One grain's drift and the rebuild test against (x0, y0); returns kMoved | kNonFinite bits.
 inline int drift_one(const Arrays& g, const Box& box, std::int64_t i, double dt,
                      const double* x0, const double* y0, double limit2) {
@@ -120,7 +147,7 @@ bool VelocityVerlet::kick_kick_drift(Grains& g, const Box& box, double h, double
   const std::int64_t n = static_cast<std::int64_t>(g.size());
   const std::int64_t nblocks = (n + kB - 1) / kB;
   const Arrays a(g);
-  const Box bx = box;  // a local copy: no store to a grain can change it
+  const DriftWrap dw(box);  // a copy: no store to a grain can change it
   const int level = simd::best_level();
   int bad = 0, fl = 0;
 #pragma omp parallel for schedule(static) reduction(| : bad, fl) if(n > parallel_min())
@@ -141,10 +168,9 @@ bool VelocityVerlet::kick_kick_drift(Grains& g, const Box& box, double h, double
       for (std::int64_t i = i0; i < i1; ++i)
         if (a.prescribed[i] >= 0 && !(any && b[i - i0]))
           set_one(a, i, a.prescribed[i], set_next, set_omega);
-    for (std::int64_t i = i0; i < i1; ++i) {
-      if (any && b[i - i0]) continue;
-      fl |= drift_one(a, bx, i, dt, x0, y0, limit2);
-    }
+    std::int64_t go[kB];  // drift all but the grains that are not finite
+    for (std::int64_t k = 0; k < i1 - i0; ++k) go[k] = any && b[k] ? 0 : 1;
+    fl |= drift_block(level, a, dw, i0, i1, dt, x0, y0, limit2, go, b2);
   }
   flags = fl;
   return bad == 0;
@@ -174,7 +200,7 @@ int VelocityVerlet::kick_drift(Grains& g, const Box& box, double h, double dt, c
   const std::int64_t n = static_cast<std::int64_t>(g.size());
   const std::int64_t nblocks = (n + kB - 1) / kB;
   const Arrays a(g);
-  const Box bx = box;
+  const DriftWrap dw(box);
   const int level = simd::best_level();
   int flags = 0;
 #pragma omp parallel for schedule(static) reduction(| : flags) if(n > parallel_min())
@@ -186,7 +212,9 @@ int VelocityVerlet::kick_drift(Grains& g, const Box& box, double h, double dt, c
     if (set)  // apply_prescribed at the half step
       for (std::int64_t i = i0; i < i1; ++i)
         if (a.prescribed[i] >= 0) set_one(a, i, a.prescribed[i], set, set_omega);
-    for (std::int64_t i = i0; i < i1; ++i) flags |= drift_one(a, bx, i, dt, x0, y0, limit2);
+    std::int64_t go[kB];
+    std::fill_n(go, i1 - i0, std::int64_t{1});
+    flags |= drift_block(level, a, dw, i0, i1, dt, x0, y0, limit2, go, b);
   }
   return flags;
 }
