@@ -49,6 +49,7 @@ class GrainContacts final : public ForceComponent {
       touching += contact_range(level, model_, kernel, p0, std::min(np, p0 + kB));
     }
     touching_ = touching;
+    dense_ = 4 * touching > 3 * np;  // for the gather
   }
 
   bool gather_block(const Grains&, size_t i0, size_t m, double*,
@@ -58,16 +59,34 @@ class GrainContacts final : public ForceComponent {
     for (size_t l = 0; l < m; ++l) {
       const size_t i = i0 + l;
       double fx = out.fx[l], fy = out.fy[l], mz = out.mz[l];
-      // Branch-free: a separated pair's results are +0 (compute), and adding +0 or -0 to a sum
-      // that starts at +0 changes no bit (such a sum is never -0 under rounding to nearest), so
-      // every pair is added; x - y is x + (-y) exactly.
-      for (std::int64_t k = P.gather.offsets[i]; k < P.gather.offsets[i + 1]; ++k) {
-        const std::int64_t e = P.gather.entries[k], p = e >> 1;
-        const bool second = (e & 1) != 0;  // the grain is b of the pair
-        const double sign = second ? -1.0 : 1.0;
-        fx += sign * P.fx[p];
-        fy += sign * P.fy[p];
-        mz += second ? P.tb[p] : P.ta[p];
+      const std::int64_t k0 = P.gather.offsets[i], k1 = P.gather.offsets[i + 1];
+      if (dense_) {
+        // Branch-free where most pairs touch: a separated pair's results are +0 (compute), and
+        // adding +0 or -0 to a sum that starts at +0 changes no bit (such a sum is never -0
+        // under rounding to nearest), so every pair is added; x - y is x + (-y) exactly.
+        for (std::int64_t k = k0; k < k1; ++k) {
+          const std::int64_t e = P.gather.entries[k], p = e >> 1;
+          const bool second = (e & 1) != 0;  // the grain is b of the pair
+          const double sign = second ? -1.0 : 1.0;
+          fx += sign * P.fx[p];
+          fy += sign * P.fy[p];
+          mz += second ? P.tb[p] : P.ta[p];
+        }
+      } else {
+        // few touch (bonded ice): skip the others' results, the same sums
+        for (std::int64_t k = k0; k < k1; ++k) {
+          const std::int64_t e = P.gather.entries[k], p = e >> 1;
+          if (!P.on[p]) continue;
+          if (e & 1) {
+            fx -= P.fx[p];
+            fy -= P.fy[p];
+            mz += P.tb[p];
+          } else {
+            fx += P.fx[p];
+            fy += P.fy[p];
+            mz += P.ta[p];
+          }
+        }
       }
       out.fx[l] = fx;
       out.fy[l] = fy;
@@ -117,6 +136,7 @@ class GrainContacts final : public ForceComponent {
   const MaterialTable& materials_;
   bool limit_;
   std::int64_t touching_ = 0;  // touching pairs at the last evaluation
+  bool dense_ = false;         // more than 3/4 of the candidates touch (the gather's choice)
 };
 
 }  // namespace floes

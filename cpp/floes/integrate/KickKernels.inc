@@ -66,10 +66,10 @@ FLOES_ALWAYS_INLINE double wrap_axis(double x, double lo, double L) {
 /// (x0, y0): out[k] = kMoved where the grain moved farther than sqrt(limit2), | kNonFinite where
 /// its position or tilt is not finite (0 where !go[k]). Branch-free (VelocityVerlet.cc's
 /// drift_one in vector form, the same bits).
-inline void drift_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt,
-                        const bool* wrap, const double* lo, const double* L,
-                        const double* __restrict x0, const double* __restrict y0, double limit2,
-                        const std::int64_t* __restrict go, std::int64_t* __restrict out) {
+template <bool WrapX, bool WrapY, bool Test>
+void drift_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt, const double* lo,
+                const double* L, const double* __restrict x0, const double* __restrict y0,
+                double limit2, const std::int64_t* __restrict go, std::int64_t* __restrict out) {
   double* __restrict x = g.x;
   double* __restrict y = g.y;
   double* __restrict tx = g.tx;
@@ -80,20 +80,16 @@ inline void drift_range(const Arrays& g, std::int64_t i0, std::int64_t i1, doubl
   const double* __restrict wx = g.wx;
   const double* __restrict wy = g.wy;
   const double* __restrict wz = g.wz;
-  const bool wrap_x = wrap[0], wrap_y = wrap[1];
   const double lo_x = lo[0], lo_y = lo[1], Lx = L[0], Ly = L[1];
-  // near_image's length: infinity along an axis that is not periodic
-  const double Px = wrap_x ? Lx : std::numeric_limits<double>::infinity();
-  const double Py = wrap_y ? Ly : std::numeric_limits<double>::infinity();
   constexpr double kMax = std::numeric_limits<double>::max();
-  const bool test = x0 != nullptr;
 #pragma GCC ivdep
   for (std::int64_t i = i0; i < i1; ++i) {
     const std::int64_t k = i - i0;
     const bool on = go[k] != 0;
     const double px0 = x[i] + dt * vx[i], py0 = y[i] + dt * vy[i];
-    const double px1 = wrap_x ? wrap_axis(px0, lo_x, Lx) : px0;
-    const double py1 = wrap_y ? wrap_axis(py0, lo_y, Ly) : py0;
+    double px1 = px0, py1 = py0;
+    if constexpr (WrapX) px1 = wrap_axis(px0, lo_x, Lx);
+    if constexpr (WrapY) py1 = wrap_axis(py0, lo_y, Ly);
     const double px = on ? px1 : x[i], py = on ? py1 : y[i];
     const double t1 = on ? tx[i] + dt * wx[i] : tx[i];  // Eq. 5, once per step
     const double t2 = on ? ty[i] + dt * wy[i] : ty[i];
@@ -102,8 +98,10 @@ inline void drift_range(const Arrays& g, std::int64_t i0, std::int64_t i1, doubl
     tx[i] = t1;
     ty[i] = t2;
     phi[i] = on ? phi[i] + dt * wz[i] : phi[i];
-    if (test) {
-      const double dx = Box::near_image(px - x0[i], Px), dy = Box::near_image(py - y0[i], Py);
+    if constexpr (Test) {
+      double dx = px - x0[i], dy = py - y0[i];
+      if constexpr (WrapX) dx = Box::near_image(dx, Lx);
+      if constexpr (WrapY) dy = Box::near_image(dy, Ly);
       const double d2 = dx * dx + dy * dy;
       const std::int64_t f = (d2 > limit2 ? std::int64_t{VelocityVerlet::kMoved} : 0) |
                              (std::fabs(d2 + t1 + t2) <= kMax
@@ -114,6 +112,25 @@ inline void drift_range(const Arrays& g, std::int64_t i0, std::int64_t i1, doubl
       out[k] = 0;
     }
   }
+}
+
+inline void drift_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt,
+                        const bool* wrap, const double* lo, const double* L, const double* x0,
+                        const double* y0, double limit2, const std::int64_t* go,
+                        std::int64_t* out) {
+#define FLOES_DRIFT_CASE(wx, wy)                                                              \
+  if (wrap[0] == wx && wrap[1] == wy) {                                                       \
+    if (x0)                                                                                   \
+      drift_loop<wx, wy, true>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);                \
+    else                                                                                      \
+      drift_loop<wx, wy, false>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);               \
+    return;                                                                                   \
+  }
+  FLOES_DRIFT_CASE(true, true)
+  FLOES_DRIFT_CASE(true, false)
+  FLOES_DRIFT_CASE(false, true)
+  FLOES_DRIFT_CASE(false, false)
+#undef FLOES_DRIFT_CASE
 }
 
 }  // namespace FLOES_ISA
