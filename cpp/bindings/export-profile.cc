@@ -54,6 +54,21 @@ void export_profile(py::module_& m) {
           "process's CPU time (a system call per phase, about 1 us).");
   cls.def("reset_profile", &Simulation::reset_profile);
   cls.def(
+      "thread_choice",
+      [](const Simulation& s) {
+        const ThreadChoice& t = s.thread_choice();
+        py::dict d;
+        d["current"] = t.current();
+        d["chosen"] = t.chosen();
+        d["switches"] = t.switches();
+        d["seconds_per_step_one"] = t.per_step_one();
+        d["seconds_per_step_all"] = t.per_step_all();
+        return d;
+      },
+      "How run() chose its thread count (docs/design.md, \"Threads on a loaded machine\"): the "
+      "threads its loops use now, the count its steps use (0 before any run), the switches so "
+      "far, and the seconds per step measured on one thread and on all (0: not yet).");
+  cls.def(
       "profile",
       [](const Simulation& s) {
         const StepProfile& p = s.profile();

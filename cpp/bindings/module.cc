@@ -5,6 +5,7 @@
 #include "floes/Parameters.h"
 #include "floes/common.h"
 #include "floes/contact/Registry.h"
+#include "floes/integrate/ThreadChoice.h"
 #include "floes/forcing/Simd.h"
 
 #ifdef _OPENMP
@@ -84,6 +85,10 @@ PYBIND11_MODULE(_core, m) {
     omp_set_num_threads(n);
 #endif
   });
+  m.def("set_adaptive_threads", [](bool on) { floes::adaptive_threads() = on; },
+        "Whether run() chooses between one thread and all by timing them now and then "
+        "(default on; FLOES_ADAPTIVE_THREADS=0 turns it off).");
+  m.def("get_adaptive_threads", []() { return floes::adaptive_threads(); });
   m.def("set_parallel_threshold", [](std::int64_t n) { floes::parallel_min() = n < 0 ? 0 : n; },
         "Loops over fewer items than this run on one thread (default 2048; tests set 0).");
   m.def("get_num_threads", []() {

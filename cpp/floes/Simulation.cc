@@ -238,6 +238,15 @@ void Simulation::run(std::int64_t steps) {
     bool& on;
     ~TimingOff() { on = false; }
   } timing_off{timing_};
+#ifdef _OPENMP
+  threads_.start(omp_get_max_threads());
+#else
+  threads_.start(1);
+#endif
+  struct ThreadsBack {  // the caller's thread count, also when a step throws
+    ThreadChoice& t;
+    ~ThreadsBack() { t.finish(); }
+  } threads_back{threads_};
   const size_t builds0 = verlet_.builds;
   if (timing_) {
     mark_ = std::chrono::steady_clock::now();
@@ -289,6 +298,7 @@ void Simulation::run(std::int64_t steps) {
       end_of_step();
       mark(StepProfile::EndOfStep);
     }
+    threads_.after_step();
     if (timing_) ++profile_.steps;
   }
   if (timing_) profile_.rebuilds += static_cast<std::int64_t>(verlet_.builds - builds0);

@@ -9,6 +9,7 @@
 #include "floes/contact/Registry.h"
 #include "floes/forcing/ExternalForcing.h"
 #include "floes/integrate/PrescribedMotion.h"
+#include "floes/integrate/ThreadChoice.h"
 #include "floes/integrate/VelocityVerlet.h"
 #include "floes/neighbor/CellList.h"
 #include "floes/neighbor/VerletList.h"
@@ -179,6 +180,8 @@ class Simulation {
 
   // ---- profile of run() by phase (StepProfile)
   const StepProfile& profile() const { return profile_; }
+  /// How run() chose its steps' thread count (ThreadChoice.h).
+  const ThreadChoice& thread_choice() const { return threads_; }
   void set_profiling(bool on, bool cpu = false) {
     profile_.enabled = on;
     profile_.cpu = on && cpu;
@@ -242,6 +245,7 @@ class Simulation {
   bool forces_valid_ = false;
   bool lists_valid_ = false;
   StepProfile profile_;
+  ThreadChoice threads_;  // the steps' thread count, by timing (ThreadChoice.h)
   bool timing_ = false;  // inside a step of run() with profile_.enabled
   std::chrono::steady_clock::time_point mark_;
   double cpu_mark_ = 0.0;

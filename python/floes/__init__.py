@@ -6,7 +6,8 @@ A C++17 core (grains, contacts, bonds, forcing, velocity-Verlet integration) und
 from __future__ import annotations
 
 from . import _core, analysis, sample
-from ._build import __version__, build_info, get_num_threads, set_num_threads
+from ._build import (__version__, build_info, get_adaptive_threads, get_num_threads,
+                     set_adaptive_threads, set_num_threads)
 from .errors import DamagedFileError, NonFiniteError, OutputError, ParameterError, StabilityError
 from .bonds import BondType, Ramp
 from .materials import Material
@@ -19,7 +20,8 @@ from .io import CheckpointError, Trajectory, load
 
 __all__ = [
     "BondType", "Box", "Grains", "Ramp", "Linear", "Material", "NonFiniteError", "ParameterError", "Simulation",
-    "StabilityError", "build_info", "get_num_threads", "set_num_threads", "__version__",
+    "StabilityError", "build_info", "get_adaptive_threads", "get_num_threads",
+    "set_adaptive_threads", "set_num_threads", "__version__",
 ]
 __all__ += ["Case", "CaseError", "CheckpointError", "DamagedFileError", "OutputError", "Trajectory", "load"]
 __all__ += ["Table", "Waves", "fields"]

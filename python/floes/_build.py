@@ -32,3 +32,17 @@ def set_num_threads(n: int) -> None:
 def get_num_threads() -> int:
     """The number of OpenMP threads the core uses."""
     return _core.get_num_threads()
+
+
+def set_adaptive_threads(on: bool) -> None:
+    """Whether a run chooses between one thread and all its threads by timing both now and then
+    (default on; results do not depend on it; docs/design.md, "Threads on a loaded machine").
+    The environment variable FLOES_ADAPTIVE_THREADS=0 turns it off for the process."""
+    if not isinstance(on, bool):
+        raise ParameterError(f"adaptive_threads = {on!r} is not allowed; it must be True or False")
+    _core.set_adaptive_threads(on)
+
+
+def get_adaptive_threads() -> bool:
+    """Whether runs choose their thread count by timing (set_adaptive_threads)."""
+    return bool(_core.get_adaptive_threads())

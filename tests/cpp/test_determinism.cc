@@ -87,10 +87,19 @@ void set_threads(int n) {
 
 // Loops below the parallel threshold run on one thread (docs/design.md): the comparison lowers it
 // to 0 so that every loop of these 2000-grain systems is threaded; restored however the test ends.
+// The thread count is fixed too (run() would otherwise choose between one thread and two by
+// timing: docs/design.md, "Threads on a loaded machine"), so that two threads run every step.
 struct EveryLoopParallel {
   std::int64_t saved = parallel_min();
-  EveryLoopParallel() { parallel_min() = 0; }
-  ~EveryLoopParallel() { parallel_min() = saved; }
+  bool adaptive = adaptive_threads();
+  EveryLoopParallel() {
+    parallel_min() = 0;
+    adaptive_threads() = false;
+  }
+  ~EveryLoopParallel() {
+    parallel_min() = saved;
+    adaptive_threads() = adaptive;
+  }
 };
 
 TEST_CASE("bitwise identical for 1 and 2 threads: dense squeezed systems", "[determinism]") {

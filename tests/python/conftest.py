@@ -54,10 +54,12 @@ class ThreadSettings:
     """Thread settings of one test; the `threads` fixture restores them afterwards."""
 
     def set(self, n: int) -> None:
-        """Runs the core's loops on n OpenMP threads."""
+        """Runs the core's loops on n OpenMP threads, every step (the run's choice between one
+        thread and all by timing is turned off: docs/design.md, "Threads on a loaded machine")."""
         import floes
 
         floes.set_num_threads(n)
+        floes.set_adaptive_threads(False)
 
     def parallel(self) -> None:
         """Makes every loop parallel, however small (the parallel threshold lowered to 0), so that
@@ -77,10 +79,12 @@ def threads():
     import floes
 
     n = floes.get_num_threads()
+    adaptive = floes.get_adaptive_threads()
     try:
         yield ThreadSettings()
     finally:
         floes.set_num_threads(n)
+        floes.set_adaptive_threads(adaptive)
         floes._core.set_parallel_threshold(DEFAULT_PARALLEL_THRESHOLD)
 
 

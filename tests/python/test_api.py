@@ -288,6 +288,47 @@ def test_build_info(threads):
             assert info["simd"] == best
 
 
+@pytest.mark.parametrize("v", [1, 0, "yes", None])
+def test_bad_adaptive_threads(v, threads):
+    with pytest.raises(floes.ParameterError, match=r"adaptive_threads = .* True or False"):
+        floes.set_adaptive_threads(v)
+
+
+def test_run_chooses_its_thread_count_by_timing(threads):
+    """With two threads and the choice on (docs/design.md, "Threads on a loaded machine"), a run
+    times windows of steps on one thread and on two, takes the faster, gives the same bits as
+    two threads on every step, and leaves the caller's thread count as it was."""
+    if not floes.build_info()["openmp"]:
+        pytest.skip("built without OpenMP: one thread only, nothing to choose")
+    threads.parallel()  # every loop threaded, so that the two counts differ in cost
+
+    def lattice_run(adaptive):
+        threads.set(2)
+        floes.set_adaptive_threads(adaptive)
+        # a squeezed periodic triangular lattice, 40 x 40 disks of r = 10 m 19.8 m apart
+        a, cols, rows = 19.8, 40, 40
+        box = floes.Box(lo=(0.0, 0.0), hi=(cols * a, rows * a * np.sqrt(3) / 2),
+                        periodic=(True, True))
+        r, c = np.meshgrid(np.arange(rows), np.arange(cols), indexing="ij")
+        pos = np.c_[((c + 0.5 * (r % 2)) * a).ravel(), (r * a * np.sqrt(3) / 2).ravel()]
+        sim = floes.Simulation(dt=1e-3, contact=floes.Linear(stiffness=1e7), box=box)
+        rng = np.random.default_rng(3)
+        sim.add_grains(position=pos, radius=10.0, thickness=1.0, material=ICE,
+                       velocity=rng.normal(0.0, 0.1, pos.shape), allow_overlap=True)
+        for _ in range(4):  # several run() calls: the choice carries over
+            sim.run(steps=150)
+            assert floes.get_num_threads() == 2
+        return sim
+
+    fixed, chosen = lattice_run(False), lattice_run(True)
+    c = chosen._cpp.thread_choice()
+    assert c["chosen"] in (1, 2)
+    assert c["seconds_per_step_one"] > 0 and c["seconds_per_step_all"] > 0  # both measured
+    assert fixed._cpp.thread_choice()["chosen"] == 0  # off: never chose
+    for k in ("position", "velocity", "omega", "force"):
+        np.testing.assert_array_equal(np.array(chosen.grains[k]), np.array(fixed.grains[k]))
+
+
 def test_thread_count_round_trip(restore_threads):
     floes.set_num_threads(1)
     assert floes.get_num_threads() == 1
