@@ -335,6 +335,26 @@ def test_thread_count_round_trip(restore_threads):
     assert floes.build_info()["max_threads"] == 1
 
 
+def test_a_state_outside_the_periodic_box_is_refused():
+    """Positions along a periodic axis lie in [lo, hi) (add_grains refuses others, the drift wraps
+    them); a state that puts one outside is refused with the position and the box (the pair loops
+    take the minimum image of two positions inside the box)."""
+    sim = floes.Simulation(dt=1e-5, contact=floes.Linear(stiffness=1e6),
+                           box=floes.Box(lo=(0.0, 0.0), hi=(100.0, 50.0), periodic=(True, False)))
+    add(sim, position=[[10.0, 5.0], [90.0, 5.0]])
+    sim.run(steps=2)
+    st = sim.state()
+    x = np.array(st["x"])
+    x[1] = 100.0  # hi itself is outside [lo, hi)
+    with pytest.raises(floes.ParameterError,
+                       match=r"state: x\[1\] = 100 m lies outside the periodic box \[0, 100\)"):
+        sim.set_state(dict(st, x=x))
+    y = np.array(st["y"])
+    y[0] = -30.0  # the open axis: any position
+    sim.set_state(dict(st, y=y))
+    assert sim.grains.position[0, 1] == -30.0
+
+
 def test_state_is_read_only_and_by_id():
     sim = sim_with()
     ids = add(sim, position=[[5.0, 0.0], [0.0, 0.0]], radius=[2.0, 1.0])
