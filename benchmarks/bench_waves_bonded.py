@@ -51,6 +51,7 @@ def main():
     sims = {(q, w): make(args.side, q, w) for q in ("planar", "heave") for w in (False, True)}
     for threads in args.threads:
         floes.set_num_threads(threads)
+        floes.set_adaptive_threads(False)  # the thread count as given (the run would choose by timing)
         best = {k: math.inf for k in sims}
         for _ in range(args.repeats):
             for k, sim in sims.items():

@@ -120,6 +120,7 @@ import sample as S
 s = pickle.load(open(sys.argv[2], "rb"))
 threads, steps, warm, contact = int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5]), sys.argv[6]
 floes.set_num_threads(threads)
+getattr(floes, "set_adaptive_threads", lambda on: None)(False)  # the count as given (builds before 2026-12-22 have no choice)
 sim = S.build_floes(s, contact=contact)
 sim.run(steps=warm)
 t, c = time.perf_counter(), time.process_time()

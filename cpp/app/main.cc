@@ -121,6 +121,7 @@ int set_threads(int threads) {
 }
 
 int run_benchmark(const Args& a) {
+  floes::adaptive_threads() = false;  // the thread count as given (a run would choose by timing)
   const int threads = set_threads(a.threads);
   auto sim = floes::make_benchmark(a.spec, a.opt);
   sim->ensure_forces();
