@@ -39,7 +39,7 @@ def one(which: str, threads: int, steps: int, max_gap: float) -> dict:
     import floes
 
     floes.set_num_threads(threads)
-    floes.set_adaptive_threads(False)  # the thread count as given (the run would choose by timing)
+    getattr(floes, "set_adaptive_threads", lambda on: None)(False)  # the count as given (builds before 2026-12-22 have no choice)
     c = CASES[which]
     side = c["side"]
     pos, rad = floes.sample.dense_packing(size=(side, side), radius=c["radius"], seed=1)

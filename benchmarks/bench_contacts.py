@@ -95,7 +95,7 @@ PY_CHILD = textwrap.dedent("""
     import floes
     n, packing, threads, steps = int(sys.argv[1]), sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
     floes.set_num_threads(threads)
-    floes.set_adaptive_threads(False)  # the thread count as given (the run would choose by timing)
+    getattr(floes, "set_adaptive_threads", lambda on: None)(False)  # the count as given (builds before 2026-12-22 have no choice)
     r0, squeeze = 50.0, 0.01
     a = 2 * r0 * (1 - squeeze)
     ratio = np.sqrt(3) / 2

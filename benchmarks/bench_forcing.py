@@ -143,7 +143,7 @@ def main():
         sims[kind] = sim
     for threads in args.threads:
         floes.set_num_threads(threads)
-        floes.set_adaptive_threads(False)  # the thread count as given (the run would choose by timing)
+        getattr(floes, "set_adaptive_threads", lambda on: None)(False)  # the count as given (builds before 2026-12-22 have no choice)
         best = {k: math.inf for k in kinds}
         for _ in range(args.repeats):  # interleaved, so that a busy machine hurts all alike
             for kind in kinds:

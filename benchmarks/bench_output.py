@@ -156,7 +156,7 @@ def main() -> None:
     a = ap.parse_args()
     if a.threads:
         floes.set_num_threads(a.threads)
-        floes.set_adaptive_threads(False)  # the thread count as given (the run would choose by timing)
+        getattr(floes, "set_adaptive_threads", lambda on: None)(False)  # the count as given (builds before 2026-12-22 have no choice)
     print(f"floes {floes.__version__} {floes.build_info()}")
     with tempfile.TemporaryDirectory(dir=a.dir) as d:
         if not a.skip_output:

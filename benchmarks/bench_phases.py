@@ -151,7 +151,7 @@ def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bo
     from floes import _core
 
     floes.set_num_threads(threads)
-    floes.set_adaptive_threads(False)  # the thread count as given (the run would choose by timing)
+    getattr(floes, "set_adaptive_threads", lambda on: None)(False)  # the count as given (builds before 2026-12-22 have no choice)
     sim = build_contacts(floes, n) if case == "contacts" else build_bonded(floes, n, cache)
     core = sim._cpp
     sim.run(steps=5)  # lists built, caches warm

@@ -51,7 +51,7 @@ def main():
     sims = {(q, w): make(args.side, q, w) for q in ("planar", "heave") for w in (False, True)}
     for threads in args.threads:
         floes.set_num_threads(threads)
-        floes.set_adaptive_threads(False)  # the thread count as given (the run would choose by timing)
+        getattr(floes, "set_adaptive_threads", lambda on: None)(False)  # the count as given (builds before 2026-12-22 have no choice)
         best = {k: math.inf for k in sims}
         for _ in range(args.repeats):
             for k, sim in sims.items():
