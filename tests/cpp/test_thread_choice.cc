@@ -28,6 +28,14 @@ std::int64_t drive(ThreadChoice& tc, std::int64_t steps, const std::function<dou
   return on_all;
 }
 
+/// A choice on the simulated clock, started with `threads`.
+ThreadChoice started(int threads) {
+  ThreadChoice tc;
+  tc.set_clock(&fake_clock);
+  tc.start(threads);
+  return tc;
+}
+
 struct Adaptive {  // adaptive_threads() on for the test, as it was afterwards
   bool old = floes::adaptive_threads();
   Adaptive() { floes::adaptive_threads() = true; }
@@ -38,9 +46,7 @@ struct Adaptive {  // adaptive_threads() on for the test, as it was afterwards
 
 TEST_CASE("all threads stay when they are faster; one thread is measured once") {
   Adaptive on;
-  ThreadChoice tc;
-  tc.set_clock(&fake_clock);
-  tc.start(2);
+  ThreadChoice tc = started(2);
   // 1 ms per step on one thread, 0.55 ms on two (a quiet machine)
   const auto cost = [](int n, std::int64_t) { return n == 1 ? 1e-3 : 0.55e-3; };
   const std::int64_t steps = 20000;
@@ -57,9 +63,7 @@ TEST_CASE("all threads stay when they are faster; one thread is measured once") 
 
 TEST_CASE("one thread is chosen on a loaded machine, and all threads are retried less and less often") {
   Adaptive on;
-  ThreadChoice tc;
-  tc.set_clock(&fake_clock);
-  tc.start(2);
+  ThreadChoice tc = started(2);
   // 0.1 ms per step on one thread; on two threads every step waits a time slice (4.5 ms)
   const auto cost = [](int n, std::int64_t) { return n == 1 ? 1e-4 : 4.5e-3; };
   const std::int64_t steps = 200000;
@@ -78,9 +82,7 @@ TEST_CASE("one thread is chosen on a loaded machine, and all threads are retried
 
 TEST_CASE("a machine that becomes loaded and then quiet again") {
   Adaptive on;
-  ThreadChoice tc;
-  tc.set_clock(&fake_clock);
-  tc.start(2);
+  ThreadChoice tc = started(2);
   // steps 0..50 000 quiet, then loaded until 150 000, then quiet
   const auto cost = [](int n, std::int64_t s) {
     const bool loaded = s >= 50000 && s < 150000;
@@ -110,17 +112,13 @@ TEST_CASE("the choice carries over run() calls, and is off on one thread or when
   CHECK(tc.chosen() == 1);
   CHECK(tc.per_step_one() == Approx(1e-4));
 
-  ThreadChoice single;
-  single.set_clock(&fake_clock);
-  single.start(1);
+  ThreadChoice single = started(1);
   drive(single, 1000, cost);
   CHECK(single.current() == 1);
   CHECK(single.switches() == 0);
 
   floes::adaptive_threads() = false;
-  ThreadChoice off;
-  off.set_clock(&fake_clock);
-  off.start(2);
+  ThreadChoice off = started(2);
   drive(off, 1000, cost);
   CHECK(off.current() == 2);  // kept, however slow
   CHECK(off.chosen() == 0);
