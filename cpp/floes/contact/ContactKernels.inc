@@ -11,17 +11,21 @@ namespace FLOES_ISA {
 
 /// The minimum-image separation (dx, dy) from i to j, r_i + r_j and d^2 (the pair touches when
 /// d^2 < (r_i + r_j)^2).
-FLOES_ALWAYS_INLINE double separation(const ContactKernel& K, std::int64_t i, std::int64_t j, double& dx,
-                                      double& dy, double& rsum) {
+FLOES_ALWAYS_INLINE double separation(const ContactKernel& K, std::int64_t i, std::int64_t j,
+                                      double& dx, double& dy, double& rsum) {
   dx = Box::near_image(K.x[j] - K.x[i], K.Lx);
   dy = Box::near_image(K.y[j] - K.y[i], K.Ly);
   rsum = K.r[i] + K.r[j];
   return dx * dx + dy * dy;
 }
 
-/// What the first stage of a pair leaves for the second (ContactStage rows, kStage pairs).
-enum StageRow { sNX, sNY, sLI, sLJ, sVN, sVT, sDELTA, sRSTAR, sMSTAR, sHC, sTOUCH, sKN, sKT, sCN, sCT,
-                kStageRows };
+/// The rows a pair's stages leave for the next (kStage pairs each): stage 1 the geometry and
+/// the touch test, stage 2 the law's coefficients.
+enum StageRow {
+  sNX, sNY, sLI, sLJ, sVN, sVT, sDELTA, sRSTAR, sMSTAR, sHC, sTOUCH,
+  sKN, sKT, sCN, sCT,
+  kStageRows
+};
 constexpr std::int64_t kStage = 64;  // pairs per stage: the rows stay in L1
 
 /// Stage 1 of one candidate pair (i, j) of docs/model.md §3: the gathers of both grains, the
@@ -100,9 +104,10 @@ FLOES_ALWAYS_INLINE void pair_force(const ContactKernel& K, const PairMaterial& 
 /// place. Otherwise (bonded ice: most candidates are bonded neighbours a little apart) first
 /// which of them touch (the same test as pair_geometry's), then only those are evaluated, from a
 /// compacted list, and the rest get zeros. Both give every pair the same bits. Each pair runs in
-/// two stages (geometry, then the law), each a loop over kStage pairs: one loop doing both was
-/// bound by the latency of its chain of square roots and divisions (the out-of-order window
-/// held little more than one iteration). Every buffer has 64-bit elements, so that no loop has
+/// three stages (geometry, the law's coefficients, the force), each a loop over kStage pairs: one
+/// loop doing it all was bound by the latency of its chain of square roots and divisions (the
+/// out-of-order window held little more than one iteration; docs/benchmarks.md, "The contact
+/// loop in stages"). Every buffer has 64-bit elements, so that no loop has
 /// an 8-bit or 32-bit one (GCC would then vectorise 32 or 8 pairs at a time on AVX2, spilling
 /// most of its registers).
 template <class Law, bool Increment, bool Limit, bool OneMaterial>
