@@ -53,7 +53,12 @@ TRAFFIC = {
     # integrate/VelocityVerlet.cc kick: reads prescribed (4), prescribed_omega (1), m, fx, fy, vx,
     # vy, wx, wy, wz, Ix, Iz, mx, my, mz (13 doubles); writes vx, vy, wx, wy, wz (5 doubles)
     "kick1": dict(bytes=(4 + 1 + 13 * 8 + 5 * 8, 0, 0, 0), flops=(26, 0, 0, 0)),
-    "kick2": dict(bytes=(4 + 1 + 13 * 8 + 5 * 8, 0, 0, 0), flops=(26, 0, 0, 0)),
+    # kick2 is the fused pass of every step but a run's last (VelocityVerlet::kick_kick_drift:
+    # the second half kick, the first of the next step and its drift; kick1 and drift then only
+    # count in a run's first step): reads the flags (4 + 1), m, Ix, Iz, fx, fy, mx, my, mz, vx,
+    # vy, wx, wy, wz, x, y, tx, ty, phi, x0, y0 (20 doubles); writes vx .. wz, x, y, tx, ty, phi
+    # (10 doubles)
+    "kick2": dict(bytes=(4 + 1 + 20 * 8 + 10 * 8, 0, 0, 0), flops=(2 * 26 + 17, 0, 0, 0)),
     # drift: reads x, y, vx, vy, wx, wy, wz, tx, ty, phi, x0, y0 (12); writes x, y, tx, ty, phi (5)
     "drift": dict(bytes=(12 * 8 + 5 * 8, 0, 0, 0), flops=(17, 0, 0, 0)),
     # contact/GrainContacts.h compute: per grain (gathered, once) x, y, r, vx, vy, wz, m, h (8
@@ -68,10 +73,11 @@ TRAFFIC = {
     "bonds": dict(bytes=(7 * 8, 0, 0, 2 * 4 + 1 + 4 + 10 * 8 + 2 * 6 * 8 + 2 * 8 * 8 + 2),
                   flops=(0, 0, 0, 114)),
     # Simulation::gather + the components' gather_block: per grain the offsets of the contact and
-    # bond lists (2 x 8) and 7 doubles written (pfx, pfy, fx, fy, mx, my, mz); per candidate
-    # contact pair 2 entries (2 x 8), on (1), fx, fy, ta, tb (4 doubles); per bond 2 entries,
-    # intact (1) and the 8 results; flops: 6 per touching contact, 10 per bond
-    "gather": dict(bytes=(2 * 8 + 7 * 8, 2 * 8 + 1 + 4 * 8, 0, 2 * 8 + 1 + 8 * 8),
+    # bond lists (2 x 4, GatherIndex's 32-bit entries) and 7 doubles written (pfx, pfy, fx, fy,
+    # mx, my, mz); per candidate contact pair 2 entries (2 x 4), on (1), fx, fy, ta, tb (4
+    # doubles); per bond 2 entries, intact (1) and the 8 results; flops: 6 per touching contact,
+    # 10 per bond
+    "gather": dict(bytes=(2 * 4 + 7 * 8, 2 * 4 + 1 + 4 * 8, 0, 2 * 4 + 1 + 8 * 8),
                    flops=(0, 0, 6, 10)),
 }
 
@@ -219,9 +225,11 @@ def model(phase: str, r: dict) -> tuple[float, float]:
         counts = (0.0, 0.0, 0.0, 0.0)
     if phase == "bonds" and r["bonds"] == 0:
         counts = (0.0, 0.0, 0.0, 0.0)
+    if phase in ("kick1", "drift"):  # a run's first step only (then in kick2's fused pass)
+        counts = tuple(c / r["steps"] for c in counts)
     if phase == "gather":  # a list with no pairs is skipped (its offsets not read)
         b = t["bytes"]
-        per_grain = 7 * 8 + (8 if cand else 0) + (8 if r["bonds"] else 0)
+        per_grain = 7 * 8 + (4 if cand else 0) + (4 if r["bonds"] else 0)
         return (per_grain + b[1] * counts[1] + b[3] * counts[3],
                 sum(f * c for f, c in zip(t["flops"], counts)))
     return (sum(b * c for b, c in zip(t["bytes"], counts)),
