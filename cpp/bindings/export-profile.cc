@@ -3,6 +3,8 @@
 // machine's memory bandwidth with the core's compiler flags and OpenMP threads.
 #include "bindings/exports.h"
 
+#include <pybind11/stl.h>
+
 #include "floes/Simulation.h"
 
 #include <algorithm>
@@ -63,11 +65,14 @@ void export_profile(py::module_& m) {
         d["switches"] = t.switches();
         d["seconds_per_step_one"] = t.per_step_one();
         d["seconds_per_step_all"] = t.per_step_all();
+        d["ladder"] = t.ladder();
+        d["seconds_per_step"] = t.per_step();
         return d;
       },
       "How run() chose its thread count (docs/design.md, \"Threads on a loaded machine\"): the "
       "threads its loops use now, the count its steps use (0 before any run), the switches so "
-      "far, and the seconds per step measured on one thread and on all (0: not yet).");
+      "far, the seconds per step measured on one thread and on all (0: not yet), and the ladder "
+      "of counts (all threads, half as many, ..., one) with the seconds per step of each.");
   cls.def(
       "profile",
       [](const Simulation& s) {

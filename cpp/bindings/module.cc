@@ -86,7 +86,7 @@ PYBIND11_MODULE(_core, m) {
 #endif
   });
   m.def("set_adaptive_threads", [](bool on) { floes::adaptive_threads() = on; },
-        "Whether run() chooses between one thread and all by timing them now and then "
+        "Whether run() chooses its thread count (all, half as many, ..., one) by timing "
         "(default on; FLOES_ADAPTIVE_THREADS=0 turns it off).");
   m.def("get_adaptive_threads", []() { return floes::adaptive_threads(); });
   m.def("set_parallel_threshold", [](std::int64_t n) { floes::parallel_min() = n < 0 ? 0 : n; },

@@ -35,8 +35,9 @@ def get_num_threads() -> int:
 
 
 def set_adaptive_threads(on: bool) -> None:
-    """Whether a run chooses between one thread and all its threads by timing both now and then
-    (default on; results do not depend on it; docs/design.md, "Threads on a loaded machine").
+    """Whether a run chooses its thread count (all it was given, half as many, ..., one) by
+    timing windows of steps now and then (default on; results do not depend on it;
+    docs/design.md, "Threads on a loaded machine").
     The environment variable FLOES_ADAPTIVE_THREADS=0 turns it off for the process."""
     if not isinstance(on, bool):
         raise ParameterError(f"adaptive_threads = {on!r} is not allowed; it must be True or False")

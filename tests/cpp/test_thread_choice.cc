@@ -5,7 +5,9 @@
 
 #include "floes/integrate/ThreadChoice.h"
 
+#include <algorithm>
 #include <functional>
+#include <vector>
 
 using floes::ThreadChoice;
 
@@ -122,4 +124,30 @@ TEST_CASE("the choice carries over run() calls, and is off on one thread or when
   drive(off, 1000, cost);
   CHECK(off.current() == 2);  // kept, however slow
   CHECK(off.chosen() == 0);
+}
+
+TEST_CASE("with more threads the choice climbs down a ladder of halves to the count the machine has room for") {
+  Adaptive on;
+  // a step of 1 ms of work, split over min(n, free) cores with 5 % per thread of overhead; a
+  // thread beyond the free cores makes every step wait a time slice (5 ms)
+  const auto machine = [](int free) {
+    return [free](int n, std::int64_t) {
+      return 1e-3 / std::min(n, free) * (1.0 + 0.05 * n) + (n > free ? 5e-3 : 0.0);
+    };
+  };
+  for (int free : {8, 4, 2, 1}) {
+    INFO("free cores " << free);
+    ThreadChoice tc = started(8);
+    CHECK(tc.ladder() == std::vector<int>{8, 4, 2, 1});
+    drive(tc, 100000, machine(free));
+    CHECK(tc.chosen() == free);
+    // the count above the choice was measured and is slower; the one below, where measured, too
+    const auto& t = tc.per_step();
+    const size_t k = static_cast<size_t>(std::find(tc.ladder().begin(), tc.ladder().end(), free) -
+                                         tc.ladder().begin());
+    if (k > 0) CHECK(t[k - 1] > t[k]);
+    if (k + 1 < t.size() && t[k + 1] > 0.0) CHECK(t[k + 1] > t[k]);
+  }
+  ThreadChoice odd = started(6);
+  CHECK(odd.ladder() == std::vector<int>{6, 3, 1});
 }

@@ -32,8 +32,10 @@ double ThreadChoice::steady_seconds() {
 
 double ThreadChoice::elapsed() const { return acc_ + clock_() - mark_; }
 
-void ThreadChoice::use(int n) {
+void ThreadChoice::use(int level) {
+  const int n = ladder_[static_cast<size_t>(level)];
   if (chosen_ != 0 && n != chosen_) ++switches_;
+  level_ = level;
   chosen_ = n;
   steps_ = 0;
   acc_ = 0.0;
@@ -45,17 +47,19 @@ void ThreadChoice::start(int threads) {
   on_ = threads > 1 && adaptive_threads();
   if (threads != threads_) {  // a new thread count: start over
     threads_ = threads;
+    ladder_.assign(1, threads);
+    while (ladder_.back() > 1) ladder_.push_back(ladder_.back() / 2);
+    est_.assign(ladder_.size(), 0.0);
     chosen_ = 0;
-    est_one_ = est_all_ = 0.0;
+    from_ = -1;
     interval_ = kFirstInterval;
-    trying_ = false;
   }
   if (!on_) {
     current_ = threads;
     return;
   }
   if (chosen_ == 0) {
-    use(threads_);  // first all threads, then one thread for a window
+    use(0);  // all threads first
     return;
   }
   set(chosen_);
@@ -66,48 +70,44 @@ void ThreadChoice::after_step() {
   if (!on_) return;
   ++steps_;
   const double t = elapsed();
-  const bool all = chosen_ == threads_;
   const bool full = steps_ >= kWindowSteps && t >= kWindowSeconds;
-  // all threads tried from one thread lose as soon as they took longer than a whole window on
-  // one thread (on a loaded machine one step can take as long as hundreds on one thread)
-  const bool lost = all && trying_ && est_one_ > 0.0 &&
-                    t > std::max(kWindowSeconds, est_one_ * static_cast<double>(kWindowSteps)) &&
-                    t > est_one_ * static_cast<double>(steps_);
+  // a trial of more threads loses as soon as it took longer than a whole window of the count it
+  // came from (on a loaded machine one step can take as long as hundreds on fewer threads)
+  const bool up = from_ > level_;
+  const double before = up ? est_[static_cast<size_t>(from_)] : 0.0;
+  const bool lost = up && t > std::max(kWindowSeconds, before * static_cast<double>(kWindowSteps)) &&
+                    t > before * static_cast<double>(steps_);
   if (!full && !lost) return;
   const double per_step = t / static_cast<double>(steps_);
-  if (all) {
-    est_all_ = per_step;
-    if (est_one_ == 0.0) {  // one thread not measured yet: try it
-      trying_ = true;
-      use(1);
-    } else if (est_all_ > est_one_) {  // all threads lost: one thread, tried again later
-      if (trying_) interval_ = std::min(2 * interval_, kLongestInterval);
-      trying_ = false;
+  est_[static_cast<size_t>(level_)] = per_step;
+  const int last = static_cast<int>(ladder_.size()) - 1;
+  int next = level_;
+  if (from_ >= 0) {  // a trial ends
+    const bool won = per_step < est_[static_cast<size_t>(from_)];
+    if (up) {
+      interval_ = won ? kFirstInterval : std::min(2 * interval_, kLongestInterval);
       left_ = interval_;
-      use(1);
-    } else {
-      if (trying_) interval_ = kFirstInterval;  // all threads won: stay
-      trying_ = false;
-      use(threads_);
+    } else if (won) {
+      left_ = interval_;  // a lower count won: higher ones are tried again after the interval
     }
-  } else {
-    est_one_ = per_step;
-    left_ -= steps_;
-    if (trying_) {  // one thread tried from all threads
-      trying_ = false;
-      if (est_one_ < est_all_) {
-        left_ = interval_;
-        use(1);
-      } else {
-        use(threads_);
-      }
-    } else if (left_ <= 0) {  // time to try all threads again
-      trying_ = true;
-      use(threads_);
+    if (!won) next = from_;
+    from_ = -1;
+  } else if (level_ < last && (est_[static_cast<size_t>(level_ + 1)] == 0.0 ||
+                               per_step > est_[static_cast<size_t>(level_ + 1)])) {
+    if (est_[static_cast<size_t>(level_ + 1)] == 0.0) {
+      from_ = level_;  // the lower count not measured yet: try it
     } else {
-      use(1);
+      left_ = interval_;  // slower than the lower count was: go down at once
+    }
+    next = level_ + 1;
+  } else if (level_ > 0) {
+    left_ -= steps_;
+    if (left_ <= 0) {  // time to try the higher count again
+      from_ = level_;
+      next = level_ - 1;
     }
   }
+  use(next);
 }
 
 void ThreadChoice::finish() {

@@ -3,12 +3,13 @@
 // no idle core waits for a scheduler time slice (milliseconds) while a step of a small system
 // takes microseconds, so on a loaded machine two threads can run ten times slower than one.
 // Results do not depend on the thread count (every loop is deterministic for any count), so the
-// run may switch freely: it times its steps in windows, knows the time per step on one thread
-// and on all the threads it was given, and uses the faster; on one thread it tries all threads
-// again now and then, less often each time they lose.
+// run may switch freely: it times its steps in windows on a ladder of counts (all the threads it
+// was given, half as many, ..., one), goes down the ladder while a lower count is faster, and
+// tries a higher count again now and then, less often each time it loses.
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 namespace floes {
 
@@ -19,10 +20,12 @@ bool& adaptive_threads();
 class ThreadChoice {
  public:
   /// A window: at least kWindowSteps steps and kWindowSeconds (several scheduler time slices:
-  /// a shorter one can fall into a pause or miss one). A window on all threads that tries them
-  /// from one thread stops as soon as it took longer than a window on one thread. On one
-  /// thread, all threads are tried after kFirstInterval steps, and after twice as many each
-  /// time they lose (up to kLongestInterval).
+  /// a shorter one can fall into a pause or miss one). The ladder: T, T/2, T/4, ..., 1 (integer
+  /// halves). The first windows measure each lower count in turn while it wins; a count slower
+  /// than a measured lower one is left at once. Below the top, the next higher count is tried
+  /// after kFirstInterval steps, and after twice as many each time it loses (up to
+  /// kLongestInterval); such a trial stops as soon as it took longer than a window of the count
+  /// it came from.
   static constexpr std::int64_t kWindowSteps = 16;
   static constexpr double kWindowSeconds = 0.02;
   static constexpr std::int64_t kFirstInterval = 1024;
@@ -39,12 +42,15 @@ class ThreadChoice {
   /// At the end of run() (also when a step throws): restores `threads`.
   void finish();
 
-  /// The threads the loops use now (the run's own count again after run()); the seconds per
-  /// step measured on one thread and on all (0: not yet); the switches so far.
+  /// The threads the loops use now (the run's own count again after run()); the count the steps
+  /// use (0 before any run); the seconds per step measured on one thread and on all (0: not
+  /// yet; per_step(k) for the k-th count of the ladder, k = 0 all threads); the switches so far.
   int current() const { return current_; }
   int chosen() const { return chosen_; }
-  double per_step_one() const { return est_one_; }
-  double per_step_all() const { return est_all_; }
+  double per_step_one() const { return est_.empty() ? 0.0 : est_.back(); }
+  double per_step_all() const { return est_.empty() ? 0.0 : est_.front(); }
+  const std::vector<int>& ladder() const { return ladder_; }
+  const std::vector<double>& per_step() const { return est_; }
   std::int64_t switches() const { return switches_; }
 
   /// The clock, in seconds (steady_clock; tests give their own).
@@ -54,18 +60,20 @@ class ThreadChoice {
 
  private:
   void set(int n);
-  void use(int n);
+  void use(int level);
   double elapsed() const;
 
   bool on_ = false;
   int threads_ = 0;    // what the run was given
   int current_ = 1;    // what the loops use now
   int chosen_ = 0;     // what the steps use (0: not started)
-  bool trying_ = false;  // this window tries the other count
-  double est_one_ = 0.0, est_all_ = 0.0;  // seconds per step (0: not measured)
-  std::int64_t steps_ = 0;  // steps of this window
-  double acc_ = 0.0;        // this window's seconds in earlier run() calls
-  std::int64_t left_ = 0;   // on one thread: steps before all threads are tried again
+  std::vector<int> ladder_;   // T, T/2, ..., 1
+  std::vector<double> est_;   // seconds per step of each count (0: not measured)
+  int level_ = 0;             // the steps' count: ladder_[level_]
+  int from_ = -1;             // a trial under way: the level it came from (else -1)
+  std::int64_t steps_ = 0;    // steps of this window
+  double acc_ = 0.0;          // this window's seconds in earlier run() calls
+  std::int64_t left_ = 0;     // below the top: steps before the next higher count is tried
   std::int64_t interval_ = kFirstInterval;
   std::int64_t switches_ = 0;
   double mark_ = 0.0;  // clock at the window's start in this run() call
