@@ -51,21 +51,11 @@ inline void kick_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double
   }
 }
 
-/// A periodic axis's wrap into [lo, lo + L) (Box::wrap) without branches: every arm computed,
-/// then selected, the same bits as Box's.
-FLOES_ALWAYS_INLINE double wrap_axis(double x, double lo, double L) {
-  const double y0 = x - L * std::floor((x - lo) / L);
-  const double y1 = y0 >= lo + L ? y0 - L : y0;  // round-off at the upper edge
-  const double y = y1 < lo ? lo : y1;
-  return x >= lo && x < lo + L ? x : y;
-}
-
 /// The drift of grains [i0, i1) (at most kKickBlock) where go[k] (k = i - i0): x += u dt,
 /// wrapped along the periodic axes (wrap[a]: axis a is periodic, lo[a], L[a] its range),
 /// theta += omega_h dt, phi += omega_z dt; then, if x0 is given, the rebuild test against
 /// (x0, y0): out[k] = kMoved where the grain moved farther than sqrt(limit2), | kNonFinite where
-/// its position or tilt is not finite (0 where !go[k]). Branch-free (VelocityVerlet.cc's
-/// drift_one in vector form, the same bits).
+/// its position or tilt is not finite (0 where !go[k]). Branch-free, so that it vectorises.
 template <bool WrapX, bool WrapY, bool Test>
 void drift_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt, const double* lo,
                 const double* L, const double* __restrict x0, const double* __restrict y0,
@@ -88,8 +78,8 @@ void drift_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt, co
     const bool on = go[k] != 0;
     const double px0 = x[i] + dt * vx[i], py0 = y[i] + dt * vy[i];
     double px1 = px0, py1 = py0;
-    if constexpr (WrapX) px1 = wrap_axis(px0, lo_x, Lx);
-    if constexpr (WrapY) py1 = wrap_axis(py0, lo_y, Ly);
+    if constexpr (WrapX) px1 = Box::wrap_axis(px0, lo_x, Lx);
+    if constexpr (WrapY) py1 = Box::wrap_axis(py0, lo_y, Ly);
     const double px = on ? px1 : x[i], py = on ? py1 : y[i];
     const double t1 = on ? tx[i] + dt * wx[i] : tx[i];  // Eq. 5, once per step
     const double t2 = on ? ty[i] + dt * wy[i] : ty[i];

@@ -104,24 +104,6 @@ inline int drift_block(int level, const Arrays& g, const DriftWrap& w, std::int6
   return static_cast<int>(f);
 }
 
-/// One grain's drift and the rebuild test against (x0, y0); returns kMoved | kNonFinite bits.
-inline int drift_one(const Arrays& g, const Box& box, std::int64_t i, double dt,
-                     const double* x0, const double* y0, double limit2) {
-  double px = g.x[i] + dt * g.vx[i], py = g.y[i] + dt * g.vy[i];
-  box.wrap(px, py);
-  g.x[i] = px;
-  g.y[i] = py;
-  g.tx[i] += dt * g.wx[i];  // Eq. 5: d(theta)/dt = (omega_1, omega_2), once per step
-  g.ty[i] += dt * g.wy[i];
-  g.phi[i] += dt * g.wz[i];
-  if (!x0) return 0;
-  double dx = px - x0[i], dy = py - y0[i];
-  box.minimum_image(dx, dy);
-  const double d2 = dx * dx + dy * dy;
-  return ((d2 > limit2) ? VelocityVerlet::kMoved : 0) |
-         (std::isfinite(d2 + g.tx[i] + g.ty[i]) ? 0 : VelocityVerlet::kNonFinite);
-}
-
 /// Simulation::apply_prescribed's values for grain i of group k >= 0 (5 doubles per group).
 inline void set_one(const Arrays& g, std::int64_t i, int k, const double* set,
                     const std::uint8_t* set_omega) {
@@ -221,12 +203,20 @@ int VelocityVerlet::kick_drift(Grains& g, const Box& box, double h, double dt, c
 
 int VelocityVerlet::drift(Grains& g, const Box& box, double dt, const double* x0, const double* y0,
                           double limit2) {
+  constexpr std::int64_t kB = kKickBlock;
   const std::int64_t n = static_cast<std::int64_t>(g.size());
+  const std::int64_t nblocks = (n + kB - 1) / kB;
   const Arrays a(g);
-  const Box bx = box;
+  const DriftWrap dw(box);
+  const int level = simd::best_level();
   int flags = 0;
 #pragma omp parallel for schedule(static) reduction(| : flags) if(n > parallel_min())
-  for (std::int64_t i = 0; i < n; ++i) flags |= drift_one(a, bx, i, dt, x0, y0, limit2);
+  for (std::int64_t blk = 0; blk < nblocks; ++blk) {
+    const std::int64_t i0 = blk * kB, i1 = std::min(n, i0 + kB);
+    std::int64_t go[kB], b[kB];
+    std::fill_n(go, i1 - i0, std::int64_t{1});
+    flags |= drift_block(level, a, dw, i0, i1, dt, x0, y0, limit2, go, b);
+  }
   return flags;
 }
 

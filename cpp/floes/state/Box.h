@@ -55,17 +55,18 @@ struct Box {
   /// Puts a position back into [lo, hi) along periodic axes.
   void wrap(double& x, double& y) const {
     if (!bounded) return;
-    if (periodic[0]) x = wrap_coord(x, lo[0], length(0));
-    if (periodic[1]) y = wrap_coord(y, lo[1], length(1));
+    if (periodic[0]) x = wrap_axis(x, lo[0], length(0));
+    if (periodic[1]) y = wrap_axis(y, lo[1], length(1));
   }
 
- private:
-  static double wrap_coord(double x, double lo, double L) {
-    if (x >= lo && x < lo + L) return x;
-    double y = x - L * std::floor((x - lo) / L);
-    if (y >= lo + L) y -= L;  // round-off at the upper edge
-    if (y < lo) y = lo;
-    return y;
+  /// A coordinate put back into [lo, lo + L) along a periodic axis of length L. Every arm is
+  /// computed and then selected (no branch), so that the vectorised drift (KickKernels.inc)
+  /// uses it too.
+  static FLOES_ALWAYS_INLINE double wrap_axis(double x, double lo, double L) {
+    const double y0 = x - L * std::floor((x - lo) / L);
+    const double y1 = y0 >= lo + L ? y0 - L : y0;  // round-off at the upper edge
+    const double y = y1 < lo ? lo : y1;
+    return x >= lo && x < lo + L ? x : y;
   }
 };
 
