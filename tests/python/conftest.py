@@ -54,8 +54,8 @@ class ThreadSettings:
     """Thread settings of one test; the `threads` fixture restores them afterwards."""
 
     def set(self, n: int) -> None:
-        """Runs the core's loops on n OpenMP threads, every step (the run's choice between one
-        thread and all by timing is turned off: docs/design.md, "Threads on a loaded machine")."""
+        """Runs the core's loops on n OpenMP threads, every step (the run's choice of its count
+        by timing is turned off: docs/design.md, "Threads on a loaded machine")."""
         import floes
 
         floes.set_num_threads(n)
