@@ -73,6 +73,16 @@ void export_profile(py::module_& m) {
       "threads its loops use now, the count its steps use (0 before any run), the switches so "
       "far, the seconds per step measured on one thread and on all (0: not yet), and the ladder "
       "of counts (all threads, half as many, ..., one) with the seconds per step of each.");
+  cls.def("set_in_plane_allowed", &Simulation::set_in_plane_allowed, py::arg("on"),
+          "Whether run() may integrate the in-plane motion alone where nothing tilts (docs/design.md, "
+          "\"In-plane runs\"; on by default; the same bits either way).");
+  cls.def("in_plane_allowed", &Simulation::in_plane_allowed);
+  cls.def("in_plane", &Simulation::in_plane,
+          "Whether a run starting now would integrate the in-plane motion alone: no force term "
+          "tilts, no prescribed group sets omega_1 or omega_2, and every grain's omega_1, omega_2, "
+          "theta_1, theta_2, M_1 and M_2 is +0.");
+  cls.def("last_run_in_plane", &Simulation::last_run_in_plane,
+          "Whether the latest run() integrated the in-plane motion alone.");
   cls.def(
       "profile",
       [](const Simulation& s) {

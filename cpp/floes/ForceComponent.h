@@ -60,6 +60,12 @@ class ForceComponent {
   virtual void finish_gather(const ForceContext&, bool /*failed*/) {}
   /// At the end of a step, after the second kick (bond failures, scheduled bondings).
   virtual void end_of_step(const ForceContext&) {}
+  /// Whether the component may give a grain a moment about a horizontal axis (M_1, M_2) in the
+  /// coming run. Where none may, no prescribed group sets omega_1 or omega_2 and every grain's
+  /// omega_1, omega_2, theta_1, theta_2, M_1 and M_2 are +0, the run integrates the in-plane
+  /// motion alone (docs/design.md, "In-plane runs"): the same bits. A component that writes M_1
+  /// or M_2 must return true (the default).
+  virtual bool tilts() const { return true; }
   /// The fastest mode [rad/s] for the stable time step (docs/model.md §8); 0 if none.
   virtual double fastest_rate(const Grains&) const { return 0.0; }
   /// Adds the Love-Weber stress of the latest evaluation (docs/model.md §6) to s, 4 entries

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <ctime>
 #include <limits>
 
@@ -174,8 +175,10 @@ void Simulation::gather(const ForceContext& ctx) {
         if (!comps[c]->gather_block(g, i0, m, scratch.data(), out)) failed |= std::uint64_t{1} << c;
       std::copy(bfx, bfx + m, g.fx.data() + i0);
       std::copy(bfy, bfy + m, g.fy.data() + i0);
-      std::copy(bmx, bmx + m, g.mx.data() + i0);
-      std::copy(bmy, bmy + m, g.my.data() + i0);
+      if (!planar_) {  // else they are +0 and stay so (in_plane())
+        std::copy(bmx, bmx + m, g.mx.data() + i0);
+        std::copy(bmy, bmy + m, g.my.data() + i0);
+      }
       std::copy(bmz, bmz + m, g.mz.data() + i0);
     }
   }
@@ -233,11 +236,15 @@ void Simulation::run(std::int64_t steps) {
   ensure_forces();
   const double h = 0.5 * opt_.dt;
   const bool prescribed = !groups_.empty();
+  const bool planar = in_plane_allowed_ && in_plane();
+  last_in_plane_ = planar;
   timing_ = profile_.enabled;
+  planar_ = planar;
   struct TimingOff {  // also when a step throws
     bool& on;
-    ~TimingOff() { on = false; }
-  } timing_off{timing_};
+    bool& planar;
+    ~TimingOff() { on = planar = false; }
+  } timing_off{timing_, planar_};
 #ifdef _OPENMP
   threads_.start(omp_get_max_threads());
 #else
@@ -267,7 +274,7 @@ void Simulation::run(std::int64_t steps) {
       mark(StepProfile::Kick1);
       flags = VelocityVerlet::kick_drift(grains_, box_, h, opt_.dt,
                                          prescribed ? set_.data() : nullptr, set_omega_.data(),
-                                         verlet_.x0(n), verlet_.y0(n), limit2);
+                                         verlet_.x0(n), verlet_.y0(n), limit2, planar);
     }
     moved_ = (flags & VelocityVerlet::kMoved) != 0 || verlet_.x0(n) == nullptr;
     moved_known_ = true;
@@ -285,13 +292,13 @@ void Simulation::run(std::int64_t steps) {
       const bool finite = VelocityVerlet::kick_kick_drift(
           grains_, box_, h, opt_.dt, prescribed ? set_.data() : nullptr,
           prescribed ? set_next_.data() : nullptr, set_omega_.data(), verlet_.x0(n),
-          verlet_.y0(n), limit2, next);
+          verlet_.y0(n), limit2, next, planar);
       if (!finite || (flags & VelocityVerlet::kNonFinite)) check_finite();
       flags = next;
       kicked = true;
       mark(StepProfile::Kick2);
     } else {
-      const bool finite = VelocityVerlet::kick(grains_, h);
+      const bool finite = VelocityVerlet::kick(grains_, h, planar);
       if (prescribed) apply_prescribed(time());
       if (!finite || (flags & VelocityVerlet::kNonFinite)) check_finite();
       mark(StepProfile::Kick2);
@@ -302,6 +309,27 @@ void Simulation::run(std::int64_t steps) {
     if (timing_) ++profile_.steps;
   }
   if (timing_) profile_.rebuilds += static_cast<std::int64_t>(verlet_.builds - builds0);
+}
+
+bool Simulation::in_plane() const {
+  for (const ForceComponent* c : components_)
+    if (c->tilts()) return false;
+  for (const PrescribedGroup& grp : groups_)
+    if (grp.omega_full && !grp.omega_free) return false;
+  const auto& g = grains_;
+  const std::int64_t n = static_cast<std::int64_t>(g.size());
+  const double* arrays[] = {g.wx.data(), g.wy.data(), g.tx.data(),
+                            g.ty.data(), g.mx.data(), g.my.data()};
+  std::uint64_t bits = 0;  // +0 has no bit set; -0 and every other value have some
+  for (const double* v : arrays) {
+#pragma omp parallel for schedule(static) reduction(| : bits) if(n > parallel_min())
+    for (std::int64_t i = 0; i < n; ++i) {
+      std::uint64_t b;
+      std::memcpy(&b, v + i, sizeof b);
+      bits |= b;
+    }
+  }
+  return bits == 0;
 }
 
 void Simulation::check_finite() const {

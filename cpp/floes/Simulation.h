@@ -182,6 +182,16 @@ class Simulation {
   const StepProfile& profile() const { return profile_; }
   /// How run() chose its steps' thread count (ThreadChoice.h).
   const ThreadChoice& thread_choice() const { return threads_; }
+  /// In-plane runs (docs/design.md, "In-plane runs"): whether run() may integrate the in-plane
+  /// motion alone where nothing tilts (on by default; the same bits either way), and whether the
+  /// latest run() did.
+  void set_in_plane_allowed(bool on) { in_plane_allowed_ = on; }
+  bool in_plane_allowed() const { return in_plane_allowed_; }
+  bool last_run_in_plane() const { return last_in_plane_; }
+  /// Whether a run starting now may integrate the in-plane motion alone: no force component
+  /// tilts (ForceComponent::tilts), no prescribed group sets omega_1 or omega_2, and every
+  /// grain's omega_1, omega_2, theta_1, theta_2, M_1, M_2 is +0 (bitwise).
+  bool in_plane() const;
   void set_profiling(bool on, bool cpu = false) {
     profile_.enabled = on;
     profile_.cpu = on && cpu;
@@ -247,6 +257,8 @@ class Simulation {
   StepProfile profile_;
   ThreadChoice threads_;  // the steps' thread count, by timing (ThreadChoice.h)
   bool timing_ = false;  // inside a step of run() with profile_.enabled
+  bool planar_ = false;  // inside run(), in_plane(): the gather leaves M_1, M_2 at +0
+  bool in_plane_allowed_ = true, last_in_plane_ = false;
   std::chrono::steady_clock::time_point mark_;
   double cpu_mark_ = 0.0;
 };

@@ -62,6 +62,9 @@ class BondForces final : public ForceComponent {
                     const GatherBlock& out) const override;
   void end_of_step(const ForceContext& ctx) override;
   double fastest_rate(const Grains& g) const override;
+  /// Bonds bend and twist about horizontal axes: true while there are bonds or scheduled
+  /// bondings (which may make some during the run).
+  bool tilts() const override { return bonds_.size() > 0 || !schedules_.empty(); }
   void add_stress(const Grains& g, const Box& box, double time,
                   std::vector<double>& s) const override;
   size_t bytes() const override;

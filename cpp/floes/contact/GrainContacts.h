@@ -95,6 +95,8 @@ class GrainContacts final : public ForceComponent {
     return true;
   }
 
+  bool tilts() const override { return false; }  // forces in the plane, moments about z
+
   double fastest_rate(const Grains& g) const override {
     double wmax = 0.0;
     for (size_t i = 0; i < g.size(); ++i) {

@@ -84,6 +84,8 @@ class WallContacts final : public ForceComponent {
     return true;
   }
 
+  bool tilts() const override { return false; }  // forces in the plane, moments about z
+
   void add_stress(const Grains& g, const Box&, double time, std::vector<double>& s) const override {
     const auto& W = verlet_.wall_pairs;
     for (size_t p = 0; p < W.size(); ++p) {

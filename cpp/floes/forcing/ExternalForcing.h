@@ -31,6 +31,8 @@ class ExternalForcing final : public ForceComponent {
     if (failed) forcing_.report_uncovered(ctx.grains, ctx.time);
   }
   double fastest_rate(const Grains& g) const override { return forcing_.fastest_rate(g); }
+  /// Only the waves' torque acts about horizontal axes (the drag terms are in-plane).
+  bool tilts() const override { return forcing_.waves().active(); }
 
  private:
   Forcing forcing_;

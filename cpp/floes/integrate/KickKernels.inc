@@ -9,10 +9,14 @@ namespace FLOES_ISA {
 
 /// Half kicks of grains [i0, i1) (at most kKickBlock): u += F/m h where free_v[k], omega by
 /// Eqs. 7-8 where free_w[k] (k = i - i0); bad[k] = 1 where the grain's velocities are not
-/// finite afterwards (u alone where its rotation is prescribed), else 0.
-inline void kick_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double h,
-                       const std::int64_t* __restrict free_v,
-                       const std::int64_t* __restrict free_w, std::int64_t* __restrict bad) {
+/// finite afterwards (u alone where its rotation is prescribed), else 0. Planar: omega_1,
+/// omega_2, M_1 and M_2 are +0 (docs/design.md, "In-plane runs"); Eq. 7 then leaves omega_1 and
+/// omega_2 at +0 (M_h - gyro omega_h is +0 - (+-0) = +0, and h +0 / I_x = +0), so they are
+/// neither read nor written: the same bits.
+template <bool Planar>
+void kick_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double h,
+               const std::int64_t* __restrict free_v, const std::int64_t* __restrict free_w,
+               std::int64_t* __restrict bad) {
   double* __restrict vx = g.vx;
   double* __restrict vy = g.vy;
   double* __restrict wx = g.wx;
@@ -37,18 +41,33 @@ inline void kick_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double
     vx[i] = u;
     vy[i] = v;
     // Eq. 7: I_x d(omega_h)/dt = (I_z - I_x) omega_z (n x omega)_h + M_h, n x omega = (-w2, w1)
-    const double w1 = wx[i], w2 = wy[i], w3 = wz[i];
-    const double gyro = (Iz[i] - Ix[i]) * w3;
-    const double n1 = w1 + h * (mx[i] - gyro * w2) / Ix[i];
-    const double n2 = w2 + h * (my[i] + gyro * w1) / Ix[i];
+    const double w3 = wz[i];
     const double n3 = w3 + h * mz[i] / Iz[i];  // Eq. 8
-    const double a1 = free_w[k] ? n1 : w1, a2 = free_w[k] ? n2 : w2, a3 = free_w[k] ? n3 : w3;
-    wx[i] = a1;
-    wy[i] = a2;
+    const double a3 = free_w[k] ? n3 : w3;
     wz[i] = a3;
+    double a1 = 0.0, a2 = 0.0;
+    if constexpr (!Planar) {
+      const double w1 = wx[i], w2 = wy[i];
+      const double gyro = (Iz[i] - Ix[i]) * w3;
+      const double n1 = w1 + h * (mx[i] - gyro * w2) / Ix[i];
+      const double n2 = w2 + h * (my[i] + gyro * w1) / Ix[i];
+      a1 = free_w[k] ? n1 : w1;
+      a2 = free_w[k] ? n2 : w2;
+      wx[i] = a1;
+      wy[i] = a2;
+    }
     const double s = free_w[k] ? u + v + a1 + a2 + a3 : u + v;
     bad[k] = std::fabs(s) <= kMax ? 0 : 1;  // NaN and infinities fail the comparison
   }
+}
+
+inline void kick_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double h,
+                       const std::int64_t* free_v, const std::int64_t* free_w, std::int64_t* bad,
+                       bool planar) {
+  if (planar)
+    kick_loop<true>(g, i0, i1, h, free_v, free_w, bad);
+  else
+    kick_loop<false>(g, i0, i1, h, free_v, free_w, bad);
 }
 
 /// The drift of grains [i0, i1) (at most kKickBlock) where go[k] (k = i - i0): x += u dt,
@@ -56,7 +75,9 @@ inline void kick_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double
 /// theta += omega_h dt, phi += omega_z dt; then, if x0 is given, the rebuild test against
 /// (x0, y0): out[k] = kMoved where the grain moved farther than sqrt(limit2), | kNonFinite where
 /// its position or tilt is not finite (0 where !go[k]). Branch-free, so that it vectorises.
-template <bool WrapX, bool WrapY, bool Test>
+/// Planar: omega_1 = omega_2 = theta_1 = theta_2 = +0, and theta + omega_h dt = +0 + (+0):
+/// the tilts are neither read nor written (kick_loop).
+template <bool WrapX, bool WrapY, bool Test, bool Planar>
 void drift_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt, const double* lo,
                 const double* L, const double* __restrict x0, const double* __restrict y0,
                 double limit2, const std::int64_t* __restrict go, std::int64_t* __restrict out) {
@@ -81,12 +102,15 @@ void drift_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt, co
     if constexpr (WrapX) px1 = Box::wrap_axis(px0, lo_x, Lx);
     if constexpr (WrapY) py1 = Box::wrap_axis(py0, lo_y, Ly);
     const double px = on ? px1 : x[i], py = on ? py1 : y[i];
-    const double t1 = on ? tx[i] + dt * wx[i] : tx[i];  // Eq. 5, once per step
-    const double t2 = on ? ty[i] + dt * wy[i] : ty[i];
     x[i] = px;
     y[i] = py;
-    tx[i] = t1;
-    ty[i] = t2;
+    double t1 = 0.0, t2 = 0.0;
+    if constexpr (!Planar) {
+      t1 = on ? tx[i] + dt * wx[i] : tx[i];  // Eq. 5, once per step
+      t2 = on ? ty[i] + dt * wy[i] : ty[i];
+      tx[i] = t1;
+      ty[i] = t2;
+    }
     phi[i] = on ? phi[i] + dt * wz[i] : phi[i];
     if constexpr (Test) {
       double dx = px - x0[i], dy = py - y0[i];
@@ -107,13 +131,17 @@ void drift_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt, co
 inline void drift_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt,
                         const bool* wrap, const double* lo, const double* L, const double* x0,
                         const double* y0, double limit2, const std::int64_t* go,
-                        std::int64_t* out) {
+                        std::int64_t* out, bool planar) {
 #define FLOES_DRIFT_CASE(wx, wy)                                                              \
   if (wrap[0] == wx && wrap[1] == wy) {                                                       \
-    if (x0)                                                                                   \
-      drift_loop<wx, wy, true>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);                \
+    if (x0 && planar)                                                                         \
+      drift_loop<wx, wy, true, true>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);          \
+    else if (x0)                                                                              \
+      drift_loop<wx, wy, true, false>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);         \
+    else if (planar)                                                                          \
+      drift_loop<wx, wy, false, true>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);         \
     else                                                                                      \
-      drift_loop<wx, wy, false>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);               \
+      drift_loop<wx, wy, false, false>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);        \
     return;                                                                                   \
   }
   FLOES_DRIFT_CASE(true, true)
