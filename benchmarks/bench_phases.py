@@ -81,6 +81,19 @@ TRAFFIC = {
                    flops=(0, 0, 6, 10)),
 }
 
+# In-plane runs (docs/design.md, "In-plane runs": nothing tilts, e.g. the contact lattice): the
+# kicks and drifts leave omega_1, omega_2, theta_1, theta_2 alone and read no I_x, M_1, M_2 (2
+# divisions per kick instead of 4), and the gather writes 5 doubles (no M_1, M_2).
+TRAFFIC_IN_PLANE = {
+    # kick: reads the flags (4 + 1), m, Iz, fx, fy, mz, vx, vy, wz (8 doubles); writes vx, vy, wz
+    "kick1": dict(bytes=(4 + 1 + 8 * 8 + 3 * 8, 0, 0, 0), flops=(14, 0, 0, 0)),
+    # the fused pass: reads the flags, m, Iz, fx, fy, mz, vx, vy, wz, x, y, phi, x0, y0 (13
+    # doubles); writes vx, vy, wz, x, y, phi (6)
+    "kick2": dict(bytes=(4 + 1 + 13 * 8 + 6 * 8, 0, 0, 0), flops=(2 * 14 + 13, 0, 0, 0)),
+    # drift: reads x, y, vx, vy, wz, phi, x0, y0 (8); writes x, y, phi (3)
+    "drift": dict(bytes=(8 * 8 + 3 * 8, 0, 0, 0), flops=(13, 0, 0, 0)),
+}
+
 SIDE_TABLE2 = 8700.0  # bench_bonds.py's Table 2 sample: 30 147 grains on this square side [m]
 TABLE2_BOND = dict(width_ratio=1.0, length_ratio=0.4, young=9e9, stiffness_ratio=2.0,
                    tensile_strength=5e4, compressive_strength=5e5, shear_strength=5e4,
@@ -207,6 +220,8 @@ def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bo
         candidates=int(core.candidate_pair_count()),
         contacts=int(sim.contact_count()), bonds=int(sim.bond_count()),
         core_bytes=int(core.memory_bytes()), peak_rss=peak_rss(),
+        # an older build has no in-plane path
+        in_plane=bool(getattr(core, "last_run_in_plane", lambda: False)()),
         load=os.getloadavg()[0],
         bandwidth=_core.stream_triad(1 << 23, 20),  # 192 MB: memory
         bandwidth_cache=_core.stream_triad(1 << 19, 100))  # 12 MB: the 32 MB L3 of the test machine
@@ -215,7 +230,8 @@ def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bo
 
 def model(phase: str, r: dict) -> tuple[float, float]:
     """Compulsory bytes and flops per grain-step of a phase."""
-    t = TRAFFIC.get(phase)
+    planar = r.get("in_plane", False)
+    t = (TRAFFIC_IN_PLANE if planar and phase in TRAFFIC_IN_PLANE else TRAFFIC).get(phase)
     if t is None:
         return float("nan"), float("nan")
     n = r["grains"]
@@ -229,7 +245,7 @@ def model(phase: str, r: dict) -> tuple[float, float]:
         counts = tuple(c / r["steps"] for c in counts)
     if phase == "gather":  # a list with no pairs is skipped (its offsets not read)
         b = t["bytes"]
-        per_grain = 7 * 8 + (4 if cand else 0) + (4 if r["bonds"] else 0)
+        per_grain = (5 if planar else 7) * 8 + (4 if cand else 0) + (4 if r["bonds"] else 0)
         return (per_grain + b[1] * counts[1] + b[3] * counts[3],
                 sum(f * c for f, c in zip(t["flops"], counts)))
     return (sum(b * c for b, c in zip(t["bytes"], counts)),
@@ -252,7 +268,7 @@ def report(results: list[dict]) -> None:
         cpu_total = sum(r["cpu_seconds"][p] for p in shown)
         bw = r["bandwidth"]
         print(f"\n## {r['case']}  N = {n}  threads {thr}  {r['chunks']} x {steps} steps  "
-              f"rebuilds {r['rebuilds']}  "
+              f"rebuilds {r['rebuilds']}  {'in-plane  ' if r.get('in_plane') else ''}"
               f"load {r['load']:.2f}  cpu/wall {r['cpu'] / r['wall']:.2f}  "
               f"timer {1e6 * mark / steps:.1f} us/mark (subtracted)")
         print(f"# candidate pairs/grain {r['candidates'] / n:.2f}  "
