@@ -1,12 +1,14 @@
-"""In-plane runs (docs/design.md, "In-plane runs"): where nothing tilts (no waves, no bonds, no
-prescribed ω_1 or ω_2, every grain's ω_1, ω_2, θ_1, θ_2, M_1, M_2 at +0), run() integrates the
-in-plane motion alone. Eq. 7 then leaves ω_h at +0 and Eq. 5 leaves θ at +0, so the run must give
-the bits of the full integration, and wherever something does tilt the full integration must run.
+"""In-plane runs (docs/design.md, "In-plane runs"): where nothing tilts (no waves, no bond with an
+out-of-plane state f_z, m_tw, m_bt, no prescribed ω_1 or ω_2, every grain's ω_1, ω_2, θ_1, θ_2,
+M_1, M_2 at +0), run() integrates the in-plane motion alone. Eq. 7 then leaves ω_h at +0, Eq. 5
+θ at +0, Eqs. 14-18 the bonds' out-of-plane state and moments at ±0, so the run must give the bits
+of the full integration, and wherever something does tilt the full integration must run.
 
-- a granular pack with spin, drag, wind, current, Coriolis and a prescribed band:
-  bitwise the same state with the in-plane path allowed and forbidden, one and two threads;
-- each thing that tilts (waves, a bond, a bonding schedule, an initial ω_1, a tilt, a −0, a
-  prescribed ω_1) turns the path off, and the tilt then evolves as the full equations say."""
+- a granular pack with spin, drag, wind, current, Coriolis and a prescribed band, and the same
+  pack bonded and breaking (with a bonding schedule): bitwise the same state, bonds and failures
+  with the in-plane path allowed and forbidden, one and two threads;
+- each thing that tilts (waves, a bond's twist, an initial ω_1, a tilt, a −0, a prescribed ω_1)
+  turns the path off, and the tilt then evolves as the full equations say."""
 
 from __future__ import annotations
 
@@ -40,29 +42,49 @@ def pack(seed=5, omega=None, **sim_kw):
     return sim
 
 
+def bond_type(**kw):
+    base = dict(width_ratio=1.0, length_ratio=0.8, young=6e9, stiffness_ratio=2.5,
+                tensile_strength=1e5, compressive_strength=1e6, shear_strength=1e5,
+                thickness=1.0, thickness_spread=0.3, retention=1.0)
+    base.update(kw)
+    return floes.BondType(**base)
+
+
 def state(sim):
-    return {k: np.array(sim.grains[k]) for k in FIELDS}
+    out = {k: np.array(sim.grains[k]) for k in FIELDS}
+    st = sim._cpp.get_state()
+    for k in ("bond_fn", "bond_ft", "bond_fz", "bond_mtw", "bond_mbt", "bond_mbz", "bond_intact",
+              "failure_time", "failure_bond", "failure_mode"):
+        out[k] = np.asarray(st[k])
+    return out
 
 
 def assert_same_bits(a, b):
-    for k in FIELDS:
+    assert a.keys() == b.keys()
+    for k in a:
         assert a[k].tobytes() == b[k].tobytes(), k
 
 
+@pytest.mark.parametrize("bonded", [False, True], ids=["granular", "bonded"])
 @pytest.mark.parametrize("nthreads", [1, 2])
-def test_in_plane_run_gives_the_bits_of_the_full_integration(nthreads, threads):
+def test_in_plane_run_gives_the_bits_of_the_full_integration(nthreads, bonded, threads):
     threads.set(nthreads)
     threads.parallel()
     runs = {}
     for allowed in (True, False):
         sim = pack()
         sim.prescribe_motion(list(range(12)), velocity=(0.05, 0.0), omega=0.01)  # ω_z only
+        if bonded:  # weak bonds between the touching disks: they break under the random motion
+            assert sim.bond_neighbours(max_gap=0.5, bond_type=bond_type()) > 300
+            sim.schedule_bonding(max_gap=0.5, bond_type=bond_type(), at=[0.1])
         sim._cpp.set_in_plane_allowed(allowed)
         assert sim._cpp.in_plane()  # nothing tilts
         for steps in (1, 37, 200):  # the first and last steps of a run are separate passes
             sim.run(steps=steps)
             assert sim._cpp.last_run_in_plane() == allowed
         assert sim.contact_count() > 100
+        if bonded:
+            assert 20 < len(sim.failures) and sim.bond_count() > 50
         runs[allowed] = state(sim)
     assert_same_bits(runs[True], runs[False])
     assert np.all(runs[True]["tilt"] == 0.0) and np.all(runs[True]["omega"][:, :2] == 0.0)
@@ -73,18 +95,16 @@ def _waves(sim):
     sim.set_waves(floes.Waves(amplitude=[0.5], period=[8.0]))
 
 
-def _bond(sim):
-    bt = floes.BondType(width_ratio=1.0, length_ratio=0.8, young=6e9, stiffness_ratio=2.5,
-                        tensile_strength=1e5, compressive_strength=1e6, shear_strength=1e6,
-                        thickness=1.0, thickness_spread=0.0, retention=1.0)
-    assert sim.add_bonds([0], [1], bt) == 1
-
-
-def _schedule(sim):
-    bt = floes.BondType(width_ratio=1.0, length_ratio=0.8, young=6e9, stiffness_ratio=2.5,
-                        tensile_strength=1e5, compressive_strength=1e6, shear_strength=1e6,
-                        thickness=1.0, thickness_spread=0.0, retention=1.0)
-    sim.schedule_bonding(max_gap=1e-3, bond_type=bt, at=[1.0])
+def _bond_twist(sim):
+    """A bond twisted about its axis (m_tw) twists its grains about a horizontal axis."""
+    assert sim.add_bonds([0], [1], bond_type(tensile_strength=1e9, compressive_strength=1e9,
+                                             shear_strength=1e9)) == 1
+    sim.run(steps=1)
+    assert sim._cpp.last_run_in_plane()  # a bond alone tilts nothing
+    st = sim._cpp.get_state()
+    st["bond_mtw"] = np.array(st["bond_mtw"])
+    st["bond_mtw"][0] = 1e3
+    sim._cpp.set_state(st)
 
 
 def _prescribed_tilt(sim):
@@ -92,7 +112,7 @@ def _prescribed_tilt(sim):
 
 
 @pytest.mark.parametrize("make,omega1", [
-    (_waves, None), (_bond, None), (_schedule, None), (_prescribed_tilt, None),
+    (_waves, None), (_bond_twist, None), (_prescribed_tilt, None),
     (None, 1e-3), (None, -0.0)])
 def test_anything_that_tilts_turns_the_in_plane_path_off(make, omega1):
     """The full integration runs, and gives the same bits with the path allowed and forbidden."""
@@ -111,6 +131,8 @@ def test_anything_that_tilts_turns_the_in_plane_path_off(make, omega1):
         assert not sim._cpp.last_run_in_plane()
         runs[allowed] = state(sim)
     assert_same_bits(runs[True], runs[False])
+    if make is _bond_twist:  # Eq. 18: m_tw n on grain 0, -m_tw n on grain 1
+        assert np.all(runs[True]["tilt"][:2] != 0.0)
     if omega1 is not None and omega1 != 0.0:
         # Eq. 5 drifted the tilt of grain 7; nothing else tilts it (no waves, no bonds), so
         # θ_1 = Σ ω_1 dt over the steps with ω_1 from Eq. 7 (the gyroscopic term alone)

@@ -261,6 +261,13 @@ void BondForces::add_stress(const Grains& g, const Box& box, double, std::vector
   }
 }
 
+bool BondForces::tilts() const {
+  for (const auto* v : {&bonds_.fz, &bonds_.mtw, &bonds_.mbt})
+    for (double s : *v)
+      if (s != 0.0) return true;  // NaN too
+  return false;
+}
+
 size_t BondForces::bytes() const {
   // 2 ids, type, 27 doubles (h, created, the state, failed, the 8 results in one cache line, the
   // 10 constants), 4 bytes of flags, 2 storage positions, row and stored, gather entries

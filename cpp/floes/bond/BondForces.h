@@ -62,9 +62,12 @@ class BondForces final : public ForceComponent {
                     const GatherBlock& out) const override;
   void end_of_step(const ForceContext& ctx) override;
   double fastest_rate(const Grains& g) const override;
-  /// Bonds bend and twist about horizontal axes: true while there are bonds or scheduled
-  /// bondings (which may make some during the run).
-  bool tilts() const override { return bonds_.size() > 0 || !schedules_.empty(); }
+  /// True where some bond's out-of-plane state (f_z, m_tw, m_bt) is not zero. Only that state
+  /// gives the grains moments about horizontal axes (Eq. 18), and only the grains' omega_1,
+  /// omega_2 and the heave rate (zero without waves) change it (Eqs. 14-17): from zero, with the
+  /// grains in the plane, it stays at +-0 and so do the bonds' M_1, M_2, which then add +0 to
+  /// the grains' sums (docs/design.md, "In-plane runs"). New bonds start from zero.
+  bool tilts() const override;
   void add_stress(const Grains& g, const Box& box, double time,
                   std::vector<double>& s) const override;
   size_t bytes() const override;
