@@ -83,7 +83,8 @@ TRAFFIC = {
 
 # In-plane runs (docs/design.md, "In-plane runs": nothing tilts, e.g. the contact lattice): the
 # kicks and drifts leave omega_1, omega_2, theta_1, theta_2 alone and read no I_x, M_1, M_2 (2
-# divisions per kick instead of 4), and the gather writes 5 doubles (no M_1, M_2).
+# divisions per kick instead of 4), the bond loop leaves the bonds' out-of-plane state alone,
+# and the gather writes 5 doubles (no M_1, M_2).
 TRAFFIC_IN_PLANE = {
     # kick: reads the flags (4 + 1), m, Iz, fx, fy, mz, vx, vy, wz (8 doubles); writes vx, vy, wz
     "kick1": dict(bytes=(4 + 1 + 8 * 8 + 3 * 8, 0, 0, 0), flops=(14, 0, 0, 0)),
@@ -92,6 +93,12 @@ TRAFFIC_IN_PLANE = {
     "kick2": dict(bytes=(4 + 1 + 13 * 8 + 6 * 8, 0, 0, 0), flops=(2 * 14 + 13, 0, 0, 0)),
     # drift: reads x, y, vx, vy, wz, phi, x0, y0 (8); writes x, y, phi (3)
     "drift": dict(bytes=(8 * 8 + 3 * 8, 0, 0, 0), flops=(13, 0, 0, 0)),
+    # the bond loop with its out-of-plane state (f_z, m_tw, m_bt) at +0: per grain (gathered)
+    # x, y, vx, vy, wz; per bond as TRAFFIC's but 8 constants (no k_t J, k_n I_x) and 3 state
+    # scalars (f_n, f_t, m_bz) read + write; flops 114 less the 16 of the increments of m_tw
+    # and m_bt (their relative rotation rates included)
+    "bonds": dict(bytes=(5 * 8, 0, 0, 2 * 4 + 1 + 4 + 8 * 8 + 2 * 3 * 8 + 2 * 8 * 8 + 2),
+                  flops=(0, 0, 0, 98)),
 }
 
 SIDE_TABLE2 = 8700.0  # bench_bonds.py's Table 2 sample: 30 147 grains on this square side [m]

@@ -27,6 +27,9 @@ struct ForceContext {
   double time;     // the force time [s] (t + dt inside a step)
   double dt;       // [s]
   bool increment;  // a step: advance the histories; otherwise evaluate the stored state only
+  // inside an in-plane run (Simulation::in_plane, docs/design.md "In-plane runs"): every grain's
+  // omega_1, omega_2, theta_1, theta_2 and every bond's f_z, m_tw, m_bt are +0
+  bool in_plane = false;
 };
 
 /// The per-block sums of the gather (at most Forcing::kBlock grains from storage position i0).

@@ -207,7 +207,7 @@ class Simulation {
   void storage_changed();
   void rebuild_lists(bool force_sort);
   ForceContext context(bool increment) const {
-    return ForceContext{grains_, box_, time(), opt_.dt, increment};
+    return ForceContext{grains_, box_, time(), opt_.dt, increment, planar_};
   }
   void compute_forces(bool increment);
   void gather(const ForceContext& ctx);

@@ -127,3 +127,90 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
   CHECK(classified > 0);  // some bonds were over a strength: the modes were compared too
   CHECK(modes.size() >= 2);
 }
+
+TEST_CASE("the in-plane bond loop gives the bits of the full one") {
+  // An in-plane state (docs/design.md, "In-plane runs"): the grains' omega_1, omega_2 and the
+  // bonds' f_z, m_tw, m_bt at +0, in-plane motion and spin. The in-plane loop takes that state
+  // as +0 without reading or writing it; the full loop must leave it at +0 and give the same
+  // in-plane state, results and failure flags, for every quasi-3-D variant and instruction set.
+  BenchmarkSpec spec;
+  spec.grains = 900;
+  spec.packing = "lattice";
+  spec.radius = 10.0;
+  SimulationOptions opt;
+  opt.dt = 2e-4;
+  auto sim = make_benchmark(spec, opt);
+  BondType bt;
+  bt.tensile_strength = 3e5;
+  bt.shear_strength = 4e5;
+  bt.thickness_spread = 0.4;
+  bt.retention = 0.99;
+  const int type = sim->add_bond_type(bt);
+  REQUIRE(sim->bond_neighbours(0.5, type) > 1000);
+  {
+    Grains& g = sim->mutable_grains();
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (size_t i = 0; i < g.size(); ++i) {
+      g.vx[i] = 0.05 * u(rng);
+      g.vy[i] = 0.05 * u(rng);
+      g.wz[i] = 1e-3 * u(rng);
+    }
+  }
+  sim->run(30);  // loaded bonds, in the plane
+  REQUIRE(sim->last_run_in_plane());
+  const Grains g = sim->grains();
+  const Bonds ref0 = sim->bonds();
+  for (size_t p = 0; p < ref0.size(); ++p) {
+    std::uint64_t bits[3];
+    std::memcpy(&bits[0], &ref0.fz[p], 8);
+    std::memcpy(&bits[1], &ref0.mtw[p], 8);
+    std::memcpy(&bits[2], &ref0.mbt[p], 8);
+    REQUIRE((bits[0] | bits[1] | bits[2]) == 0);  // +0
+  }
+  const std::vector<double> zdot(g.size(), 0.0);  // the heave rate without waves
+  const Box& box = sim->box();
+  BondType weak = bt;  // some bonds over a strength: the failure flags are compared too
+  weak.tensile_strength = 2e3;
+  weak.compressive_strength = 5e3;
+  weak.shear_strength = 3e3;
+  const double gamma = weak.gamma(opt.dt);
+  const double strengths[3] = {weak.tensile_strength, weak.compressive_strength,
+                               weak.shear_strength};
+  int flagged = 0;
+  for (Quasi3D q : {Quasi3D::Planar, Quasi3D::Design, Quasi3D::Heave})
+    for (int level = 0; level <= 2; ++level) {
+      INFO("quasi3d " << static_cast<int>(q) << ", variant " << simd::clamp_level(level));
+      if (simd::clamp_level(level) < level) {
+        FLOES_NOT_COMPARED_HARDWARE("in-plane bond loop, instruction-set variant "
+                                    << level << " (this CPU runs at most "
+                                    << simd::clamp_level(level) << ")");
+        continue;
+      }
+      const double* zd = q == Quasi3D::Heave ? zdot.data() : nullptr;
+      Bonds full = ref0, plane = ref0;
+      for (bool in_plane : {false, true}) {
+        Bonds& v = in_plane ? plane : full;
+        const ParallelBondKernel k(v, g, box, opt.dt, q, zd, true, in_plane);
+        const BondLoopArgs args{v.intact.data(), v.type.data(), &gamma, &strengths[0],
+                                &strengths[1], &strengths[2]};
+        const std::int64_t nb = static_cast<std::int64_t>(v.size());
+        for (std::int64_t p0 = 0; p0 < nb; p0 += 100)
+          bond_range(simd::clamp_level(level), k, args, p0, std::min(nb, p0 + 100));
+      }
+      CHECK(!same_bits(full.fn, ref0.fn));  // the state advanced
+      CHECK(same_bits(full.fz, ref0.fz));    // and stayed +0 out of the plane
+      CHECK(same_bits(full.mtw, ref0.mtw));
+      CHECK(same_bits(full.mbt, ref0.mbt));
+      CHECK(same_bits(plane.fn, full.fn));
+      CHECK(same_bits(plane.ft, full.ft));
+      CHECK(same_bits(plane.fz, full.fz));
+      CHECK(same_bits(plane.mtw, full.mtw));
+      CHECK(same_bits(plane.mbt, full.mbt));
+      CHECK(same_bits(plane.mbz, full.mbz));
+      CHECK(same_bits(plane.result, full.result));
+      CHECK(same_bits(plane.failing, full.failing));
+      for (auto f : full.failing) flagged += f != 0;
+    }
+  CHECK(flagged > 0);
+}

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 namespace floes {
@@ -127,7 +128,7 @@ void BondForces::compute(const ForceContext& ctx) {
   if (nb == 0) return;
   const double dt = ctx.dt;
   const double* zdot = nullptr;
-  if (q3d_ == Quasi3D::Heave && ctx.increment) {
+  if (q3d_ == Quasi3D::Heave && ctx.increment && !ctx.in_plane) {  // in-plane: no waves
     // The increment combines the half-step velocities and tilt rates (time t + dt/2, the force
     // time being t + dt): the heave rate is taken at that time too, so that a floe following
     // the surface rigidly builds no vertical shear (docs/bonds.md). Zero without waves.
@@ -146,7 +147,8 @@ void BondForces::compute(const ForceContext& ctx) {
   }
   const BondLoopArgs args{B.intact.data(), B.type.data(), gamma_.data(), strengths_.data(),
                           strengths_.data() + nt, strengths_.data() + 2 * nt};
-  const ParallelBondKernel kernel(B, g_, ctx.box, dt, q3d_, zdot, ctx.increment);
+  const ParallelBondKernel kernel(B, g_, ctx.box, dt, q3d_, zdot, ctx.increment,
+                                  ctx.increment && ctx.in_plane);
   const int level = simd::best_level();
   // blocks of bonds: vectorised across the bonds of a block (BondKernels.inc)
   constexpr std::int64_t kB = kBondBlock;
@@ -262,10 +264,14 @@ void BondForces::add_stress(const Grains& g, const Box& box, double, std::vector
 }
 
 bool BondForces::tilts() const {
+  std::uint64_t bits = 0;  // +0 has no bit set; -0 and every other value have some
   for (const auto* v : {&bonds_.fz, &bonds_.mtw, &bonds_.mbt})
-    for (double s : *v)
-      if (s != 0.0) return true;  // NaN too
-  return false;
+    for (double s : *v) {
+      std::uint64_t b;
+      std::memcpy(&b, &s, sizeof b);
+      bits |= b;
+    }
+  return bits != 0;
 }
 
 size_t BondForces::bytes() const {

@@ -62,11 +62,12 @@ class BondForces final : public ForceComponent {
                     const GatherBlock& out) const override;
   void end_of_step(const ForceContext& ctx) override;
   double fastest_rate(const Grains& g) const override;
-  /// True where some bond's out-of-plane state (f_z, m_tw, m_bt) is not zero. Only that state
+  /// True where some bond's out-of-plane state (f_z, m_tw, m_bt) is not +0. Only that state
   /// gives the grains moments about horizontal axes (Eq. 18), and only the grains' omega_1,
-  /// omega_2 and the heave rate (zero without waves) change it (Eqs. 14-17): from zero, with the
-  /// grains in the plane, it stays at +-0 and so do the bonds' M_1, M_2, which then add +0 to
-  /// the grains' sums (docs/design.md, "In-plane runs"). New bonds start from zero.
+  /// omega_2 and the heave rate (zero without waves) change it (Eqs. 14-17): from +0, with the
+  /// grains in the plane, it stays at +0 (gamma (+0) + (+-0) = +0) and the bonds' M_1, M_2 are
+  /// +-0, which add +0 to the grains' sums (docs/design.md, "In-plane runs"). New bonds start
+  /// from +0.
   bool tilts() const override;
   void add_stress(const Grains& g, const Box& box, double time,
                   std::vector<double>& s) const override;

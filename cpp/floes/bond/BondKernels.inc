@@ -18,7 +18,7 @@ enum BondGathered : int { gDX, gDY, gVX, gVY, gWXi, gWXj, gWYi, gWYj, gWZi, gWZj
 /// (2 KB each unpadded) do not all fall into the same two sets of a 4 KB-periodic L1 cache.
 constexpr std::int64_t kRow = kBondBlock + 8;
 
-template <int Q>
+template <int Q, bool InPlane>
 __attribute__((noinline, optimize("no-tree-vectorize"))) void gather_states(
     const ParallelBondKernel& K, std::int64_t p0, std::int64_t p1,
     double (*__restrict g)[kRow]) {
@@ -31,10 +31,12 @@ __attribute__((noinline, optimize("no-tree-vectorize"))) void gather_states(
     g[gDY][k] = K.y_[j] - K.y_[i];
     g[gVX][k] = K.vx_[j] - K.vx_[i];
     g[gVY][k] = K.vy_[j] - K.vy_[i];
-    g[gWXi][k] = K.wx_[i];
-    g[gWXj][k] = K.wx_[j];
-    g[gWYi][k] = K.wy_[i];
-    g[gWYj][k] = K.wy_[j];
+    if constexpr (!InPlane) {  // else +0 (not read by the loop)
+      g[gWXi][k] = K.wx_[i];
+      g[gWXj][k] = K.wx_[j];
+      g[gWYi][k] = K.wy_[i];
+      g[gWYj][k] = K.wy_[j];
+    }
     g[gWZi][k] = K.wz_[i];
     g[gWZj][k] = K.wz_[j];
     if constexpr (Q == 2) g[gZ][k] = K.zdot_[j] - K.zdot_[i];
@@ -44,16 +46,20 @@ __attribute__((noinline, optimize("no-tree-vectorize"))) void gather_states(
 /// Q: 0 planar, 1 vertical shear without heave, 2 with the heave rate. At most kBondBlock
 /// bonds: the intact and failure flags go through 64-bit block buffers, so that the loop has no
 /// 8-bit element (GCC would then vectorise 32 bonds at a time on AVX2, spilling most of its
-/// registers).
-template <bool Increment, int Q>
+/// registers). InPlane (with Increment): the grains' omega_1, omega_2 and the bonds' f_z, m_tw,
+/// m_bt are +0; Eqs. 14-17 then give f_z = gamma (+0) + k dt (+-0) = +0 and the same for m_tw
+/// and m_bt (their increments are sums of products with +0), so that state is taken as +0,
+/// neither read nor written, and Eq. 18 and Eqs. 19-21 see the values they would see.
+template <bool Increment, int Q, bool InPlane>
 int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, std::int64_t p1) {
+  static_assert(Increment || !InPlane, "the in-plane loop advances the state");
   std::int64_t intact_buf[kBondBlock], failing_buf[kBondBlock];
   for (std::int64_t p = p0; p < p1; ++p) {
     intact_buf[p - p0] = A.intact[p];
     failing_buf[p - p0] = K.failing_[p];
   }
   alignas(64) double gbuf[kGathered][kRow];
-  gather_states<Q>(K, p0, p1, gbuf);
+  gather_states<Q, InPlane>(K, p0, p1, gbuf);
   const double* __restrict gdx = gbuf[gDX];
   const double* __restrict gdy = gbuf[gDY];
   const double* __restrict gvx = gbuf[gVX];
@@ -115,8 +121,13 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     const double inv_d = 1.0 / d;
     const double nx = dx * inv_d, ny = dy * inv_d, tx = -ny, ty_ = nx;
     const double li = d * lfrac[p], lj = d - li;  // lever arms (docs/model.md §2)
-    const double fn0 = sfn[p], ft0 = sft[p], fz0 = sfz[p], mtw0 = smtw[p],
-                 mbt0 = smbt[p], mbz0 = smbz[p];
+    const double fn0 = sfn[p], ft0 = sft[p], mbz0 = smbz[p];
+    double fz0 = 0.0, mtw0 = 0.0, mbt0 = 0.0;
+    if constexpr (!InPlane) {
+      fz0 = sfz[p];
+      mtw0 = smtw[p];
+      mbt0 = smbt[p];
+    }
     double fn = fn0, ft = ft0, fz = fz0, mtw = mtw0, mbt = mbt0, mbz = mbz0;
     if constexpr (Increment) {
       const double gamma = gam[ty];
@@ -124,24 +135,27 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
       const double rvx = gvx[k], rvy = gvy[k];
       const double du_n = rvx * nx + rvy * ny;
       const double du_t = rvx * tx + rvy * ty_ - (li * wzi[k] + lj * wzj[k]);
-      const double dwx = wxj[k] - wxi[k], dwy = wyj[k] - wyi[k], dwz = wzj[k] - wzi[k];
-      const double dw_n = dwx * nx + dwy * ny, dw_t = dwx * tx + dwy * ty_;
+      const double dwz = wzj[k] - wzi[k];
       fn = gamma * fn - kSn[p] * dt * du_n;  // Eqs. 14-17
       ft = gamma * ft + kSt[p] * dt * du_t;
-      if constexpr (Q != 0) {
-        double du_z = li * (wxi[k] * tx + wyi[k] * ty_) + lj * (wxj[k] * tx + wyj[k] * ty_);
-        if constexpr (Q == 2) du_z += gz[k];
-        fz = gamma * fz + kSt[p] * dt * du_z;
-      }
-      mtw = gamma * mtw + kJ[p] * dt * dw_n;
-      mbt = gamma * mbt + kIx[p] * dt * dw_t;
       mbz = gamma * mbz + kIz[p] * dt * dwz;
       sfn[p] = on ? fn : fn0;
       sft[p] = on ? ft : ft0;
-      sfz[p] = on ? fz : fz0;
-      smtw[p] = on ? mtw : mtw0;
-      smbt[p] = on ? mbt : mbt0;
       smbz[p] = on ? mbz : mbz0;
+      if constexpr (!InPlane) {
+        const double dwx = wxj[k] - wxi[k], dwy = wyj[k] - wyi[k];
+        const double dw_n = dwx * nx + dwy * ny, dw_t = dwx * tx + dwy * ty_;
+        if constexpr (Q != 0) {
+          double du_z = li * (wxi[k] * tx + wyi[k] * ty_) + lj * (wxj[k] * tx + wyj[k] * ty_);
+          if constexpr (Q == 2) du_z += gz[k];
+          fz = gamma * fz + kSt[p] * dt * du_z;
+        }
+        mtw = gamma * mtw + kJ[p] * dt * dw_n;
+        mbt = gamma * mbt + kIx[p] * dt * dw_t;
+        sfz[p] = on ? fz : fz0;
+        smtw[p] = on ? mtw : mtw0;
+        smbt[p] = on ? mbt : mbt0;
+      }
     }
     const double own_x = mtw * nx + mbt * tx, own_y = mtw * ny + mbt * ty_;
     // force on i: -f_n n + f_t t (in the plane); on j the negative
@@ -179,12 +193,14 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
 inline int bond_block(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0,
                       std::int64_t p1) {
   const int q = K.q3d_ == Quasi3D::Planar ? 0 : (K.zdot_ != nullptr ? 2 : 1);
+  // f_z stays +0 in every quasi-3-D variant (the heave rate is +0 without waves): one loop
+  if (K.increment_ && K.in_plane_) return loop<true, 0, true>(K, A, p0, p1);
   if (K.increment_) {
-    if (q == 0) return loop<true, 0>(K, A, p0, p1);
-    if (q == 1) return loop<true, 1>(K, A, p0, p1);
-    return loop<true, 2>(K, A, p0, p1);
+    if (q == 0) return loop<true, 0, false>(K, A, p0, p1);
+    if (q == 1) return loop<true, 1, false>(K, A, p0, p1);
+    return loop<true, 2, false>(K, A, p0, p1);
   }
-  return loop<false, 0>(K, A, p0, p1);  // without increments the state is read, not changed
+  return loop<false, 0, false>(K, A, p0, p1);  // without increments the state is read, not changed
 }
 
 inline int bond_range(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0,

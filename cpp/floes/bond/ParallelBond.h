@@ -93,8 +93,8 @@ struct ParallelBond {
 class ParallelBondKernel {
  public:
   ParallelBondKernel(Bonds& B, const Grains& g, const Box& box, double dt, Quasi3D q3d,
-                     const double* zdot, bool increment)
-      : box_(box), dt_(dt), q3d_(q3d), zdot_(zdot), increment_(increment),
+                     const double* zdot, bool increment, bool in_plane = false)
+      : box_(box), dt_(dt), q3d_(q3d), zdot_(zdot), increment_(increment), in_plane_(in_plane),
         a_(B.a.data()), b_(B.b.data()),
         x_(g.x.data()), y_(g.y.data()), vx_(g.vx.data()), vy_(g.vy.data()),
         wx_(g.wx.data()), wy_(g.wy.data()), wz_(g.wz.data()),
@@ -111,6 +111,9 @@ class ParallelBondKernel {
   const Quasi3D q3d_;
   const double* zdot_;
   const bool increment_;
+  // every grain's omega_1, omega_2 and every bond's f_z, m_tw, m_bt are +0 (an in-plane run,
+  // docs/design.md): Eqs. 14-17 keep that state at +0, so it is neither read nor written
+  const bool in_plane_;
   const Index *a_, *b_;
   const double *x_, *y_, *vx_, *vy_, *wx_, *wy_, *wz_;
   const double *kSn_, *kSt_, *kJ_, *kIx_, *kIz_, *invS_, *RJ_, *hIx_, *RIz_, *lfrac_;
