@@ -74,8 +74,8 @@ void export_profile(py::module_& m) {
       "far, the seconds per step measured on one thread and on all (0: not yet), and the ladder "
       "of counts (all threads, half as many, ..., one) with the seconds per step of each.");
   cls.def("set_in_plane_allowed", &Simulation::set_in_plane_allowed, py::arg("on"),
-          "Whether run() may integrate the in-plane motion alone where nothing tilts (docs/design.md, "
-          "\"In-plane runs\"; on by default; the same bits either way).");
+          "Whether run() may integrate the in-plane motion alone where nothing tilts "
+          "(docs/design.md, \"In-plane runs\"; on by default; the same bits either way).");
   cls.def("in_plane_allowed", &Simulation::in_plane_allowed);
   cls.def("in_plane", &Simulation::in_plane,
           "Whether a run starting now would integrate the in-plane motion alone: no force term "

@@ -175,7 +175,7 @@ void Simulation::gather(const ForceContext& ctx) {
         if (!comps[c]->gather_block(g, i0, m, scratch.data(), out)) failed |= std::uint64_t{1} << c;
       std::copy(bfx, bfx + m, g.fx.data() + i0);
       std::copy(bfy, bfy + m, g.fy.data() + i0);
-      if (!planar_) {  // else they are +0 and stay so (in_plane())
+      if (!in_plane_run_) {  // else they are +0 and stay so (in_plane())
         std::copy(bmx, bmx + m, g.mx.data() + i0);
         std::copy(bmy, bmy + m, g.my.data() + i0);
       }
@@ -236,15 +236,15 @@ void Simulation::run(std::int64_t steps) {
   ensure_forces();
   const double h = 0.5 * opt_.dt;
   const bool prescribed = !groups_.empty();
-  const bool planar = in_plane_allowed_ && in_plane();
-  last_in_plane_ = planar;
+  const bool plane_only = in_plane_allowed_ && in_plane();
+  last_in_plane_ = plane_only;
   timing_ = profile_.enabled;
-  planar_ = planar;
+  in_plane_run_ = plane_only;
   struct TimingOff {  // also when a step throws
     bool& on;
-    bool& planar;
-    ~TimingOff() { on = planar = false; }
-  } timing_off{timing_, planar_};
+    bool& in_plane;
+    ~TimingOff() { on = in_plane = false; }
+  } timing_off{timing_, in_plane_run_};
 #ifdef _OPENMP
   threads_.start(omp_get_max_threads());
 #else
@@ -274,7 +274,7 @@ void Simulation::run(std::int64_t steps) {
       mark(StepProfile::Kick1);
       flags = VelocityVerlet::kick_drift(grains_, box_, h, opt_.dt,
                                          prescribed ? set_.data() : nullptr, set_omega_.data(),
-                                         verlet_.x0(n), verlet_.y0(n), limit2, planar);
+                                         verlet_.x0(n), verlet_.y0(n), limit2, plane_only);
     }
     moved_ = (flags & VelocityVerlet::kMoved) != 0 || verlet_.x0(n) == nullptr;
     moved_known_ = true;
@@ -292,13 +292,13 @@ void Simulation::run(std::int64_t steps) {
       const bool finite = VelocityVerlet::kick_kick_drift(
           grains_, box_, h, opt_.dt, prescribed ? set_.data() : nullptr,
           prescribed ? set_next_.data() : nullptr, set_omega_.data(), verlet_.x0(n),
-          verlet_.y0(n), limit2, next, planar);
+          verlet_.y0(n), limit2, next, plane_only);
       if (!finite || (flags & VelocityVerlet::kNonFinite)) check_finite();
       flags = next;
       kicked = true;
       mark(StepProfile::Kick2);
     } else {
-      const bool finite = VelocityVerlet::kick(grains_, h, planar);
+      const bool finite = VelocityVerlet::kick(grains_, h, plane_only);
       if (prescribed) apply_prescribed(time());
       if (!finite || (flags & VelocityVerlet::kNonFinite)) check_finite();
       mark(StepProfile::Kick2);

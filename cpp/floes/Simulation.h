@@ -207,7 +207,7 @@ class Simulation {
   void storage_changed();
   void rebuild_lists(bool force_sort);
   ForceContext context(bool increment) const {
-    return ForceContext{grains_, box_, time(), opt_.dt, increment, planar_};
+    return ForceContext{grains_, box_, time(), opt_.dt, increment, in_plane_run_};
   }
   void compute_forces(bool increment);
   void gather(const ForceContext& ctx);
@@ -257,7 +257,7 @@ class Simulation {
   StepProfile profile_;
   ThreadChoice threads_;  // the steps' thread count, by timing (ThreadChoice.h)
   bool timing_ = false;  // inside a step of run() with profile_.enabled
-  bool planar_ = false;  // inside run(), in_plane(): the gather leaves M_1, M_2 at +0
+  bool in_plane_run_ = false;  // inside run(), in_plane(): the in-plane kernels, M_1, M_2 left
   bool in_plane_allowed_ = true, last_in_plane_ = false;
   std::chrono::steady_clock::time_point mark_;
   double cpu_mark_ = 0.0;

@@ -1,6 +1,6 @@
-"""In-plane runs (docs/design.md, "In-plane runs"): where nothing tilts (no waves, no bond with an
-out-of-plane state f_z, m_tw, m_bt, no prescribed ω_1 or ω_2, every grain's ω_1, ω_2, θ_1, θ_2,
-M_1, M_2 at +0), run() integrates the in-plane motion alone. Eq. 7 then leaves ω_h at +0, Eq. 5
+"""In-plane runs (docs/design.md, "In-plane runs"): where nothing tilts (no waves, no bond with
+an out-of-plane state f_z, m_tw, m_bt, no prescribed ω_1 or ω_2, every grain's ω_1, ω_2, θ_1,
+θ_2, M_1, M_2 at +0), run() integrates the in-plane motion alone. Eq. 7 then leaves ω_h at +0, Eq. 5
 θ at +0, Eqs. 14-18 the bonds' out-of-plane state and moments at ±0, so the run must give the bits
 of the full integration, and wherever something does tilt the full integration must run.
 

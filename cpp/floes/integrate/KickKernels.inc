@@ -9,11 +9,11 @@ namespace FLOES_ISA {
 
 /// Half kicks of grains [i0, i1) (at most kKickBlock): u += F/m h where free_v[k], omega by
 /// Eqs. 7-8 where free_w[k] (k = i - i0); bad[k] = 1 where the grain's velocities are not
-/// finite afterwards (u alone where its rotation is prescribed), else 0. Planar: omega_1,
+/// finite afterwards (u alone where its rotation is prescribed), else 0. InPlane: omega_1,
 /// omega_2, M_1 and M_2 are +0 (docs/design.md, "In-plane runs"); Eq. 7 then leaves omega_1 and
 /// omega_2 at +0 (M_h - gyro omega_h is +0 - (+-0) = +0, and h +0 / I_x = +0), so they are
 /// neither read nor written: the same bits.
-template <bool Planar>
+template <bool InPlane>
 void kick_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double h,
                const std::int64_t* __restrict free_v, const std::int64_t* __restrict free_w,
                std::int64_t* __restrict bad) {
@@ -46,7 +46,7 @@ void kick_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double h,
     const double a3 = free_w[k] ? n3 : w3;
     wz[i] = a3;
     double a1 = 0.0, a2 = 0.0;
-    if constexpr (!Planar) {
+    if constexpr (!InPlane) {
       const double w1 = wx[i], w2 = wy[i];
       const double gyro = (Iz[i] - Ix[i]) * w3;
       const double n1 = w1 + h * (mx[i] - gyro * w2) / Ix[i];
@@ -63,8 +63,8 @@ void kick_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double h,
 
 inline void kick_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double h,
                        const std::int64_t* free_v, const std::int64_t* free_w, std::int64_t* bad,
-                       bool planar) {
-  if (planar)
+                       bool in_plane) {
+  if (in_plane)
     kick_loop<true>(g, i0, i1, h, free_v, free_w, bad);
   else
     kick_loop<false>(g, i0, i1, h, free_v, free_w, bad);
@@ -75,9 +75,9 @@ inline void kick_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double
 /// theta += omega_h dt, phi += omega_z dt; then, if x0 is given, the rebuild test against
 /// (x0, y0): out[k] = kMoved where the grain moved farther than sqrt(limit2), | kNonFinite where
 /// its position or tilt is not finite (0 where !go[k]). Branch-free, so that it vectorises.
-/// Planar: omega_1 = omega_2 = theta_1 = theta_2 = +0, and theta + omega_h dt = +0 + (+0):
+/// InPlane: omega_1 = omega_2 = theta_1 = theta_2 = +0, and theta + omega_h dt = +0 + (+0):
 /// the tilts are neither read nor written (kick_loop).
-template <bool WrapX, bool WrapY, bool Test, bool Planar>
+template <bool WrapX, bool WrapY, bool Test, bool InPlane>
 void drift_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt, const double* lo,
                 const double* L, const double* __restrict x0, const double* __restrict y0,
                 double limit2, const std::int64_t* __restrict go, std::int64_t* __restrict out) {
@@ -105,7 +105,7 @@ void drift_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt, co
     x[i] = px;
     y[i] = py;
     double t1 = 0.0, t2 = 0.0;
-    if constexpr (!Planar) {
+    if constexpr (!InPlane) {
       t1 = on ? tx[i] + dt * wx[i] : tx[i];  // Eq. 5, once per step
       t2 = on ? ty[i] + dt * wy[i] : ty[i];
       tx[i] = t1;
@@ -131,14 +131,14 @@ void drift_loop(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt, co
 inline void drift_range(const Arrays& g, std::int64_t i0, std::int64_t i1, double dt,
                         const bool* wrap, const double* lo, const double* L, const double* x0,
                         const double* y0, double limit2, const std::int64_t* go,
-                        std::int64_t* out, bool planar) {
+                        std::int64_t* out, bool in_plane) {
 #define FLOES_DRIFT_CASE(wx, wy)                                                              \
   if (wrap[0] == wx && wrap[1] == wy) {                                                       \
-    if (x0 && planar)                                                                         \
+    if (x0 && in_plane)                                                                         \
       drift_loop<wx, wy, true, true>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);          \
     else if (x0)                                                                              \
       drift_loop<wx, wy, true, false>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);         \
-    else if (planar)                                                                          \
+    else if (in_plane)                                                                          \
       drift_loop<wx, wy, false, true>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);         \
     else                                                                                      \
       drift_loop<wx, wy, false, false>(g, i0, i1, dt, lo, L, x0, y0, limit2, go, out);        \

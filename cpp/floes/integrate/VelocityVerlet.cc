@@ -65,13 +65,13 @@ inline void free_flags(const Arrays& g, std::int64_t i0, std::int64_t i1, std::i
   }
 }
 
-/// Half kicks of the block [i0, i1) by the variant `level` (planar: kick_loop); returns nonzero where some
-/// velocity is not finite (bad[k] = 1 for those grains).
+/// Half kicks of the block [i0, i1) by the variant `level` (in_plane: see kick_loop); returns
+/// nonzero where some velocity is not finite (bad[k] = 1 for those grains).
 inline std::int64_t kick_block(int level, const Arrays& g, std::int64_t i0, std::int64_t i1,
                                double h, const std::int64_t* free_v, const std::int64_t* free_w,
-                               std::int64_t* bad, bool planar) {
+                               std::int64_t* bad, bool in_plane) {
   using namespace kick_isa;
-  FLOES_SIMD_DISPATCH(level, kick_range, g, i0, i1, h, free_v, free_w, bad, planar);
+  FLOES_SIMD_DISPATCH(level, kick_range, g, i0, i1, h, free_v, free_w, bad, in_plane);
   std::int64_t any = 0;
   for (std::int64_t k = 0; k < i1 - i0; ++k) any |= bad[k];
   return any;
@@ -95,10 +95,10 @@ struct DriftWrap {
 /// a buffer of the block's size).
 inline int drift_block(int level, const Arrays& g, const DriftWrap& w, std::int64_t i0,
                        std::int64_t i1, double dt, const double* x0, const double* y0,
-                       double limit2, const std::int64_t* go, std::int64_t* out, bool planar) {
+                       double limit2, const std::int64_t* go, std::int64_t* out, bool in_plane) {
   using namespace kick_isa;
   FLOES_SIMD_DISPATCH(level, drift_range, g, i0, i1, dt, w.wrap, w.lo, w.L, x0, y0, limit2, go,
-                      out, planar);
+                      out, in_plane);
   std::int64_t f = 0;
   for (std::int64_t k = 0; k < i1 - i0; ++k) f |= out[k];
   return static_cast<int>(f);
@@ -122,7 +122,7 @@ inline void set_one(const Arrays& g, std::int64_t i, int k, const double* set,
 bool VelocityVerlet::kick_kick_drift(Grains& g, const Box& box, double h, double dt,
                                      const double* set_now, const double* set_next,
                                      const std::uint8_t* set_omega, const double* x0,
-                                     const double* y0, double limit2, int& flags, bool planar) {
+                                     const double* y0, double limit2, int& flags, bool in_plane) {
   // Block by block (the block's arrays stay in the L1 cache between its passes: two kicks, each
   // vectorised across the grains, the prescribed values, the drift).
   constexpr std::int64_t kB = kKickBlock;
@@ -137,7 +137,7 @@ bool VelocityVerlet::kick_kick_drift(Grains& g, const Box& box, double h, double
     const std::int64_t i0 = blk * kB, i1 = std::min(n, i0 + kB);
     std::int64_t free_v[kB], free_w[kB], b[kB], b2[kB];
     free_flags(a, i0, i1, free_v, free_w);
-    const std::int64_t any = kick_block(level, a, i0, i1, h, free_v, free_w, b, planar);
+    const std::int64_t any = kick_block(level, a, i0, i1, h, free_v, free_w, b, in_plane);
     if (set_now)
       for (std::int64_t i = i0; i < i1; ++i)
         if (a.prescribed[i] >= 0) set_one(a, i, a.prescribed[i], set_now, set_omega);
@@ -145,20 +145,20 @@ bool VelocityVerlet::kick_kick_drift(Grains& g, const Box& box, double h, double
     if (any)  // a grain that is not finite stays as it is (reported by the caller)
       for (std::int64_t k = 0; k < i1 - i0; ++k)
         if (b[k]) free_v[k] = free_w[k] = 0;
-    kick_block(level, a, i0, i1, h, free_v, free_w, b2, planar);
+    kick_block(level, a, i0, i1, h, free_v, free_w, b2, in_plane);
     if (set_next)
       for (std::int64_t i = i0; i < i1; ++i)
         if (a.prescribed[i] >= 0 && !(any && b[i - i0]))
           set_one(a, i, a.prescribed[i], set_next, set_omega);
     std::int64_t go[kB];  // drift all but the grains that are not finite
     for (std::int64_t k = 0; k < i1 - i0; ++k) go[k] = any && b[k] ? 0 : 1;
-    fl |= drift_block(level, a, dw, i0, i1, dt, x0, y0, limit2, go, b2, planar);
+    fl |= drift_block(level, a, dw, i0, i1, dt, x0, y0, limit2, go, b2, in_plane);
   }
   flags = fl;
   return bad == 0;
 }
 
-bool VelocityVerlet::kick(Grains& g, double h, bool planar) {
+bool VelocityVerlet::kick(Grains& g, double h, bool in_plane) {
   constexpr std::int64_t kB = kKickBlock;
   const std::int64_t n = static_cast<std::int64_t>(g.size());
   const std::int64_t nblocks = (n + kB - 1) / kB;
@@ -170,14 +170,14 @@ bool VelocityVerlet::kick(Grains& g, double h, bool planar) {
     const std::int64_t i0 = blk * kB, i1 = std::min(n, i0 + kB);
     std::int64_t free_v[kB], free_w[kB], b[kB];
     free_flags(a, i0, i1, free_v, free_w);
-    bad |= kick_block(level, a, i0, i1, h, free_v, free_w, b, planar) != 0;
+    bad |= kick_block(level, a, i0, i1, h, free_v, free_w, b, in_plane) != 0;
   }
   return bad == 0;
 }
 
 int VelocityVerlet::kick_drift(Grains& g, const Box& box, double h, double dt, const double* set,
                                const std::uint8_t* set_omega, const double* x0, const double* y0,
-                               double limit2, bool planar) {
+                               double limit2, bool in_plane) {
   constexpr std::int64_t kB = kKickBlock;  // as kick_kick_drift
   const std::int64_t n = static_cast<std::int64_t>(g.size());
   const std::int64_t nblocks = (n + kB - 1) / kB;
@@ -190,13 +190,13 @@ int VelocityVerlet::kick_drift(Grains& g, const Box& box, double h, double dt, c
     const std::int64_t i0 = blk * kB, i1 = std::min(n, i0 + kB);
     std::int64_t free_v[kB], free_w[kB], b[kB];
     free_flags(a, i0, i1, free_v, free_w);
-    kick_block(level, a, i0, i1, h, free_v, free_w, b, planar);
+    kick_block(level, a, i0, i1, h, free_v, free_w, b, in_plane);
     if (set)  // apply_prescribed at the half step
       for (std::int64_t i = i0; i < i1; ++i)
         if (a.prescribed[i] >= 0) set_one(a, i, a.prescribed[i], set, set_omega);
     std::int64_t go[kB];
     std::fill_n(go, i1 - i0, std::int64_t{1});
-    flags |= drift_block(level, a, dw, i0, i1, dt, x0, y0, limit2, go, b, planar);
+    flags |= drift_block(level, a, dw, i0, i1, dt, x0, y0, limit2, go, b, in_plane);
   }
   return flags;
 }
