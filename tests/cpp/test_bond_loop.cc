@@ -14,6 +14,7 @@
 
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <random>
 #include <set>
 
@@ -21,35 +22,54 @@ using namespace floes;
 
 using floes::test::same_bits;
 
-TEST_CASE("the bond loop gives the same bits on every instruction-set variant and blocking") {
+namespace {
+
+constexpr double kDt = 2e-4;
+
+/// The bonds of both tests: a squeezed periodic lattice of 900 disks bonded to its neighbours,
+/// given random velocities and spins (tilting: omega_1 and omega_2 too, else in the plane) and
+/// run for 30 steps, so that the bonds are loaded and some failed.
+std::unique_ptr<Simulation> loaded_bonds(const BondType& bt, unsigned seed, bool tilting) {
   BenchmarkSpec spec;
   spec.grains = 900;
   spec.packing = "lattice";
   spec.radius = 10.0;
   SimulationOptions opt;
-  opt.dt = 2e-4;
-  auto sim = make_benchmark(spec, opt);  // a squeezed periodic lattice
+  opt.dt = kDt;
+  auto sim = make_benchmark(spec, opt);
   REQUIRE(sim->box().any_periodic());
+  const int type = sim->add_bond_type(bt);
+  REQUIRE(sim->bond_neighbours(0.5, type) > 1000);
+  Grains& g = sim->mutable_grains();
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (size_t i = 0; i < g.size(); ++i) {
+    g.vx[i] = 0.05 * u(rng);
+    g.vy[i] = 0.05 * u(rng);
+    if (tilting) {
+      g.wx[i] = 1e-3 * u(rng);
+      g.wy[i] = 1e-3 * u(rng);
+    }
+    g.wz[i] = 1e-3 * u(rng);
+  }
+  sim->run(30);
+  return sim;
+}
+
+BondType test_bond_type() {
   BondType bt;
   bt.tensile_strength = 3e5;
   bt.shear_strength = 4e5;
   bt.thickness_spread = 0.4;
   bt.retention = 0.99;
-  const int type = sim->add_bond_type(bt);
-  REQUIRE(sim->bond_neighbours(0.5, type) > 1000);
-  {
-    Grains& g = sim->mutable_grains();
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (size_t i = 0; i < g.size(); ++i) {
-      g.vx[i] = 0.05 * u(rng);
-      g.vy[i] = 0.05 * u(rng);
-      g.wx[i] = 1e-3 * u(rng);
-      g.wy[i] = 1e-3 * u(rng);
-      g.wz[i] = 1e-3 * u(rng);
-    }
-  }
-  sim->run(30);  // loaded bonds, some failed
+  return bt;
+}
+
+}  // namespace
+
+TEST_CASE("the bond loop gives the same bits on every instruction-set variant and blocking") {
+  const BondType bt = test_bond_type();
+  auto sim = loaded_bonds(bt, 7, true);
   const Grains g = sim->grains();
   Bonds ref0 = sim->bonds();
   // broken bonds with values that must survive
@@ -68,7 +88,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
   weak.compressive_strength = 5e3;
   weak.shear_strength = 3e3;
   const std::vector<BondType> types{weak};
-  const double gamma = weak.gamma(opt.dt);
+  const double gamma = weak.gamma(kDt);
   const double strengths[3] = {weak.tensile_strength, weak.compressive_strength,
                                weak.shear_strength};
   int classified = 0;
@@ -79,7 +99,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
       // the reference: the baseline variant, one bond at a time
       Bonds ref = ref0;
       {
-        const ParallelBondKernel k(ref, g, box, opt.dt, q, zd, increment);
+        const ParallelBondKernel k(ref, g, box, kDt, q, zd, increment);
         const BondLoopArgs args{ref.intact.data(), ref.type.data(), &gamma, &strengths[0],
                                 &strengths[1], &strengths[2]};
         for (std::int64_t p = 0; p < static_cast<std::int64_t>(ref.size()); ++p)
@@ -103,7 +123,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
           continue;
         }
         Bonds v = ref0;
-        const ParallelBondKernel k(v, g, box, opt.dt, q, zd, increment);
+        const ParallelBondKernel k(v, g, box, kDt, q, zd, increment);
         const BondLoopArgs args{v.intact.data(), v.type.data(), &gamma, &strengths[0],
                                 &strengths[1], &strengths[2]};
         const std::int64_t nb = static_cast<std::int64_t>(v.size());
@@ -133,31 +153,8 @@ TEST_CASE("the in-plane bond loop gives the bits of the full one") {
   // bonds' f_z, m_tw, m_bt at +0, in-plane motion and spin. The in-plane loop takes that state
   // as +0 without reading or writing it; the full loop must leave it at +0 and give the same
   // in-plane state, results and failure flags, for every quasi-3-D variant and instruction set.
-  BenchmarkSpec spec;
-  spec.grains = 900;
-  spec.packing = "lattice";
-  spec.radius = 10.0;
-  SimulationOptions opt;
-  opt.dt = 2e-4;
-  auto sim = make_benchmark(spec, opt);
-  BondType bt;
-  bt.tensile_strength = 3e5;
-  bt.shear_strength = 4e5;
-  bt.thickness_spread = 0.4;
-  bt.retention = 0.99;
-  const int type = sim->add_bond_type(bt);
-  REQUIRE(sim->bond_neighbours(0.5, type) > 1000);
-  {
-    Grains& g = sim->mutable_grains();
-    std::mt19937_64 rng(11);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (size_t i = 0; i < g.size(); ++i) {
-      g.vx[i] = 0.05 * u(rng);
-      g.vy[i] = 0.05 * u(rng);
-      g.wz[i] = 1e-3 * u(rng);
-    }
-  }
-  sim->run(30);  // loaded bonds, in the plane
+  const BondType bt = test_bond_type();
+  auto sim = loaded_bonds(bt, 11, false);
   REQUIRE(sim->last_run_in_plane());
   const Grains g = sim->grains();
   const Bonds ref0 = sim->bonds();
@@ -174,7 +171,7 @@ TEST_CASE("the in-plane bond loop gives the bits of the full one") {
   weak.tensile_strength = 2e3;
   weak.compressive_strength = 5e3;
   weak.shear_strength = 3e3;
-  const double gamma = weak.gamma(opt.dt);
+  const double gamma = weak.gamma(kDt);
   const double strengths[3] = {weak.tensile_strength, weak.compressive_strength,
                                weak.shear_strength};
   int flagged = 0;
@@ -191,7 +188,7 @@ TEST_CASE("the in-plane bond loop gives the bits of the full one") {
       Bonds full = ref0, plane = ref0;
       for (bool in_plane : {false, true}) {
         Bonds& v = in_plane ? plane : full;
-        const ParallelBondKernel k(v, g, box, opt.dt, q, zd, true, in_plane);
+        const ParallelBondKernel k(v, g, box, kDt, q, zd, true, in_plane);
         const BondLoopArgs args{v.intact.data(), v.type.data(), &gamma, &strengths[0],
                                 &strengths[1], &strengths[2]};
         const std::int64_t nb = static_cast<std::int64_t>(v.size());
