@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <cstring>
 #include <ctime>
 #include <limits>
 
@@ -318,18 +317,9 @@ bool Simulation::in_plane() const {
     if (grp.omega_full && !grp.omega_free) return false;
   const auto& g = grains_;
   const std::int64_t n = static_cast<std::int64_t>(g.size());
-  const double* arrays[] = {g.wx.data(), g.wy.data(), g.tx.data(),
-                            g.ty.data(), g.mx.data(), g.my.data()};
-  std::uint64_t bits = 0;  // +0 has no bit set; -0 and every other value have some
-  for (const double* v : arrays) {
-#pragma omp parallel for schedule(static) reduction(| : bits) if(n > parallel_min())
-    for (std::int64_t i = 0; i < n; ++i) {
-      std::uint64_t b;
-      std::memcpy(&b, v + i, sizeof b);
-      bits |= b;
-    }
-  }
-  return bits == 0;
+  for (const auto* v : {&g.wx, &g.wy, &g.tx, &g.ty, &g.mx, &g.my})
+    if (!all_plus_zero(v->data(), n)) return false;
+  return true;
 }
 
 void Simulation::check_finite() const {

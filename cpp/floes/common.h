@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -79,6 +80,18 @@ constexpr double kPi = 3.14159265358979323846;
 inline std::int64_t& parallel_min() {
   static std::int64_t value = 2048;
   return value;
+}
+
+/// Whether every v[0 .. n) is +0 bitwise (-0, NaN and every other value have some bit set).
+inline bool all_plus_zero(const double* v, std::int64_t n) {
+  std::uint64_t bits = 0;
+#pragma omp parallel for schedule(static) reduction(| : bits) if(n > parallel_min())
+  for (std::int64_t i = 0; i < n; ++i) {
+    std::uint64_t b;
+    std::memcpy(&b, v + i, sizeof b);
+    bits |= b;
+  }
+  return bits == 0;
 }
 
 /// SplitMix64: a small, fast generator whose whole state is one 64-bit word, so that a

@@ -56,6 +56,18 @@ std::unique_ptr<Simulation> loaded_bonds(const BondType& bt, unsigned seed, bool
   return sim;
 }
 
+/// The bonds' state, results and failure flags of two evaluations, bit for bit.
+void check_same_bonds(const Bonds& v, const Bonds& ref) {
+  CHECK(same_bits(v.fn, ref.fn));
+  CHECK(same_bits(v.ft, ref.ft));
+  CHECK(same_bits(v.fz, ref.fz));
+  CHECK(same_bits(v.mtw, ref.mtw));
+  CHECK(same_bits(v.mbt, ref.mbt));
+  CHECK(same_bits(v.mbz, ref.mbz));
+  CHECK(same_bits(v.result, ref.result));  // the forces and moments on i and j
+  CHECK(same_bits(v.failing, ref.failing));
+}
+
 BondType test_bond_type() {
   BondType bt;
   bt.tensile_strength = 3e5;
@@ -134,14 +146,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
             ++classified;
           }
         }
-        CHECK(same_bits(v.fn, ref.fn));
-        CHECK(same_bits(v.ft, ref.ft));
-        CHECK(same_bits(v.fz, ref.fz));
-        CHECK(same_bits(v.mtw, ref.mtw));
-        CHECK(same_bits(v.mbt, ref.mbt));
-        CHECK(same_bits(v.mbz, ref.mbz));
-        CHECK(same_bits(v.result, ref.result));  // the forces and moments on i and j
-        CHECK(same_bits(v.failing, ref.failing));
+        check_same_bonds(v, ref);
       }
     }
   CHECK(classified > 0);  // some bonds were over a strength: the modes were compared too
@@ -158,13 +163,10 @@ TEST_CASE("the in-plane bond loop gives the bits of the full one") {
   REQUIRE(sim->last_run_in_plane());
   const Grains g = sim->grains();
   const Bonds ref0 = sim->bonds();
-  for (size_t p = 0; p < ref0.size(); ++p) {
-    std::uint64_t bits[3];
-    std::memcpy(&bits[0], &ref0.fz[p], 8);
-    std::memcpy(&bits[1], &ref0.mtw[p], 8);
-    std::memcpy(&bits[2], &ref0.mbt[p], 8);
-    REQUIRE((bits[0] | bits[1] | bits[2]) == 0);  // +0
-  }
+  const std::int64_t nb0 = static_cast<std::int64_t>(ref0.size());
+  REQUIRE(all_plus_zero(ref0.fz.data(), nb0));
+  REQUIRE(all_plus_zero(ref0.mtw.data(), nb0));
+  REQUIRE(all_plus_zero(ref0.mbt.data(), nb0));
   const std::vector<double> zdot(g.size(), 0.0);  // the heave rate without waves
   const Box& box = sim->box();
   BondType weak = bt;  // some bonds over a strength: the failure flags are compared too
@@ -199,14 +201,7 @@ TEST_CASE("the in-plane bond loop gives the bits of the full one") {
       CHECK(same_bits(full.fz, ref0.fz));    // and stayed +0 out of the plane
       CHECK(same_bits(full.mtw, ref0.mtw));
       CHECK(same_bits(full.mbt, ref0.mbt));
-      CHECK(same_bits(plane.fn, full.fn));
-      CHECK(same_bits(plane.ft, full.ft));
-      CHECK(same_bits(plane.fz, full.fz));
-      CHECK(same_bits(plane.mtw, full.mtw));
-      CHECK(same_bits(plane.mbt, full.mbt));
-      CHECK(same_bits(plane.mbz, full.mbz));
-      CHECK(same_bits(plane.result, full.result));
-      CHECK(same_bits(plane.failing, full.failing));
+      check_same_bonds(plane, full);
       for (auto f : full.failing) flagged += f != 0;
     }
   CHECK(flagged > 0);

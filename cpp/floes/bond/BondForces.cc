@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <numeric>
 
 namespace floes {
@@ -264,14 +263,10 @@ void BondForces::add_stress(const Grains& g, const Box& box, double, std::vector
 }
 
 bool BondForces::tilts() const {
-  std::uint64_t bits = 0;  // +0 has no bit set; -0 and every other value have some
+  const std::int64_t nb = static_cast<std::int64_t>(bonds_.size());
   for (const auto* v : {&bonds_.fz, &bonds_.mtw, &bonds_.mbt})
-    for (double s : *v) {
-      std::uint64_t b;
-      std::memcpy(&b, &s, sizeof b);
-      bits |= b;
-    }
-  return bits != 0;
+    if (!all_plus_zero(v->data(), nb)) return true;
+  return false;
 }
 
 size_t BondForces::bytes() const {
