@@ -19,7 +19,7 @@ per-grain sums, with the forcing), kick2, end_of_step (bond failures, scheduled 
 
 Bytes: the compulsory traffic of each phase, counted from the code (TRAFFIC below): each array
 element the phase reads or writes, once per step, as STREAM counts (no write-allocate traffic,
-gathers of grain data assumed to hit cache: the grains are Morton-sorted). The bandwidth is a
+gathers of grain data assumed to hit cache: the grains are sorted row by row). The bandwidth is a
 STREAM triad (a = b + s c, 3 x 8 bytes per element, 2**23 doubles per array: 192 MB) run by the core
 (floes._core.stream_triad) with the same thread count, and the same on 12 MB (a cache-resident
 triad: the last-level cache's bandwidth where that holds 12 MB). "x limit" is the measured time over the

@@ -123,7 +123,7 @@ void Simulation::rebuild_lists(bool force_sort) {
   const HistoryTable whist = verlet_.wall_history(grains_);
 
   if (n > 1 && (force_sort || verlet_.builds % static_cast<size_t>(opt_.sort_every) == 0)) {
-    grains_.permute(morton_order(grains_));
+    grains_.permute(row_order(grains_, cutoff));
     storage_changed();
   }
   cells_.build(grains_, box_, cutoff);

@@ -36,7 +36,7 @@ struct SimulationOptions {
   bool check_dt = true;          // refuse dt > stable_dt()
   double dt_safety = 0.2;        // s in dt_stable = s min 2/omega (docs/model.md §8)
   double skin = -1.0;            // Verlet skin [m]; < 0: 0.1 x the largest radius at first build
-  int sort_every = 20;           // re-sort grains along a Morton curve every this many list builds
+  int sort_every = 20;           // re-sort grains row by row every this many list builds
   // vertical bond shear (docs/model.md §4): one of the table's choices, the first by default
   std::string quasi3d = parameter("simulation", "quasi3d").choices.front();
   std::uint64_t seed = 0;        // seed of the simulation's generator (bond thicknesses)

@@ -181,7 +181,7 @@ class Simulation:
         dt_safety (float): safety factor s of the stable time step rule ${dt_safety}.
         limit_force (bool): clamp attractive normal damping forces at zero.
         skin (float | None): Verlet skin ${skin}; None: 0.1 × the largest radius.
-        sort_every (int): re-sort grains along a space-filling curve every this many list
+        sort_every (int): re-sort grains row by row (docs/contacts.md) every this many list
             builds, ${sort_every}.
         seed (int): seed of the simulation's random generator (bond thicknesses), ${seed}.
         quasi3d (str): vertical bond shear variant (docs/model.md §4), ${quasi3d}: ``"planar"``

@@ -2,13 +2,14 @@
 // registered with Simulation::add_force is evaluated once per force evaluation, gathered into
 // the grains and asked for its fastest rate; a term that adds nothing changes no bit of the
 // others; an external term adds to the total force but neither to the pair force (pfx,
-// group_force) nor to the stresses. And the spatial sort (neighbor/SpatialSort.h) is the Z-order
-// of the positions with ids breaking ties.
+// group_force) nor to the stresses. And the spatial sort (neighbor/SpatialSort.h) is the banded
+// row order of the positions with ids breaking ties.
 #include <catch2/catch.hpp>
 
 #include "floes/Simulation.h"
 #include "floes/neighbor/SpatialSort.h"
 
+#include <array>
 #include <cstring>
 #include <memory>
 #include <vector>
@@ -130,17 +131,43 @@ TEST_CASE("an external term adds to the total force only; its rate bounds the ti
   CHECK(s->stable_dt() == s->options().dt_safety * 2.0 / 1e9);
 }
 
-TEST_CASE("the spatial sort is the Z-order of the positions, ids breaking ties") {
+namespace {
+Grains grains_at(const std::vector<std::array<double, 2>>& at) {
   Grains g;
-  // the corners of the bounding box: Z-order (0,0), (1,0), (0,1), (1,1); added in reverse
-  g.add(1.0, 1.0, 0.1, 1.0, 0, 900.0, 0, 0, 0, 0, 0);  // id 0
-  g.add(0.0, 1.0, 0.1, 1.0, 0, 900.0, 0, 0, 0, 0, 0);  // id 1
-  g.add(1.0, 0.0, 0.1, 1.0, 0, 900.0, 0, 0, 0, 0, 0);  // id 2
-  g.add(0.0, 0.0, 0.1, 1.0, 0, 900.0, 0, 0, 0, 0, 0);  // id 3
-  g.add(0.0, 0.0, 0.1, 1.0, 0, 900.0, 0, 0, 0, 0, 0);  // id 4, at the place of id 3
-  // inside: x = 0.75 -> 0xbfff, y = 0.25 -> 0x3fff (16 bits), interleaved y15 x15 y14 x14 ..
-  // = 0100 1111 .. = 0x4f.., before (1,0) = 0x5555.. (x bits only)
-  g.add(0.75, 0.25, 0.1, 1.0, 0, 900.0, 0, 0, 0, 0, 0);  // id 5
-  const std::vector<Index> order = morton_order(g);
-  CHECK(order == std::vector<Index>{3, 4, 5, 2, 1, 0});
+  for (const auto& p : at) g.add(p[0], p[1], 0.1, 1.0, 0, 900.0, 0, 0, 0, 0, 0);
+  return g;
+}
+std::vector<Id> sorted_ids(const Grains& g, double row) {
+  std::vector<Id> ids;
+  for (Index i : row_order(g, row)) ids.push_back(g.id[i]);
+  return ids;
+}
+}  // namespace
+
+TEST_CASE("the spatial sort: rows along the shorter side, bands, ids breaking ties") {
+  // a box 3 m across (x) and 10 m along (y): rows of 1 m run along x and follow each other in y
+  const Grains g = grains_at({{0.5, 9.5},   // id 0: row 9
+                              {2.5, 0.2},   // id 1: row 0, right
+                              {0.1, 0.9},   // id 2: row 0, left
+                              {1.0, 1.0},   // id 3: row 1 (a row's lower edge belongs to it)
+                              {3.0, 0.0},   // id 4: row 0, the right edge
+                              {0.0, 10.0},  // id 5: row 10, the top edge
+                              {1.0, 1.0}});  // id 6: at the place of id 3
+  CHECK(sorted_ids(g, 1.0) == std::vector<Id>{2, 1, 4, 3, 6, 0, 5});
+  // the same grains turned by 90 degrees: the rows now run along y
+  Grains t;
+  for (size_t i = 0; i < g.size(); ++i) t.add(g.y[i], g.x[i], 0.1, 1.0, 0, 900.0, 0, 0, 0, 0, 0);
+  CHECK(sorted_ids(t, 1.0) == std::vector<Id>{2, 1, 4, 3, 6, 0, 5});
+  // the order depends on positions and ids only, not on the storage order
+  Grains p = g;
+  p.permute(std::vector<Index>{6, 5, 4, 3, 2, 1, 0});
+  CHECK(sorted_ids(p, 1.0) == sorted_ids(g, 1.0));
+  // bands: across a side wider than kRowsPerBand rows, the first band's rows come first
+  const double w = kRowsPerBand;  // one band [m] for rows of 1 m
+  const Grains b = grains_at({{w + 0.5, 0.5},       // id 0: band 1, row 0
+                              {0.5, 3.0 * w - 1.0},  // id 1: band 0, the last row
+                              {w - 0.5, 2.0},        // id 2: band 0, row 2
+                              {0.0, 3.0 * w}});      // id 3: band 0, the top edge
+  CHECK(sorted_ids(b, 1.0) == std::vector<Id>{2, 1, 3, 0});
+  CHECK_THROWS_AS(row_order(g, 0.0), ParameterError);
 }
