@@ -2,7 +2,7 @@
 that phase must move at least, on this machine's measured memory bandwidth (docs/benchmarks.md,
 "Where a step goes").
 
-Two cases, each at N = 1e4, 1e5, 1e6 grains, 1 and 2 OpenMP threads, each (case, N, threads) in
+Two cases, each at N = 1e3, 1e4, 1e5, 1e6 grains, 1 and 2 OpenMP threads, each (case, N, threads) in
 its own process so that its peak RSS is its own:
   contacts  the squeezed periodic triangular lattice of benchmarks/bench_contacts.py (Table 1 ice,
             `hertz-disk`, overlap 1 % of the radius, six contacts per grain, small random velocities);
@@ -307,7 +307,7 @@ def report(results: list[dict]) -> None:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--sizes", nargs="+", type=float, default=[1e4, 1e5, 1e6])
+    ap.add_argument("--sizes", nargs="+", type=float, default=[1e3, 1e4, 1e5, 1e6])
     ap.add_argument("--cases", nargs="+", default=["contacts", "bonded"],
                     choices=["contacts", "bonded"])
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
@@ -363,8 +363,34 @@ def main(argv=None) -> None:
                 if not args.overhead:
                     report([best])
                     sys.stdout.flush()
+    if not args.overhead:
+        spread(results)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1))
+
+
+def step_ns(r: dict) -> float:
+    """CPU ns per grain-step of a whole step (all phases, the timer's cost subtracted)."""
+    mark = min(r["cpu_seconds"]["walls"], r["cpu_seconds"]["other"])
+    cpu = sum(max(0.0, r["cpu_seconds"][p] - mark) for p in PHASES if p not in ("walls", "other"))
+    return 1e9 * cpu / r["threads"] / (r["grains"] * r["steps"])
+
+
+def spread(results: list[dict]) -> None:
+    """The cost per grain-step over the sizes, per case and thread count: the dearest size over
+    the cheapest (the issue's target: flat within 30 %)."""
+    groups: dict = {}
+    for r in results:
+        groups.setdefault((r["case"], r["threads"]), []).append(r)
+    print("\n## cost per grain-step over the sizes (CPU ns, whole step)")
+    for (case, thr), rs in groups.items():
+        if len(rs) < 2:
+            continue
+        ns = {r["grains"]: step_ns(r) for r in rs}
+        lo, hi = min(ns.values()), max(ns.values())
+        cells = "  ".join(f"N {n}: {v:.1f}" for n, v in sorted(ns.items()))
+        print(f"{case:>8} threads {thr}  {cells}  dearest / cheapest {hi / lo:.2f} "
+              f"({100 * (hi / lo - 1):+.0f} %)")
 
 
 if __name__ == "__main__":
