@@ -11,8 +11,9 @@
 
 namespace floes {
 
-/// Rows per band of row_order(): a band's row holds at most this many rows' height of grains
-/// along it, so that two rows of the grains' arrays stay in a core's L2 cache.
+/// The width of a band of row_order(), in rows: a row of a band then holds few enough grains
+/// (about this many where the grains are about a row apart) for two rows of the grains' arrays
+/// to stay in a core's L2 cache.
 constexpr double kRowsPerBand = 512.0;
 
 /// The storage positions of the grains (Grains::permute takes it) in banded row order over
