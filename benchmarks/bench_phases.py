@@ -2,15 +2,22 @@
 that phase must move at least, on this machine's measured memory bandwidth (docs/benchmarks.md,
 "Where a step goes").
 
-Two cases, each at N = 1e3, 1e4, 1e5, 1e6 grains, 1 and 2 OpenMP threads, each (case, N, threads) in
+Three cases (the first two by default), each at N = 1e3, 1e4, 1e5, 1e6 grains, 1 and 2 OpenMP
+threads, each (case, N, threads) in
 its own process so that its peak RSS is its own:
   contacts  the squeezed periodic triangular lattice of benchmarks/bench_contacts.py (Table 1 ice,
             `hertz-disk`, overlap 1 % of the radius, six contacts per grain, small random velocities);
   bonded    the Table 2 sample of benchmarks/bench_bonds.py (floes.sample.dense_packing, radii
             [12.5, 37.5] m, bonded at gaps below 0.36 r_min: 4.9 bonds per grain) on a square
-            scaled to N, under slow uniaxial compression (bottom band held, top band driven at
-            1e-5 side/s). Samples are cached (--cache); "1e6" is 3 x 3 tiles of the 1e5 packing
-            (9.0e5 grains; packing 1e6 grains takes many minutes).
+            scaled to N, intact, every grain given a random velocity of at most 1 mm/s: no bond
+            breaks and few contacts form, so that every size does the same work per grain;
+  compressed the same sample under slow uniaxial compression instead (bottom band held, top
+            band driven at 1e-5 side/s), as in bench_bonds.py: bonds break from the bands
+            inwards, so that a size's work per grain depends on how many steps it runs (the
+            1e3 sample loses 90 % of its bonds in the 20 000 steps it runs by default, the 1e4
+            one 3.5 % in 500; "bonded" measures the cost per grain-step over the sizes).
+Samples are cached (--cache); "1e6" is 3 x 3 tiles of the 1e5 packing (9.0e5 grains; packing
+1e6 grains takes many minutes).
 
 The phases are the core's own timers (Simulation.set_profiling: one steady_clock read per phase
 per step): kick1, drift (with the neighbour-list displacement check), neighbours (list rebuilds,
@@ -94,19 +101,22 @@ TRAFFIC_IN_PLANE = {
     # drift: reads x, y, vx, vy, wz, phi, x0, y0 (8); writes x, y, phi (3)
     "drift": dict(bytes=(8 * 8 + 3 * 8, 0, 0, 0), flops=(13, 0, 0, 0)),
     # the bond loop with its out-of-plane state (f_z, m_tw, m_bt) at +0: per grain (gathered)
-    # x, y, vx, vy, wz; per bond as TRAFFIC's but 8 constants (no k_t J, k_n I_x) and 3 state
-    # scalars (f_n, f_t, m_bz) read + write; flops 114 less the 16 of the increments of m_tw
-    # and m_bt (their relative rotation rates included)
-    "bonds": dict(bytes=(5 * 8, 0, 0, 2 * 4 + 1 + 4 + 8 * 8 + 2 * 3 * 8 + 2 * 8 * 8 + 2),
+    # x, y, vx, vy, wz; per bond as TRAFFIC's but 6 constants (no k_t J, k_n I_x, R/J, h/I_x),
+    # 3 state scalars (f_n, f_t, m_bz) read + write and the 4 results in the plane (fx, fy,
+    # miz, mjz: Bonds::result); flops 114 less the 16 of the increments of m_tw and m_bt
+    # (their relative rotation rates included)
+    "bonds": dict(bytes=(5 * 8, 0, 0, 2 * 4 + 1 + 4 + 6 * 8 + 2 * 3 * 8 + 2 * 4 * 8 + 2),
                   flops=(0, 0, 0, 98)),
+    # the gather reads a bond's 4 results in the plane only (TRAFFIC's per-grain part: model())
+    "gather": dict(bytes=(0, 2 * 4 + 1 + 4 * 8, 0, 2 * 4 + 1 + 4 * 8), flops=(0, 0, 6, 6)),
 }
 
 SIDE_TABLE2 = 8700.0  # bench_bonds.py's Table 2 sample: 30 147 grains on this square side [m]
 TABLE2_BOND = dict(width_ratio=1.0, length_ratio=0.4, young=9e9, stiffness_ratio=2.0,
                    tensile_strength=5e4, compressive_strength=5e5, shear_strength=5e4,
                    thickness=0.5, retention=0.995)
-DEFAULT_STEPS = {"contacts": {10_000: 100, 100_000: 20, 1_000_000: 4},
-                 "bonded": {10_000: 100, 100_000: 20, 1_000_000: 4}}
+DEFAULT_STEPS = {case: {10_000: 100, 100_000: 20, 1_000_000: 4}
+                 for case in ("contacts", "bonded", "compressed")}
 
 
 def build_contacts(floes, n: int):
@@ -151,12 +161,18 @@ def table2_sample(floes, n: int, cache: Path):
     return side, pos, rad
 
 
-def build_bonded(floes, n: int, cache: Path):
-    """bench_bonds.py's Table 2 case on a square scaled to about n grains."""
+def build_bonded(floes, n: int, cache: Path, shaken: bool = False):
+    """bench_bonds.py's Table 2 case on a square scaled to about n grains: under slow uniaxial
+    compression, or (shaken) intact, every grain given a random velocity of at most 1 mm/s
+    instead (no bond breaks in 20 000 steps, few contacts: the same work per grain at every
+    size)."""
     side, pos, rad = table2_sample(floes, n, cache)
     sim = floes.Simulation(dt=5e-4, seed=1)
-    sim.add_grains(position=pos, radius=rad, thickness=1.5, material=floes.Material())
+    vel = np.random.default_rng(1).uniform(-1e-3, 1e-3, pos.shape) if shaken else None
+    sim.add_grains(position=pos, radius=rad, thickness=1.5, material=floes.Material(), velocity=vel)
     sim.bond_neighbours(max_gap=0.36 * 12.5, bond_type=floes.BondType(**TABLE2_BOND))
+    if shaken:
+        return sim
     y = sim.grains.position[:, 1]
     band = 2 * 37.5
     sim.prescribe_motion(np.flatnonzero(y < band), velocity=(0.0, 0.0), omega=0.0)
@@ -178,7 +194,10 @@ def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bo
 
     floes.set_num_threads(threads)
     getattr(floes, "set_adaptive_threads", lambda on: None)(False)  # the count as given (builds before 2026-12-22 have no choice)
-    sim = build_contacts(floes, n) if case == "contacts" else build_bonded(floes, n, cache)
+    if case == "contacts":
+        sim = build_contacts(floes, n)
+    else:
+        sim = build_bonded(floes, n, cache, shaken=case == "bonded")
     core = sim._cpp
     sim.run(steps=5)  # lists built, caches warm
     out = dict(case=case, grains=sim.n_grains, threads=threads, steps=steps)
@@ -309,7 +328,7 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sizes", nargs="+", type=float, default=[1e3, 1e4, 1e5, 1e6])
     ap.add_argument("--cases", nargs="+", default=["contacts", "bonded"],
-                    choices=["contacts", "bonded"])
+                    choices=["contacts", "bonded", "compressed"])
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--steps", type=int, default=None, help="steps per case (default by size)")
     ap.add_argument("--repeat", type=int, default=1,

@@ -56,15 +56,17 @@ std::unique_ptr<Simulation> loaded_bonds(const BondType& bt, unsigned seed, bool
   return sim;
 }
 
-/// The bonds' state, results and failure flags of two evaluations, bit for bit.
-void check_same_bonds(const Bonds& v, const Bonds& ref) {
+/// The bonds' state, results and failure flags of two evaluations, bit for bit (the moments
+/// about the horizontal axes if `tilt`: an in-plane evaluation does not write them).
+void check_same_bonds(const Bonds& v, const Bonds& ref, bool tilt = true) {
   CHECK(same_bits(v.fn, ref.fn));
   CHECK(same_bits(v.ft, ref.ft));
   CHECK(same_bits(v.fz, ref.fz));
   CHECK(same_bits(v.mtw, ref.mtw));
   CHECK(same_bits(v.mbt, ref.mbt));
   CHECK(same_bits(v.mbz, ref.mbz));
-  CHECK(same_bits(v.result, ref.result));  // the forces and moments on i and j
+  CHECK(same_bits(v.result, ref.result));  // the forces and z-moments on i and j
+  if (tilt) CHECK(same_bits(v.tilt_result, ref.tilt_result));
   CHECK(same_bits(v.failing, ref.failing));
 }
 
@@ -89,6 +91,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
     ref0.intact[p] = 0;
     ref0.fn[p] = 123.0;
     ref0.result[floes::kBondResults * p + floes::kFx] = -7.0;
+    ref0.tilt_result[floes::kTiltResults * p + floes::kMjy] = 5.0;
     ref0.failing[p] = 2;
   }
   std::vector<double> zdot(g.size());
@@ -121,6 +124,7 @@ TEST_CASE("the bond loop gives the same bits on every instruction-set variant an
         for (size_t p = 0; p < ref.size(); p += 17) {  // the broken bonds kept their values
           CHECK(ref.fn[p] == 123.0);
           CHECK(ref.result[floes::kBondResults * p + floes::kFx] == -7.0);
+          CHECK(ref.tilt_result[floes::kTiltResults * p + floes::kMjy] == 5.0);
           CHECK(ref.failing[p] == 2);
         }
         if (increment) CHECK(!same_bits(ref.fn, ref0.fn));
@@ -201,7 +205,11 @@ TEST_CASE("the in-plane bond loop gives the bits of the full one") {
       CHECK(same_bits(full.fz, ref0.fz));    // and stayed +0 out of the plane
       CHECK(same_bits(full.mtw, ref0.mtw));
       CHECK(same_bits(full.mbt, ref0.mbt));
-      check_same_bonds(plane, full);
+      check_same_bonds(plane, full, false);
+      // the full loop's moments about the horizontal axes, which the in-plane one does not
+      // write, are +-0: they add nothing to the grains' sums (which start at +0)
+      for (double t : full.tilt_result) CHECK(t == 0.0);
+      CHECK(same_bits(plane.tilt_result, ref0.tilt_result));  // not written
       for (auto f : full.failing) flagged += f != 0;
     }
   CHECK(flagged > 0);

@@ -146,8 +146,9 @@ void BondForces::compute(const ForceContext& ctx) {
   }
   const BondLoopArgs args{B.intact.data(), B.type.data(), gamma_.data(), strengths_.data(),
                           strengths_.data() + nt, strengths_.data() + 2 * nt};
-  const ParallelBondKernel kernel(B, g_, ctx.box, dt, q3d_, zdot, ctx.increment,
-                                  ctx.increment && ctx.in_plane);
+  // in the plane the loop writes no moments about the horizontal axes (Bonds::tilt_result)
+  tilt_written_ = !(ctx.increment && ctx.in_plane);
+  const ParallelBondKernel kernel(B, g_, ctx.box, dt, q3d_, zdot, ctx.increment, !tilt_written_);
   const int level = simd::best_level();
   // blocks of bonds: vectorised across the bonds of a block (BondKernels.inc)
   constexpr std::int64_t kB = kBondBlock;
@@ -168,32 +169,49 @@ bool BondForces::gather_block(const Grains&, size_t i0, size_t m, double*,
                               const GatherBlock& out) const {
   const auto& B = bonds_;
   if (B.size() == 0 || B.gather.offsets.empty()) return true;  // no bond: nothing to add
+  const std::uint8_t* intact = B.intact.data();
+  const double* res = B.result.data();
+  const double* tilt = B.tilt_result.data();
+  const GatherIndex::Entry* entries = B.gather.entries.data();
   for (size_t l = 0; l < m; ++l) {
     const size_t i = i0 + l;
-    double fx = out.fx[l], fy = out.fy[l], mx = out.mx[l], my = out.my[l], mz = out.mz[l];
-    for (std::int64_t k = B.gather.offsets[i]; k < B.gather.offsets[i + 1]; ++k) {
-      const std::int64_t e = B.gather.entries[k], p = e >> 1;
-      if (!B.intact[p]) continue;
-      const double* r = B.result.data() + kBondResults * p;  // one cache line
+    double fx = out.fx[l], fy = out.fy[l], mz = out.mz[l];
+    const std::int64_t k0 = B.gather.offsets[i], k1 = B.gather.offsets[i + 1];
+    for (std::int64_t k = k0; k < k1; ++k) {
+      const std::int64_t e = entries[k], p = e >> 1;
+      if (!intact[p]) continue;
+      const double* r = res + kBondResults * p;
       if (e & 1) {
         fx -= r[kFx];
         fy -= r[kFy];
-        mx += r[kMjx];
-        my += r[kMjy];
         mz += r[kMjz];
       } else {
         fx += r[kFx];
         fy += r[kFy];
-        mx += r[kMix];
-        my += r[kMiy];
         mz += r[kMiz];
       }
     }
     out.fx[l] = fx;
     out.fy[l] = fy;
+    out.mz[l] = mz;
+    // In the plane the moments about the horizontal axes are +-0: nothing to add (the sums
+    // start at +0 and stay so; the run does not store them, Simulation::gather).
+    if (!tilt_written_) continue;
+    double mx = out.mx[l], my = out.my[l];
+    for (std::int64_t k = k0; k < k1; ++k) {
+      const std::int64_t e = entries[k], p = e >> 1;
+      if (!intact[p]) continue;
+      const double* t = tilt + kTiltResults * p;
+      if (e & 1) {
+        mx += t[kMjx];
+        my += t[kMjy];
+      } else {
+        mx += t[kMix];
+        my += t[kMiy];
+      }
+    }
     out.mx[l] = mx;
     out.my[l] = my;
-    out.mz[l] = mz;
   }
   return true;
 }
@@ -270,7 +288,7 @@ bool BondForces::tilts() const {
 }
 
 size_t BondForces::bytes() const {
-  // 2 ids, type, 27 doubles (h, created, the state, failed, the 8 results in one cache line, the
+  // 2 ids, type, 27 doubles (h, created, the state, failed, the 8 results in two records, the
   // 10 constants), 4 bytes of flags, 2 storage positions, row and stored, gather entries
   return bonds_.size() * (2 * sizeof(Id) + sizeof(int) + 27 * sizeof(double) + 4 +
                           2 * sizeof(Index) + 2 * sizeof(std::int32_t)) +

@@ -92,6 +92,7 @@ class BondForces final : public ForceComponent {
   bool dirty_ = true;         // storage positions and gather lists to refresh
   std::uint64_t generation_ = 0;  // see generation()
   bool any_failing_ = false;  // some intact bond failed in the latest evaluation
+  bool tilt_written_ = true;  // the latest evaluation wrote Bonds::tilt_result (not in the plane)
 };
 
 }  // namespace floes

@@ -88,16 +88,18 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
   double* __restrict smbt = K.mbt_;
   double* __restrict smbz = K.mbz_;
   // the results through block buffers too: the loop writes them as streams, the copy below
-  // into each intact bond's cache line (Bonds::result; broken bonds keep their stored values)
+  // into each intact bond's records (Bonds::result, Bonds::tilt_result; broken bonds keep their
+  // stored values)
   alignas(64) double rbuf[kBondResults][kRow];
+  alignas(64) double tbuf[kTiltResults][kRow];
   double* __restrict rfx = rbuf[kFx];
   double* __restrict rfy = rbuf[kFy];
-  double* __restrict rmix = rbuf[kMix];
-  double* __restrict rmiy = rbuf[kMiy];
   double* __restrict rmiz = rbuf[kMiz];
-  double* __restrict rmjx = rbuf[kMjx];
-  double* __restrict rmjy = rbuf[kMjy];
   double* __restrict rmjz = rbuf[kMjz];
+  double* __restrict rmix = tbuf[kMix];
+  double* __restrict rmiy = tbuf[kMiy];
+  double* __restrict rmjx = tbuf[kMjx];
+  double* __restrict rmjy = tbuf[kMjy];
   std::int64_t* __restrict failing = failing_buf;
   const std::int64_t* __restrict intact = intact_buf;
   const int* __restrict type = A.type;
@@ -166,14 +168,23 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     const double nmjx = -lj * fz * tx - own_x, nmjy = -lj * fz * ty_ - own_y, nmjz = lj * ft - mbz;
     rfx[k] = nfx;
     rfy[k] = nfy;
-    rmix[k] = nmix;
-    rmiy[k] = nmiy;
     rmiz[k] = nmiz;
-    rmjx[k] = nmjx;
-    rmjy[k] = nmjy;
     rmjz[k] = nmjz;
-    // Eqs. 19-21, then the test of Eq. 22 (the mode: the caller, classify_failures())
-    const BondStress sig = bond_stress(invS_[p], RJ[p], hIx[p], RIz[p], fn, ft, fz, mtw, mbt, mbz);
+    if constexpr (!InPlane) {  // else +-0 (l fz t with f_z = +0, m_tw = m_bt = +0)
+      rmix[k] = nmix;
+      rmiy[k] = nmiy;
+      rmjx[k] = nmjx;
+      rmjy[k] = nmjy;
+    }
+    // Eqs. 19-21, then the test of Eq. 22 (the mode: the caller, classify_failures()). In the
+    // plane m_tw = m_bt = +0, so that |m_tw| R/J and |m_bt| h/I_x are +0 for any finite R/J and
+    // h/I_x (both are: R, h > 0) and adding them changes no bit: those constants are not read.
+    double rj = 0.0, hix = 0.0;
+    if constexpr (!InPlane) {
+      rj = RJ[p];
+      hix = hIx[p];
+    }
+    const BondStress sig = bond_stress(invS_[p], rj, hix, RIz[p], fn, ft, fz, mtw, mbt, mbz);
     const int over = exceeds_strength(sig, st[ty], sc[ty], ss[ty]);
     const std::int64_t flag = on ? over : 0;
     const std::int64_t ofail = failing[k];
@@ -186,6 +197,10 @@ int loop(const ParallelBondKernel& K, const BondLoopArgs& A, std::int64_t p0, st
     if (!intact_buf[k]) continue;
     double* out = K.result_ + kBondResults * p;
     for (int c = 0; c < kBondResults; ++c) out[c] = rbuf[c][k];
+    if constexpr (!InPlane) {
+      double* tilt = K.tilt_result_ + kTiltResults * p;
+      for (int c = 0; c < kTiltResults; ++c) tilt[c] = tbuf[c][k];
+    }
   }
   return any != 0;
 }

@@ -103,7 +103,7 @@ class ParallelBondKernel {
         RIz_(B.RIz.data()), lfrac_(B.lfrac.data()),
         fn_(B.fn.data()), ft_(B.ft.data()), fz_(B.fz.data()), mtw_(B.mtw.data()),
         mbt_(B.mbt.data()), mbz_(B.mbz.data()),
-        result_(B.result.data()),
+        result_(B.result.data()), tilt_result_(B.tilt_result.data()),
         failing_(B.failing.data()) {}
 
   const Box& box_;
@@ -118,7 +118,8 @@ class ParallelBondKernel {
   const double *x_, *y_, *vx_, *vy_, *wx_, *wy_, *wz_;
   const double *kSn_, *kSt_, *kJ_, *kIx_, *kIz_, *invS_, *RJ_, *hIx_, *RIz_, *lfrac_;
   double *fn_, *ft_, *fz_, *mtw_, *mbt_, *mbz_;
-  double* result_;  // kBondResults per bond (Bonds::result)
+  double* result_;       // kBondResults per bond (Bonds::result)
+  double* tilt_result_;  // kTiltResults per bond (Bonds::tilt_result; not written in the plane)
   std::int8_t* failing_;
 };
 

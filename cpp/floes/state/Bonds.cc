@@ -1,6 +1,7 @@
 #include "floes/state/Bonds.h"
 
 #include <limits>
+#include <type_traits>
 
 namespace floes {
 
@@ -12,6 +13,7 @@ void Bonds::add(Id gi, Id gj, int t, double thickness, double time) {
   created.push_back(time);
   for (auto* v : {&fn, &ft, &fz, &mtw, &mbt, &mbz}) v->push_back(0.0);
   result.resize(result.size() + kBondResults, 0.0);
+  tilt_result.resize(tilt_result.size() + kTiltResults, 0.0);
   intact.push_back(1);
   failed.push_back(std::numeric_limits<double>::quiet_NaN());
   mode.push_back(0);
@@ -45,11 +47,14 @@ void Bonds::reorder(const std::vector<size_t>& order) {
   permute(mode, order);
   permute(failing, order);
   permute(row, order);
-  decltype(result) res(result.size());
-  for (size_t q = 0; q < n; ++q)
-    for (int c = 0; c < kBondResults; ++c)
-      res[kBondResults * q + c] = result[kBondResults * order[q] + c];
-  result.swap(res);
+  const auto records = [&](auto& v, int width) {  // a record of `width` doubles per bond
+    std::remove_reference_t<decltype(v)> out(v.size());
+    for (size_t q = 0; q < n; ++q)
+      for (int c = 0; c < width; ++c) out[width * q + c] = v[width * order[q] + c];
+    v.swap(out);
+  };
+  records(result, kBondResults);
+  records(tilt_result, kTiltResults);
   for (size_t q = 0; q < n; ++q) stored[row[q]] = static_cast<std::int32_t>(q);
 }
 

@@ -20,8 +20,11 @@ namespace floes {
 
 enum class FailureMode : std::int8_t { None = 0, Tension = 1, Compression = 2, Shear = 3 };
 
-/// A bond's results in Bonds::result: the force on i [N], the moments on i and on j [N m].
-enum BondResult : int { kFx, kFy, kMix, kMiy, kMiz, kMjx, kMjy, kMjz, kBondResults };
+/// A bond's results in the plane (Bonds::result): the force on i [N], the z-moments on i and
+/// on j [N m].
+enum BondResult : int { kFx, kFy, kMiz, kMjz, kBondResults };
+/// A bond's moments about the horizontal axes (Bonds::tilt_result): on i and on j [N m].
+enum BondTiltResult : int { kMix, kMiy, kMjx, kMjy, kTiltResults };
 
 /// A per-bond array the bond loop streams (see Staggered).
 template <class T>
@@ -39,9 +42,12 @@ struct Bonds {
   std::vector<std::uint8_t> intact;
   std::vector<double> failed;           // failure time [s] (NaN while intact)
   std::vector<std::int8_t> mode;        // FailureMode
-  // per-bond results of the latest evaluation, one cache line per bond (the gather reads them
-  // through the grains' lists, in no order of the bonds): result[kBondResults * p + BondResult]
-  std::vector<double, CacheAligned<double>> result;
+  // per-bond results of the latest evaluation, a record of 32 bytes per bond (two to a cache
+  // line: the gather reads a grain's bonds at nearby storage positions):
+  // result[kBondResults * p + BondResult] and tilt_result[kTiltResults * p + BondTiltResult].
+  // An in-plane evaluation (docs/design.md, "In-plane runs") writes and reads `result` only:
+  // the moments about the horizontal axes are then +-0 and add nothing.
+  std::vector<double, CacheAligned<double>> result, tilt_result;
   std::vector<std::int8_t> failing;            // mode of failure found in this step (0: none)
   // storage positions of i and j (refreshed after re-sorting) and the gather lists
   std::vector<Index> a, b;
