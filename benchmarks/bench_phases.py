@@ -3,19 +3,21 @@ that phase must move at least, on this machine's measured memory bandwidth (docs
 "Where a step goes").
 
 Three cases (the first two by default), each at N = 1e3, 1e4, 1e5, 1e6 grains, 1 and 2 OpenMP
-threads, each (case, N, threads) in
-its own process so that its peak RSS is its own:
+threads, each (case, N, threads) in its own process so that its peak RSS is its own:
   contacts  the squeezed periodic triangular lattice of benchmarks/bench_contacts.py (Table 1 ice,
             `hertz-disk`, overlap 1 % of the radius, six contacts per grain, small random velocities);
-  bonded    the Table 2 sample of benchmarks/bench_bonds.py (floes.sample.dense_packing, radii
+  bonded    the same lattice with every touching pair also bonded (the Table 2 bond type
+            below; six bonded and touching neighbours: three bonds, three contacts and three
+            candidate pairs per grain; the printed contacts/grain and bonds/grain count ends: 6), random
+            velocities of at most 1 mm/s: no bond breaks and no contact ends, so that every size
+            does the same work per grain (the issue's "cost per grain-step flat");
+  compressed the Table 2 sample of benchmarks/bench_bonds.py (floes.sample.dense_packing, radii
             [12.5, 37.5] m, bonded at gaps below 0.36 r_min: 4.9 bonds per grain) on a square
-            scaled to N, intact, every grain given a random velocity of at most 1 mm/s: no bond
-            breaks and few contacts form, so that every size does the same work per grain;
-  compressed the same sample under slow uniaxial compression instead (bottom band held, top
-            band driven at 1e-5 side/s), as in bench_bonds.py: bonds break from the bands
-            inwards, so that a size's work per grain depends on how many steps it runs (the
-            1e3 sample loses 90 % of its bonds in the 20 000 steps it runs by default, the 1e4
-            one 3.5 % in 500; "bonded" measures the cost per grain-step over the sizes).
+            scaled to N, under slow uniaxial compression (bottom band held, top band driven at
+            1e-5 side/s). Bonds break from the bands inwards and contacts form, so that a
+            size's work per grain depends on the steps it runs (the 1e3 sample loses 90 % of its
+            bonds in the 20 000 steps it runs by default, the 1e4 one 3.5 % in 500): the
+            phases of a realistic sample, but not a comparison over the sizes.
 Samples are cached (--cache); "1e6" is 3 x 3 tiles of the 1e5 packing (9.0e5 grains; packing
 1e6 grains takes many minutes).
 
@@ -119,8 +121,9 @@ DEFAULT_STEPS = {case: {10_000: 100, 100_000: 20, 1_000_000: 4}
                  for case in ("contacts", "bonded", "compressed")}
 
 
-def build_contacts(floes, n: int):
-    """bench_contacts.py's squeezed lattice (its Python child, packing 'lattice')."""
+def build_contacts(floes, n: int, speed: float = 0.01):
+    """bench_contacts.py's squeezed lattice (its Python child, packing 'lattice'), random
+    velocities of at most `speed` [m/s]."""
     r0, squeeze = 50.0, 0.01
     a = 2 * r0 * (1 - squeeze)
     ratio = np.sqrt(3) / 2
@@ -136,7 +139,16 @@ def build_contacts(floes, n: int):
     pos = np.stack([x.ravel() % box.hi[0], y.ravel() % box.hi[1]], 1)
     sim = floes.Simulation(dt=5e-4, box=box)
     sim.add_grains(position=pos, radius=np.full(x.size, r0), thickness=1.5,
-                   material=floes.Material(), velocity=rng.uniform(-0.01, 0.01, pos.shape))
+                   material=floes.Material(), velocity=rng.uniform(-speed, speed, pos.shape))
+    return sim
+
+
+def build_bonded_lattice(floes, n: int):
+    """The squeezed lattice of build_contacts, every touching pair also bonded with the Table 2
+    bond type (three bonds and three contacts per grain), random velocities of at most 1 mm/s:
+    no bond breaks and every contact stays, so that every size does the same work per grain."""
+    sim = build_contacts(floes, n, speed=1e-3)
+    sim.bond_neighbours(max_gap=1.0, bond_type=floes.BondType(**TABLE2_BOND))
     return sim
 
 
@@ -161,18 +173,12 @@ def table2_sample(floes, n: int, cache: Path):
     return side, pos, rad
 
 
-def build_bonded(floes, n: int, cache: Path, shaken: bool = False):
-    """bench_bonds.py's Table 2 case on a square scaled to about n grains: under slow uniaxial
-    compression, or (shaken) intact, every grain given a random velocity of at most 1 mm/s
-    instead (no bond breaks in 20 000 steps, few contacts: the same work per grain at every
-    size)."""
+def build_bonded(floes, n: int, cache: Path):
+    """bench_bonds.py's Table 2 case on a square scaled to about n grains."""
     side, pos, rad = table2_sample(floes, n, cache)
     sim = floes.Simulation(dt=5e-4, seed=1)
-    vel = np.random.default_rng(1).uniform(-1e-3, 1e-3, pos.shape) if shaken else None
-    sim.add_grains(position=pos, radius=rad, thickness=1.5, material=floes.Material(), velocity=vel)
+    sim.add_grains(position=pos, radius=rad, thickness=1.5, material=floes.Material())
     sim.bond_neighbours(max_gap=0.36 * 12.5, bond_type=floes.BondType(**TABLE2_BOND))
-    if shaken:
-        return sim
     y = sim.grains.position[:, 1]
     band = 2 * 37.5
     sim.prescribe_motion(np.flatnonzero(y < band), velocity=(0.0, 0.0), omega=0.0)
@@ -194,10 +200,10 @@ def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bo
 
     floes.set_num_threads(threads)
     getattr(floes, "set_adaptive_threads", lambda on: None)(False)  # the count as given (builds before 2026-12-22 have no choice)
-    if case == "contacts":
-        sim = build_contacts(floes, n)
-    else:
-        sim = build_bonded(floes, n, cache, shaken=case == "bonded")
+    builders = {"contacts": lambda: build_contacts(floes, n),
+                "bonded": lambda: build_bonded_lattice(floes, n),
+                "compressed": lambda: build_bonded(floes, n, cache)}
+    sim = builders[case]()
     core = sim._cpp
     sim.run(steps=5)  # lists built, caches warm
     out = dict(case=case, grains=sim.n_grains, threads=threads, steps=steps)
