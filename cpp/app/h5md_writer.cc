@@ -121,7 +121,7 @@ std::string user_name() {
 /// columns.
 std::vector<double> field_by_id(const Grains& g, const std::string& name) {
   const size_t n = g.size();
-  std::vector<const std::vector<double>*> cols;
+  std::vector<const GrainArray<double>*> cols;
   if (name == "position") cols = {&g.x, &g.y};
   else if (name == "velocity") cols = {&g.vx, &g.vy};
   else if (name == "omega") cols = {&g.wx, &g.wy, &g.wz};

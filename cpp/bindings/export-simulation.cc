@@ -15,15 +15,15 @@ namespace {
 
 using Arr = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-py::array_t<double> by_id(const Grains& g, const std::vector<double>& v) {
+py::array_t<double> by_id(const Grains& g, const GrainArray<double>& v) {
   py::array_t<double> out(static_cast<py::ssize_t>(g.size()));
   auto o = out.mutable_unchecked<1>();
   for (size_t k = 0; k < g.size(); ++k) o(k) = v[g.index_of[k]];
   return out;
 }
 
-py::array_t<double> by_id(const Grains& g, const std::vector<double>& a,
-                          const std::vector<double>& b) {
+py::array_t<double> by_id(const Grains& g, const GrainArray<double>& a,
+                          const GrainArray<double>& b) {
   py::array_t<double> out({static_cast<py::ssize_t>(g.size()), py::ssize_t(2)});
   auto o = out.mutable_unchecked<2>();
   for (size_t k = 0; k < g.size(); ++k) {
@@ -33,8 +33,8 @@ py::array_t<double> by_id(const Grains& g, const std::vector<double>& a,
   return out;
 }
 
-py::array_t<double> by_id(const Grains& g, const std::vector<double>& a,
-                          const std::vector<double>& b, const std::vector<double>& c) {
+py::array_t<double> by_id(const Grains& g, const GrainArray<double>& a,
+                          const GrainArray<double>& b, const GrainArray<double>& c) {
   py::array_t<double> out({static_cast<py::ssize_t>(g.size()), py::ssize_t(3)});
   auto o = out.mutable_unchecked<2>();
   for (size_t k = 0; k < g.size(); ++k) {

@@ -339,7 +339,7 @@ void Simulation::check_finite() const {
   double value = 0;
   struct Q {
     const char* name;
-    const std::vector<double>* v;
+    const GrainArray<double>* v;
   };
   const Q qs[] = {{"position x", &g.x},      {"position y", &g.y},     {"velocity x", &g.vx},
                   {"velocity y", &g.vy},     {"omega_1", &g.wx},       {"omega_2", &g.wy},
@@ -560,7 +560,7 @@ void Simulation::restore(std::int64_t step, const HistoryTable& contacts, const 
             "restore: grain storage does not match the ids");
   // Keep the stored forces of the last evaluation: re-evaluating them here would use the
   // full-step velocities instead of the half-step ones and break bitwise continuation.
-  std::vector<std::vector<double>*> arrays = {&grains_.fx, &grains_.fy, &grains_.mx, &grains_.my,
+  std::vector<GrainArray<double>*> arrays = {&grains_.fx, &grains_.fy, &grains_.mx, &grains_.my,
                                               &grains_.mz, &grains_.pfx, &grains_.pfy};
   const size_t n = grains_.size();
   std::vector<std::vector<double>> by_id(arrays.size(), std::vector<double>(n));

@@ -11,7 +11,7 @@ namespace {
 const char* const kGrainFields[] = {"x",  "y",  "vx", "vy", "wx", "wy", "wz",  "tx",  "ty",
                                     "phi", "fx", "fy", "mx", "my", "mz", "pfx", "pfy"};
 
-std::vector<std::vector<double>*> grain_fields(Grains& g) {
+std::vector<GrainArray<double>*> grain_fields(Grains& g) {
   return {&g.x,  &g.y,  &g.vx, &g.vy, &g.wx, &g.wy, &g.wz,  &g.tx,  &g.ty,
           &g.phi, &g.fx, &g.fy, &g.mx, &g.my, &g.mz, &g.pfx, &g.pfy};
 }

@@ -23,8 +23,8 @@ using HistoryTable = std::vector<std::pair<std::uint64_t, double>>;
 /// traffic of 64-bit ones): at most kMaxGatherPairs pairs per list.
 struct GatherIndex {
   using Entry = std::int32_t;
-  std::vector<Entry> offsets;  // N + 1
-  std::vector<Entry> entries;  // pair << 1 | role (role 0: the grain is the pair's a)
+  std::vector<Entry, CacheAligned<Entry>> offsets;  // N + 1
+  std::vector<Entry, CacheAligned<Entry>> entries;  // pair << 1 | role (0: the grain is a)
 };
 constexpr std::int64_t kMaxGatherPairs = (std::int64_t{1} << 30) - 1;
 
@@ -82,7 +82,7 @@ class VerletList {
   size_t builds = 0;
 
  private:
-  std::vector<double> x0_, y0_;
+  GrainArray<double> x0_, y0_;
   double t0_ = 0.0;
 };
 

@@ -44,7 +44,7 @@ Id Grains::add(double px, double py, double radius, double thickness, int mat, d
 
 namespace {
 template <class T>
-void apply(std::vector<T>& v, const std::vector<Index>& order, std::vector<T>& scratch) {
+void apply(GrainArray<T>& v, const std::vector<Index>& order, GrainArray<T>& scratch) {
   scratch.resize(v.size());
   for (size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
   v.swap(scratch);
@@ -52,16 +52,16 @@ void apply(std::vector<T>& v, const std::vector<Index>& order, std::vector<T>& s
 }  // namespace
 
 void Grains::permute(const std::vector<Index>& order) {
-  std::vector<double> sd;
+  GrainArray<double> sd;
   for (auto* v : {&r, &h, &m, &Ix, &Iz, &x, &y, &vx, &vy, &wx, &wy, &wz, &tx, &ty, &phi, &fx, &fy,
                   &mx, &my, &mz, &pfx, &pfy})
     apply(*v, order, sd);
-  std::vector<Id> si;
+  GrainArray<Id> si;
   apply(id, order, si);
-  std::vector<int> sn;
+  GrainArray<int> sn;
   apply(material, order, sn);
   apply(prescribed, order, sn);
-  std::vector<std::uint8_t> su;
+  GrainArray<std::uint8_t> su;
   apply(prescribed_omega, order, su);
   for (size_t k = 0; k < id.size(); ++k) index_of[id[k]] = static_cast<Index>(k);
 }

@@ -3,30 +3,35 @@
 #pragma once
 
 #include "floes/common.h"
+#include "floes/state/Allocators.h"
 
 #include <vector>
 
 namespace floes {
 
+/// A per-grain array: cache-line aligned, on huge pages where large (state/Allocators.h).
+template <class T>
+using GrainArray = std::vector<T, CacheAligned<T>>;
+
 struct Grains {
   // identity and fixed properties
-  std::vector<Id> id;
-  std::vector<int> material;
-  std::vector<double> r, h;        // radius, thickness [m]
-  std::vector<double> m, Ix, Iz;   // mass [kg]; inertia about x1/x2 and z [kg m^2] (Eq. 9)
+  GrainArray<Id> id;
+  GrainArray<int> material;
+  GrainArray<double> r, h;        // radius, thickness [m]
+  GrainArray<double> m, Ix, Iz;   // mass [kg]; inertia about x1/x2 and z [kg m^2] (Eq. 9)
   // state
-  std::vector<double> x, y;        // position [m]
-  std::vector<double> vx, vy;      // velocity [m/s]
-  std::vector<double> wx, wy, wz;  // angular velocity omega_1, omega_2, omega_z [rad/s]
-  std::vector<double> tx, ty;      // tilt theta_1, theta_2 (rotation angles about x1, x2) [rad]
-  std::vector<double> phi;         // in-plane orientation [rad] (output only)
+  GrainArray<double> x, y;        // position [m]
+  GrainArray<double> vx, vy;      // velocity [m/s]
+  GrainArray<double> wx, wy, wz;  // angular velocity omega_1, omega_2, omega_z [rad/s]
+  GrainArray<double> tx, ty;      // tilt theta_1, theta_2 (rotation angles about x1, x2) [rad]
+  GrainArray<double> phi;         // in-plane orientation [rad] (output only)
   // total force and moment of the latest evaluation [N], [N m]
-  std::vector<double> fx, fy, mx, my, mz;
+  GrainArray<double> fx, fy, mx, my, mz;
   // the pair part of the force (contacts, walls, bonds; no external forcing) [N]
-  std::vector<double> pfx, pfy;
+  GrainArray<double> pfx, pfy;
   // prescribed motion: -1 = integrated; otherwise the index of the group that sets u and omega
-  std::vector<int> prescribed;
-  std::vector<std::uint8_t> prescribed_omega;  // 1: omega is prescribed too (else integrated)
+  GrainArray<int> prescribed;
+  GrainArray<std::uint8_t> prescribed_omega;  // 1: omega is prescribed too (else integrated)
 
   std::vector<Index> index_of;  // id -> storage position (ids are 0 .. n_ids-1)
 
