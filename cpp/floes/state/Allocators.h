@@ -23,9 +23,9 @@ inline constexpr size_t kHugeArray = 2 * kHugePage;
 /// `bytes` of 64-byte aligned storage. From kHugeArray on, 2 MiB aligned and advised onto
 /// transparent huge pages (Linux, madvise MADV_HUGEPAGE, where the kernel's setting is "madvise"
 /// or "always"): a loop that streams many large arrays and gathers from them then misses the
-/// TLB far less often (docs/benchmarks.md, "Huge pages"). The advice is only advice: where the
-/// kernel declines it, the storage is the same, on small pages. Only addresses change, never a
-/// value.
+/// TLB far less often (docs/benchmarks.md, "Large arrays on huge pages"). The advice is only
+/// advice: where the kernel declines it, the storage is the same, on small pages. Only addresses
+/// change, never a value.
 inline void* allocate_lines(size_t bytes) {
   if (bytes < kHugeArray) return ::operator new(bytes, std::align_val_t{64});
   void* p = ::operator new(bytes, std::align_val_t{kHugePage});
