@@ -1,8 +1,8 @@
 // The allocators of the streamed arrays (state/Allocators.h): cache-line alignment, the stagger
 // of equal arrays across a page's cache lines, and large arrays on 2 MiB boundaries advised onto
 // transparent huge pages (docs/benchmarks.md, "Large arrays on huge pages"). Only addresses are
-// at stake here; that no value depends on them is what the bitwise tests against earlier builds
-// pin.
+// at stake here (that no value depends on them: the final states compared byte for byte between
+// builds, in that section).
 #include <catch2/catch.hpp>
 
 #include "floes/state/Allocators.h"
