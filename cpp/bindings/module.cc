@@ -90,7 +90,7 @@ PYBIND11_MODULE(_core, m) {
         "(default on; FLOES_ADAPTIVE_THREADS=0 turns it off).");
   m.def("get_adaptive_threads", []() { return floes::adaptive_threads(); });
   m.def("set_parallel_threshold", [](std::int64_t n) { floes::parallel_min() = n < 0 ? 0 : n; },
-        "Loops over fewer items than this run on one thread (default 2048; tests set 0).");
+        "Loops over fewer items than this run on one thread (default 512; tests set 0).");
   m.def("get_num_threads", []() {
 #ifdef _OPENMP
     return omp_get_max_threads();

@@ -78,7 +78,7 @@ constexpr double kPi = 3.14159265358979323846;
 /// it: every loop is deterministic for any thread count.)
 /// Tests lower it to exercise the threads on small systems.
 inline std::int64_t& parallel_min() {
-  static std::int64_t value = 2048;
+  static std::int64_t value = 512;
   return value;
 }
 

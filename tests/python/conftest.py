@@ -46,7 +46,7 @@ def material_dict(m) -> dict:
 
 
 # the core's default parallel threshold (docs/design.md, "Small loops run serially")
-DEFAULT_PARALLEL_THRESHOLD = 2048
+DEFAULT_PARALLEL_THRESHOLD = 512
 HARDWARE_SKIP = "hardware:"
 
 
