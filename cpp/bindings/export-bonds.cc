@@ -83,8 +83,8 @@ void export_bonds(py::module_& m) {
             py::dict d;
             for (const std::string& c : columns) {
               py::array a;
-              if (c == "i") a = to_array(B.table(B.i));
-              else if (c == "j") a = to_array(B.table(B.j));
+              if (c == "i") a = to_array(B.id_table(B.i));
+              else if (c == "j") a = to_array(B.id_table(B.j));
               else if (c == "type") a = to_array(B.table(B.type));
               else if (c == "thickness") a = to_array(B.table(B.h));
               else if (c == "created") a = to_array(B.table(B.created));

@@ -214,3 +214,17 @@ TEST_CASE("the in-plane bond loop gives the bits of the full one") {
     }
   CHECK(flagged > 0);
 }
+
+TEST_CASE("a bond stores its grain ids as 32-bit ends, the lower first") {
+  Bonds B;
+  B.add(7, 3, 0, 0.5, 0.0);
+  REQUIRE(B.i[0] == 3);
+  REQUIRE(B.j[0] == 7);
+  const Id largest = std::numeric_limits<BondEnd>::max();
+  B.add(largest, 0, 0, 0.5, 0.0);
+  REQUIRE(B.id_table(B.j) == std::vector<Id>{7, largest});
+  // an id beyond 32 bits cannot be stored: refused by name, not wrapped
+  REQUIRE_THROWS_AS(B.add(0, largest + 1, 0, 0.5, 0.0), ParameterError);
+  REQUIRE_THROWS_AS(B.add(-1, 2, 0, 0.5, 0.0), ParameterError);
+  REQUIRE(B.size() == 2);
+}

@@ -290,7 +290,7 @@ bool BondForces::tilts() const {
 size_t BondForces::bytes() const {
   // 2 ids, type, 27 doubles (h, created, the state, failed, the 8 results in two records, the
   // 10 constants), 4 bytes of flags, 2 storage positions, row and stored, gather entries
-  return bonds_.size() * (2 * sizeof(Id) + sizeof(int) + 27 * sizeof(double) + 4 +
+  return bonds_.size() * (2 * sizeof(BondEnd) + sizeof(int) + 27 * sizeof(double) + 4 +
                           2 * sizeof(Index) + 2 * sizeof(std::int32_t)) +
          (bonds_.gather.entries.capacity() + bonds_.gather.offsets.capacity()) *
              sizeof(GatherIndex::Entry);

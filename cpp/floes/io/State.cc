@@ -77,8 +77,8 @@ StateArrays capture_state(Simulation& s) {
   }
   const Bonds& B = s.bonds();
   // the bond table's order (Bonds.h): a restored simulation stores them anew
-  st.i64["bond_i"] = B.table(B.i);
-  st.i64["bond_j"] = B.table(B.j);
+  st.i64["bond_i"] = B.id_table(B.i);
+  st.i64["bond_j"] = B.id_table(B.j);
   const auto type = B.table(B.type);
   st.i32["bond_type"] = std::vector<std::int32_t>(type.begin(), type.end());
   st.f64["bond_h"] = B.table(B.h);

@@ -6,8 +6,11 @@
 namespace floes {
 
 void Bonds::add(Id gi, Id gj, int t, double thickness, double time) {
-  i.push_back(std::min(gi, gj));
-  j.push_back(std::max(gi, gj));
+  if (!(std::min(gi, gj) >= 0 && std::max(gi, gj) <= std::numeric_limits<BondEnd>::max()))
+    throw ParameterError(cat("bond between grain ids ", gi, " and ", gj,
+                             ": ids run from 0 to ", std::numeric_limits<BondEnd>::max()));
+  i.push_back(static_cast<BondEnd>(std::min(gi, gj)));
+  j.push_back(static_cast<BondEnd>(std::max(gi, gj)));
   type.push_back(t);
   h.push_back(thickness);
   created.push_back(time);

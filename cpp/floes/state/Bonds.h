@@ -30,9 +30,13 @@ enum BondTiltResult : int { kMix, kMiy, kMjx, kMjy, kTiltResults };
 template <class T>
 using BondArray = StaggeredVector<T>;
 
+/// A grain id as a bond stores it: 32-bit, as the storage positions (Index) are, so that the
+/// ids of a simulation's grains (0 .. N-1) always fit; Id elsewhere.
+using BondEnd = std::int32_t;
+
 struct Bonds {
   // identity (id_i < id_j) and fixed properties
-  std::vector<Id> i, j;
+  std::vector<BondEnd> i, j;
   std::vector<int> type;
   std::vector<double> h;        // bond thickness h_ij [m]
   std::vector<double> created;  // creation time [s]
@@ -75,6 +79,13 @@ struct Bonds {
   template <class V>
   std::vector<typename V::value_type> table(const V& column) const {
     return table(column, 0, size());
+  }
+  /// The grain ids i or j (a BondEnd column) in the table's order, as Id.
+  std::vector<Id> id_table(const std::vector<BondEnd>& column) const {
+    std::vector<Id> out;
+    out.reserve(size());
+    for (size_t r = 0; r < size(); ++r) out.push_back(column[stored[r]]);
+    return out;
   }
 
   /// Stores the bonds in a new order: the bond stored at order[q] moves to q (every per-bond
