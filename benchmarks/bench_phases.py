@@ -22,9 +22,11 @@ Samples are cached (--cache); "1e6" is 3 x 3 tiles of the 1e5 packing (9.0e5 gra
 1e6 grains takes many minutes).
 
 The phases are the core's own timers (Simulation.set_profiling: one steady_clock read per phase
-per step): kick1, drift (with the neighbour-list displacement check), neighbours (list rebuilds,
-amortised over the steps), contacts, walls, bonds (the pair stages), gather (every component's
-per-grain sums, with the forcing), kick2, end_of_step (bond failures, scheduled bondings).
+per step): kick1, drift (with the neighbour-list displacement check; since the integration is one
+pass per step these two hold only the first step's pass of each run() call, amortised over its
+steps: the later drifts are fused into kick2), neighbours (list rebuilds, amortised over the
+steps), contacts, walls, bonds (the pair stages), gather (every component's per-grain sums, with
+the forcing), kick2, end_of_step (bond failures, scheduled bondings).
 
 Bytes: the compulsory traffic of each phase, counted from the code (TRAFFIC below): each array
 element the phase reads or writes, once per step, as STREAM counts (no write-allocate traffic,
@@ -117,7 +119,12 @@ SIDE_TABLE2 = 8700.0  # bench_bonds.py's Table 2 sample: 30 147 grains on this s
 TABLE2_BOND = dict(width_ratio=1.0, length_ratio=0.4, young=9e9, stiffness_ratio=2.0,
                    tensile_strength=5e4, compressive_strength=5e5, shear_strength=5e4,
                    thickness=0.5, retention=0.995)
-DEFAULT_STEPS = {case: {10_000: 100, 100_000: 20, 1_000_000: 4}
+# Steps per chunk (one run() call) by size, else 4e6 / N. A run's first step does its drift in a
+# pass of its own (the later steps' drift is fused with the kicks) and its last step the second
+# half kick alone: about one integration pass more per run() than per step, i.e. 1/steps of a
+# pass on every step's cost. At least 20 steps per chunk keep that below 0.5 ns per grain-step at
+# every size (with 4 steps at 10^6 grains it added 2 ns, a size-dependent bias on the flatness).
+DEFAULT_STEPS = {case: {10_000: 100, 100_000: 40, 1_000_000: 20}
                  for case in ("contacts", "bonded", "compressed")}
 
 
