@@ -49,14 +49,16 @@ TEST_CASE("the contact loop gives the same bits on every variant, blocking and p
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (size_t i = 0; i < g.size(); ++i) g.r[i] *= 1.0 - 0.03 * u(rng);
+  GrainArray<double> shape;  // the loop's records of r, m, h, filled after the change of r
+  fill_contact_shape(g, shape);
   for (bool increment : {true, false})
     for (bool limit : {false, true}) {
       // the reference: the baseline variant, sparse path, one pair at a time
       ContactPairs ref = base;
       std::int64_t touching = 0;
       {
-        const ContactKernel k(ref, g, sim->box(), sim->materials(), opt.dt, increment, limit,
-                              false);
+        const ContactKernel k(ref, g, shape.data(), sim->box(), sim->materials(), opt.dt,
+                              increment, limit, false);
         for (std::int64_t p = 0; p < np; ++p)
           touching += contact_range(0, sim->contact_model(), k, p, p + 1);
       }
@@ -87,8 +89,8 @@ TEST_CASE("the contact loop gives the same bits on every variant, blocking and p
               continue;
             }
             ContactPairs v = base;
-            const ContactKernel k(v, g, sim->box(), sim->materials(), opt.dt, increment, limit,
-                                  dense);
+            const ContactKernel k(v, g, shape.data(), sim->box(), sim->materials(), opt.dt,
+                                  increment, limit, dense);
             std::int64_t n = 0;
             for (std::int64_t p0 = 0; p0 < np; p0 += block)  // the last block partial
               n += contact_range(simd::clamp_level(level), sim->contact_model(), k, p0,

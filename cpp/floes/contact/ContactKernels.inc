@@ -15,7 +15,7 @@ FLOES_ALWAYS_INLINE double separation(const ContactKernel& K, std::int64_t i, st
                                       double& dx, double& dy, double& rsum) {
   dx = Box::near_image(K.x[j] - K.x[i], K.Lx);
   dy = Box::near_image(K.y[j] - K.y[i], K.Ly);
-  rsum = K.r[i] + K.r[j];
+  rsum = K.r[kShape * i] + K.r[kShape * j];
   return dx * dx + dy * dy;
 }
 
@@ -45,7 +45,8 @@ FLOES_ALWAYS_INLINE void pair_geometry(const ContactKernel& K, std::int64_t i, s
   const double d = std::sqrt(d2);
   const double nx = dx / d, ny = dy / d;  // unit normal from i to j
   const double tx = -ny, ty = nx;         // t = z x n
-  const double li = d * r[i] / rsum, lj = d * r[j] / rsum;  // lever arms (docs/model.md §2)
+  const double ri = r[kShape * i], rj = r[kShape * j];  // the grains' records (ContactKernel.h)
+  const double li = d * ri / rsum, lj = d * rj / rsum;  // lever arms (docs/model.md §2)
   const double rvx = vx[j] - vx[i], rvy = vy[j] - vy[i];
   S[sNX][q] = nx;
   S[sNY][q] = ny;
@@ -54,9 +55,10 @@ FLOES_ALWAYS_INLINE void pair_geometry(const ContactKernel& K, std::int64_t i, s
   S[sVN][q] = rvx * nx + rvy * ny;
   S[sVT][q] = rvx * tx + rvy * ty - (li * wz[i] + lj * wz[j]);
   S[sDELTA][q] = rsum - d;
-  S[sRSTAR][q] = r[i] * r[j] / rsum;
-  S[sMSTAR][q] = m[i] * m[j] / (m[i] + m[j]);
-  S[sHC][q] = h[i] + h[j];  // DESIgn passes the sum (docs/model.md §3)
+  S[sRSTAR][q] = ri * rj / rsum;
+  const double mi = m[kShape * i], mj = m[kShape * j];
+  S[sMSTAR][q] = mi * mj / (mi + mj);
+  S[sHC][q] = h[kShape * i] + h[kShape * j];  // DESIgn passes the sum (docs/model.md §3)
 }
 
 /// Stage 2 of row q: the law's coefficients (k_n, k_t, c_n, c_t) at the geometry of stage 1.

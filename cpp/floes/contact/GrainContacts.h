@@ -36,8 +36,12 @@ class GrainContacts final : public ForceComponent {
     // dense when more than 3/4 of the candidates touched at the last evaluation (the choice
     // changes no bit, only the cost)
     const bool dense = 4 * touching_ > 3 * np;
-    const ContactKernel kernel(P, ctx.grains, ctx.box, materials_, ctx.dt, ctx.increment, limit_,
-                               dense);
+    if (shape_dirty_ || shape_.size() != kShape * ctx.grains.size()) {
+      fill_contact_shape(ctx.grains, shape_);
+      shape_dirty_ = false;
+    }
+    const ContactKernel kernel(P, ctx.grains, shape_.data(), ctx.box, materials_, ctx.dt,
+                               ctx.increment, limit_, dense);
     const int level = simd::best_level();
     // blocks of pairs: vectorised across the pairs of a block (ContactKernels.inc)
     constexpr std::int64_t kB = kContactBlock;
@@ -96,6 +100,7 @@ class GrainContacts final : public ForceComponent {
   }
 
   bool tilts() const override { return false; }  // forces in the plane, moments about z
+  void storage_changed() override { shape_dirty_ = true; }
 
   double fastest_rate(const Grains& g) const override {
     double wmax = 0.0;
@@ -129,7 +134,9 @@ class GrainContacts final : public ForceComponent {
     for (size_t p = 0; p < P.size(); ++p)
       P.xi[p] = lookup(t, pair_key(g.id[P.a[p]], g.id[P.b[p]]));
   }
-  size_t bytes() const override { return verlet_.contacts.bytes(); }
+  size_t bytes() const override {
+    return verlet_.contacts.bytes() + shape_.capacity() * sizeof(double);
+  }
 
  private:
   Law law_;
@@ -139,6 +146,8 @@ class GrainContacts final : public ForceComponent {
   bool limit_;
   std::int64_t touching_ = 0;  // touching pairs at the last evaluation
   bool dense_ = false;         // more than 3/4 of the candidates touch (the gather's choice)
+  GrainArray<double> shape_;   // the grains' r, m, h for the pair loop (ContactKernel.h)
+  bool shape_dirty_ = true;    // storage changed since shape_ was filled
 };
 
 }  // namespace floes
