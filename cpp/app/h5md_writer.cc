@@ -564,7 +564,7 @@ void H5mdWriter::sync_bonds(Simulation& sim) {
       } else if (name == "thickness") {
         write_rows(d, row, rows, B.table(B.h, n_bonds_, nb).data());
       } else if (name == "created") {
-        write_rows(d, row, rows, B.table(B.created, n_bonds_, nb).data());
+        write_rows(d, row, rows, B.created.rows(n_bonds_, nb).data());
       } else if (name == "failure_time") {
         write_rows(d, row, rows, B.table(B.failed, n_bonds_, nb).data());
       } else if (name == "failure_mode") {

@@ -87,7 +87,7 @@ void export_bonds(py::module_& m) {
               else if (c == "j") a = to_array(B.id_table(B.j));
               else if (c == "type") a = to_array(B.table(B.type));
               else if (c == "thickness") a = to_array(B.table(B.h));
-              else if (c == "created") a = to_array(B.table(B.created));
+              else if (c == "created") a = to_array(B.created.rows(0, B.size()));
               else if (c == "normal_force") a = to_array(B.table(B.fn));
               else if (c == "shear_force") a = to_array(B.table(B.ft));
               else if (c == "vertical_shear") a = to_array(B.table(B.fz));

@@ -228,3 +228,19 @@ TEST_CASE("a bond stores its grain ids as 32-bit ends, the lower first") {
   REQUIRE_THROWS_AS(B.add(-1, 2, 0, 0.5, 0.0), ParameterError);
   REQUIRE(B.size() == 2);
 }
+
+TEST_CASE("creation times are kept by runs of rows and read back row by row") {
+  RowRuns c;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> t = {0.0, 0.0, 0.0, 2.5, 2.5, -0.0, -0.0, 0.0, nan, nan, 7.0};
+  for (double v : t) c.push_back(v);
+  REQUIRE(c.size() == t.size());
+  REQUIRE(c.runs() == 6);  // 0 | 2.5 | -0 | 0 | NaN | 7: +0 and -0 are different bits
+  for (size_t r = 0; r < t.size(); ++r) REQUIRE(same_bits(c[r], t[r]));
+  for (size_t r0 = 0; r0 <= t.size(); ++r0)
+    for (size_t r1 = r0; r1 <= t.size(); ++r1) {
+      const std::vector<double> got = c.rows(r0, r1);
+      REQUIRE(got.size() == r1 - r0);
+      for (size_t r = r0; r < r1; ++r) REQUIRE(same_bits(got[r - r0], t[r]));
+    }
+}

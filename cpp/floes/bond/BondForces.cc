@@ -288,10 +288,12 @@ bool BondForces::tilts() const {
 }
 
 size_t BondForces::bytes() const {
-  // 2 ids, type, 27 doubles (h, created, the state, failed, the 8 results in two records, the
-  // 10 constants), 4 bytes of flags, 2 storage positions, row and stored, gather entries
-  return bonds_.size() * (2 * sizeof(BondEnd) + sizeof(int) + 27 * sizeof(double) + 4 +
+  // 2 ids, type, 26 doubles (h, the state, failed, the 8 results in two records, the 10
+  // constants), 4 bytes of flags, 2 storage positions, row and stored, gather entries; the
+  // creation times by runs of rows
+  return bonds_.size() * (2 * sizeof(BondEnd) + sizeof(int) + 26 * sizeof(double) + 4 +
                           2 * sizeof(Index) + 2 * sizeof(std::int32_t)) +
+         bonds_.created.bytes() +
          (bonds_.gather.entries.capacity() + bonds_.gather.offsets.capacity()) *
              sizeof(GatherIndex::Entry);
 }

@@ -82,7 +82,7 @@ StateArrays capture_state(Simulation& s) {
   const auto type = B.table(B.type);
   st.i32["bond_type"] = std::vector<std::int32_t>(type.begin(), type.end());
   st.f64["bond_h"] = B.table(B.h);
-  st.f64["bond_created"] = B.table(B.created);
+  st.f64["bond_created"] = B.created.rows(0, B.size());
   for (const auto& [name, column] : bond_state_columns(B)) st.f64[name] = B.table(*column);
   st.u8["bond_intact"] = B.table(B.intact);
   st.f64["bond_failed"] = B.table(B.failed);

@@ -43,7 +43,6 @@ void Bonds::reorder(const std::vector<size_t>& order) {
   permute(j, order);
   permute(type, order);
   permute(h, order);
-  permute(created, order);
   for (auto* v : {&fn, &ft, &fz, &mtw, &mbt, &mbz}) permute(*v, order);
   permute(failed, order);
   permute(intact, order);

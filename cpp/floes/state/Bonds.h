@@ -12,8 +12,10 @@
 #include "floes/neighbor/VerletList.h"
 #include "floes/state/Allocators.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace floes {
@@ -25,6 +27,56 @@ enum class FailureMode : std::int8_t { None = 0, Tension = 1, Compression = 2, S
 enum BondResult : int { kFx, kFy, kMiz, kMjz, kBondResults };
 /// A bond's moments about the horizontal axes (Bonds::tilt_result): on i and on j [N m].
 enum BondTiltResult : int { kMix, kMiy, kMjx, kMjy, kTiltResults };
+
+/// A column of the bond table whose rows come in runs of one value, by row: the creation time
+/// (bonds are made in batches: the sample's bonding, each scheduled bonding). One (first row,
+/// value) per run instead of a double per bond; values are compared bitwise.
+class RowRuns {
+ public:
+  /// Appends the next row.
+  void push_back(double v) {
+    if (value_.empty() || !same_bits(value_.back(), v)) {
+      first_.push_back(static_cast<std::int64_t>(n_));
+      value_.push_back(v);
+    }
+    ++n_;
+  }
+  /// The value of row r (0 <= r < size()).
+  double operator[](size_t r) const {
+    const auto it = std::upper_bound(first_.begin(), first_.end(), static_cast<std::int64_t>(r));
+    return value_[static_cast<size_t>(it - first_.begin()) - 1];
+  }
+  /// Rows r0 <= r < r1.
+  std::vector<double> rows(size_t r0, size_t r1) const {
+    std::vector<double> out;
+    out.reserve(r1 > r0 ? r1 - r0 : 0);
+    if (r0 >= r1) return out;
+    size_t k = static_cast<size_t>(std::upper_bound(first_.begin(), first_.end(),
+                                                    static_cast<std::int64_t>(r0)) -
+                                   first_.begin()) - 1;
+    for (size_t r = r0; r < r1; ++r) {
+      while (k + 1 < first_.size() && static_cast<std::int64_t>(r) >= first_[k + 1]) ++k;
+      out.push_back(value_[k]);
+    }
+    return out;
+  }
+  size_t size() const { return n_; }
+  size_t runs() const { return value_.size(); }
+  size_t bytes() const {
+    return first_.capacity() * sizeof(std::int64_t) + value_.capacity() * sizeof(double);
+  }
+
+ private:
+  static bool same_bits(double a, double b) {
+    std::uint64_t x, y;
+    std::memcpy(&x, &a, sizeof x);
+    std::memcpy(&y, &b, sizeof y);
+    return x == y;
+  }
+  std::vector<std::int64_t> first_;  // the first row of each run, increasing
+  std::vector<double> value_;
+  size_t n_ = 0;
+};
 
 /// A per-bond array the bond loop streams (see Staggered).
 template <class T>
@@ -39,7 +91,7 @@ struct Bonds {
   std::vector<BondEnd> i, j;
   std::vector<int> type;
   std::vector<double> h;        // bond thickness h_ij [m]
-  std::vector<double> created;  // creation time [s]
+  RowRuns created;              // creation time [s], by table row (not storage position)
   // state in the co-rotating bond frame (docs/model.md §4)
   BondArray<double> fn, ft, fz;       // normal (+ compression), shear along t, vertical shear [N]
   BondArray<double> mtw, mbt, mbz;    // twist about n, bending about t, bending about z [N m]
