@@ -42,18 +42,13 @@ class RowRuns {
     ++n_;
   }
   /// The value of row r (0 <= r < size()).
-  double operator[](size_t r) const {
-    const auto it = std::upper_bound(first_.begin(), first_.end(), static_cast<std::int64_t>(r));
-    return value_[static_cast<size_t>(it - first_.begin()) - 1];
-  }
+  double operator[](size_t r) const { return value_[run_of(r)]; }
   /// Rows r0 <= r < r1.
   std::vector<double> rows(size_t r0, size_t r1) const {
     std::vector<double> out;
     out.reserve(r1 > r0 ? r1 - r0 : 0);
     if (r0 >= r1) return out;
-    size_t k = static_cast<size_t>(std::upper_bound(first_.begin(), first_.end(),
-                                                    static_cast<std::int64_t>(r0)) -
-                                   first_.begin()) - 1;
+    size_t k = run_of(r0);
     for (size_t r = r0; r < r1; ++r) {
       while (k + 1 < first_.size() && static_cast<std::int64_t>(r) >= first_[k + 1]) ++k;
       out.push_back(value_[k]);
@@ -67,6 +62,11 @@ class RowRuns {
   }
 
  private:
+  /// The run that holds row r (first_[0] is 0).
+  size_t run_of(size_t r) const {
+    const auto it = std::upper_bound(first_.begin(), first_.end(), static_cast<std::int64_t>(r));
+    return static_cast<size_t>(it - first_.begin()) - 1;
+  }
   static bool same_bits(double a, double b) {
     std::uint64_t x, y;
     std::memcpy(&x, &a, sizeof x);
@@ -134,10 +134,8 @@ struct Bonds {
   }
   /// The grain ids i or j (a BondEnd column) in the table's order, as Id.
   std::vector<Id> id_table(const std::vector<BondEnd>& column) const {
-    std::vector<Id> out;
-    out.reserve(size());
-    for (size_t r = 0; r < size(); ++r) out.push_back(column[stored[r]]);
-    return out;
+    const std::vector<BondEnd> t = table(column);
+    return std::vector<Id>(t.begin(), t.end());
   }
 
   /// Stores the bonds in a new order: the bond stored at order[q] moves to q (every per-bond
