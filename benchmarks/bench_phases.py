@@ -28,6 +28,18 @@ steps: the later drifts are fused into kick2), neighbours (list rebuilds, amorti
 steps), contacts, walls, bonds (the pair stages), gather (every component's per-grain sums, with
 the forcing), kick2, end_of_step (bond failures, scheduled bondings).
 
+Cost per grain-step over the sizes (the issue's "flat within 30 %", printed last per case and
+thread count): the process CPU time of whole run() calls with the timers off, each at least
+PLAIN_SECONDS long, the least of --chunks chunks (and of --repeat processes), over the thread
+count and their grain-steps; the wall time beside it. Why those choices: the process CPU clock
+(what the profile's cpu_seconds and getrusage read) counts another running thread's CPU time
+only at that thread's scheduler ticks (a few ms: --clock-check), so that on 2 threads a chunk of
+~25 ms reads up to ~15 % low or high and the least of several picks the low errors, and a phase
+of a few ms is off by far more: the long chunks keep that below 1 %. The wall clock counts the
+time the host takes the core away (steal), which a chunk of seconds (10^6 grains) cannot dodge
+and one of 50 ms can; the CPU clock does not. And the timers' CPU-clock reads (system calls, ten
+a step) would add several ns per grain-step at 10^3 grains.
+
 Bytes: the compulsory traffic of each phase, counted from the code (TRAFFIC below): each array
 element the phase reads or writes, once per step, as STREAM counts (no write-allocate traffic,
 gathers of grain data assumed to hit cache: the grains are sorted row by row). The bandwidth is a
@@ -39,6 +51,7 @@ time that traffic takes at that bandwidth: 1 means the phase runs at the memory-
     python benchmarks/bench_phases.py                         # everything (about 15 minutes)
     python benchmarks/bench_phases.py --sizes 1e4 1e5 --cases contacts --threads 1
     python benchmarks/bench_phases.py --overhead              # cost of the timers themselves
+    python benchmarks/bench_phases.py --clock-check --threads 2   # lag of the process CPU clock
 """
 
 from __future__ import annotations
@@ -124,6 +137,10 @@ TABLE2_BOND = dict(width_ratio=1.0, length_ratio=0.4, young=9e9, stiffness_ratio
 # half kick alone: about one integration pass more per run() than per step, i.e. 1/steps of a
 # pass on every step's cost. At least 20 steps per chunk keep that below 0.5 ns per grain-step at
 # every size (with 4 steps at 10^6 grains it added 2 ns, a size-dependent bias on the flatness).
+# The chunks timed with the timers off run at least this long [s], so that the process CPU
+# clock's lag (another thread's time counted at its scheduler ticks: --clock-check) stays below
+# 1 % of a chunk's CPU time on 2 threads.
+PLAIN_SECONDS = 0.5
 DEFAULT_STEPS = {case: {10_000: 100, 100_000: 40, 1_000_000: 20}
                  for case in ("contacts", "bonded", "compressed")}
 
@@ -253,8 +270,22 @@ def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bo
                      for p in PHASES}
     best = min(chunks, key=lambda c: c["cpu"])
     wall, cpu = best["wall"], best["cpu"]
+    # as many chunks with the timers off (the process CPU clock is a system call, 1-6 us a read,
+    # ten reads a step), each of at least PLAIN_SECONDS: their least CPU time is the flatness
+    # figure (spread(), wall_ns())
+    core.set_profiling(False)
+    plain_steps = max(steps, int(np.ceil(PLAIN_SECONDS * steps / wall)))
+    plain = []
+    for _ in range(chunks_of):
+        rb = resource.getrusage(resource.RUSAGE_SELF)
+        t0 = time.perf_counter()
+        sim.run(steps=plain_steps)
+        w = time.perf_counter() - t0
+        ra = resource.getrusage(resource.RUSAGE_SELF)
+        plain.append((w, (ra.ru_utime - rb.ru_utime) + (ra.ru_stime - rb.ru_stime)))
     out.update(
-        chunks=chunks_of, wall=wall, cpu=cpu,
+        chunks=chunks_of, wall=wall, cpu=cpu, plain_steps=plain_steps,
+        wall_best=min(c[0] for c in plain), cpu_best=min(c[1] for c in plain),
         seconds=prof["seconds"], cpu_seconds=prof["cpu_seconds"], rebuilds=prof["rebuilds"],
         candidates=int(core.candidate_pair_count()),
         contacts=int(sim.contact_count()), bonds=int(sim.bond_count()),
@@ -313,7 +344,7 @@ def report(results: list[dict]) -> None:
         print(f"# candidate pairs/grain {r['candidates'] / n:.2f}  "
               f"contacts/grain {2 * r['contacts'] / n:.2f}  bonds/grain {2 * r['bonds'] / n:.2f}  "
               f"triad {bw / 1e9:.1f} GB/s (12 MB: {r.get('bandwidth_cache', float('nan')) / 1e9:.1f})  "
-              f"grain-steps/s {gs / r['wall']:.3g} (wall), "
+              f"grain-steps/s {n * r['plain_steps'] / r['wall_best']:.3g} (wall, timers off), "
               f"{gs * thr / cpu_total:.3g} (CPU / threads)  core {r['core_bytes'] / n:.0f} B/grain  "
               f"peak RSS {r['peak_rss'] / n:.0f} B/grain")
         print(f"{'phase':>12} {'wall ns/gs':>10} {'CPU ns/gs':>9} {'share':>6} {'B/gs':>6} "
@@ -345,16 +376,21 @@ def main(argv=None) -> None:
     ap.add_argument("--threads", nargs="+", type=int, default=[1, 2])
     ap.add_argument("--steps", type=int, default=None, help="steps per case (default by size)")
     ap.add_argument("--repeat", type=int, default=1,
-                    help="best (least total CPU time) of this many runs per case")
+                    help="best (least cost_ns: CPU time of a chunk) of this many runs per case")
     ap.add_argument("--chunks", type=int, default=5,
                     help="runs of --steps steps per case: per phase the least time of one")
     ap.add_argument("--cache", default="/tmp/floes_bench_phases", help="sample cache folder")
     ap.add_argument("--overhead", action="store_true",
                     help="instead: CPU time of runs with the timers off and on, alternating")
+    ap.add_argument("--clock-check", action="store_true",
+                    help="instead: how far the process CPU clock lags on --threads threads")
     ap.add_argument("--json", default=None, help="also write the results to this file")
     ap.add_argument("--child", nargs=3, metavar=("CASE", "N", "THREADS"))
     args = ap.parse_args(argv)
     cache = Path(args.cache)
+    if args.clock_check:
+        clock_check(max(args.threads))
+        return
     if args.child:
         case, n, threads = args.child[0], int(args.child[1]), int(args.child[2])
         print(json.dumps(child(case, n, threads, args.steps, cache, args.overhead, args.chunks)))
@@ -389,7 +425,7 @@ def main(argv=None) -> None:
                               f"{100 * marks * r['mark_cpu'] / r['step_cpu']:.2f} %)", flush=True)
                         best = r
                         break
-                    if best is None or r["cpu"] < best["cpu"]:
+                    if best is None or cost_ns(r) < cost_ns(best):
                         best = r
                 results.append(best)
                 if not args.overhead:
@@ -402,27 +438,74 @@ def main(argv=None) -> None:
 
 
 def step_ns(r: dict) -> float:
-    """CPU ns per grain-step of a whole step (all phases, the timer's cost subtracted)."""
+    """CPU ns per grain-step of a whole step from the profile (all phases, the timer's cost
+    subtracted), over the thread count; on 2 threads biased low at small N (see cost_ns)."""
     mark = min(r["cpu_seconds"]["walls"], r["cpu_seconds"]["other"])
     cpu = sum(max(0.0, r["cpu_seconds"][p] - mark) for p in PHASES if p not in ("walls", "other"))
     return 1e9 * cpu / r["threads"] / (r["grains"] * r["steps"])
 
 
+def wall_ns(r: dict) -> float:
+    """Wall ns per grain-step: the least wall time of the chunks timed with the timers off."""
+    return 1e9 * r["wall_best"] / (r["grains"] * r["plain_steps"])
+
+
+def cost_ns(r: dict) -> float:
+    """CPU ns per grain-step over the thread count: the least CPU time of the chunks timed with
+    the timers off (whole run() calls of at least PLAIN_SECONDS), the flatness figure. Exact on
+    one thread and immune to the host taking the core away (steal time), which the wall clock
+    counts: a chunk of seconds (10^6 grains) cannot dodge it where one of 50 ms (10^4) can. On
+    2 threads the process CPU clock counts the other thread's time only at its scheduler ticks
+    (--clock-check): over a chunk of 0.5 s that is below 1 % (the profile's per-phase CPU times,
+    over one phase of a few ms, are far less exact: there the wall times are the figures)."""
+    return 1e9 * r["cpu_best"] / r["threads"] / (r["grains"] * r["plain_steps"])
+
+
 def spread(results: list[dict]) -> None:
     """The cost per grain-step over the sizes, per case and thread count: the dearest size over
-    the cheapest (the issue's target: flat within 30 %)."""
+    the cheapest (the issue's target: flat within 30 %), by cost_ns(); the wall time beside it."""
     groups: dict = {}
     for r in results:
         groups.setdefault((r["case"], r["threads"]), []).append(r)
-    print("\n## cost per grain-step over the sizes (CPU ns, whole step)")
+    print("\n## cost per grain-step over the sizes (CPU ns / threads, whole run() calls, timers "
+          "off; wall ns in brackets)")
     for (case, thr), rs in groups.items():
         if len(rs) < 2:
             continue
-        ns = {r["grains"]: step_ns(r) for r in rs}
-        lo, hi = min(ns.values()), max(ns.values())
-        cells = "  ".join(f"N {n}: {v:.1f}" for n, v in sorted(ns.items()))
-        print(f"{case:>8} threads {thr}  {cells}  dearest / cheapest {hi / lo:.2f} "
-              f"({100 * (hi / lo - 1):+.0f} %)")
+        ns = {r["grains"]: (cost_ns(r), wall_ns(r)) for r in rs}
+        cells = "  ".join(f"N {n}: {c:.1f} ({w:.1f})" for n, (c, w) in sorted(ns.items()))
+        ratios = []
+        for k in (0, 1):
+            v = [x[k] for x in ns.values()]
+            ratios.append(max(v) / min(v))
+        print(f"{case:>8} threads {thr}  {cells}  dearest / cheapest {ratios[0]:.2f} "
+              f"({100 * (ratios[0] - 1):+.0f} %; wall {100 * (ratios[1] - 1):+.0f} %)")
+
+
+def clock_check(threads: int) -> None:
+    """How far the process CPU clock (what cpu=True profiles and getrusage read) lags behind
+    the CPU time of `threads` busy threads: OpenMP triads (floes._core.stream_triad, 1.5 MB) of
+    several lengths (their median printed), 40 of each, process CPU time over threads x wall time
+    (1.00: exact)."""
+    from floes import _core
+    import floes
+
+    floes.set_num_threads(threads)
+    n = 1 << 16
+    t = time.perf_counter()
+    _core.stream_triad(n, 50)
+    per_rep = (time.perf_counter() - t) / 50
+    print(f"# process CPU time / ({threads} x wall time) of OpenMP triads (1.00: exact)")
+    for ms in (0.3, 1.0, 3.0, 10.0, 30.0, 100.0):
+        reps = max(1, int(1e-3 * ms / per_rep))
+        q, w = [], []
+        for _ in range(40):
+            c, t = time.process_time(), time.perf_counter()
+            _core.stream_triad(n, reps)
+            w.append(time.perf_counter() - t)
+            q.append((time.process_time() - c) / (threads * w[-1]))
+        print(f"  {1e3 * np.median(w):7.2f} ms: mean {np.mean(q):.3f}  least {min(q):.3f}  "
+              f"most {max(q):.3f}")
 
 
 if __name__ == "__main__":
