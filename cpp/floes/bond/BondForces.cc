@@ -173,45 +173,55 @@ bool BondForces::gather_block(const Grains&, size_t i0, size_t m, double*,
   const double* res = B.result.data();
   const double* tilt = B.tilt_result.data();
   const GatherIndex::Entry* entries = B.gather.entries.data();
+  // Each sum in the order of the entries (by partner id); in the plane the moments about the
+  // horizontal axes are +-0: nothing to add (the sums start at +0 and stay so; the run does not
+  // store them, Simulation::gather), else they are summed in the same pass over the entries.
   for (size_t l = 0; l < m; ++l) {
     const size_t i = i0 + l;
     double fx = out.fx[l], fy = out.fy[l], mz = out.mz[l];
     const std::int64_t k0 = B.gather.offsets[i], k1 = B.gather.offsets[i + 1];
-    for (std::int64_t k = k0; k < k1; ++k) {
-      const std::int64_t e = entries[k], p = e >> 1;
-      if (!intact[p]) continue;
-      const double* r = res + kBondResults * p;
-      if (e & 1) {
-        fx -= r[kFx];
-        fy -= r[kFy];
-        mz += r[kMjz];
-      } else {
-        fx += r[kFx];
-        fy += r[kFy];
-        mz += r[kMiz];
+    if (!tilt_written_) {
+      for (std::int64_t k = k0; k < k1; ++k) {
+        const std::int64_t e = entries[k], p = e >> 1;
+        if (!intact[p]) continue;
+        const double* r = res + kBondResults * p;
+        if (e & 1) {
+          fx -= r[kFx];
+          fy -= r[kFy];
+          mz += r[kMjz];
+        } else {
+          fx += r[kFx];
+          fy += r[kFy];
+          mz += r[kMiz];
+        }
       }
+    } else {
+      double mx = out.mx[l], my = out.my[l];
+      for (std::int64_t k = k0; k < k1; ++k) {
+        const std::int64_t e = entries[k], p = e >> 1;
+        if (!intact[p]) continue;
+        const double* r = res + kBondResults * p;
+        const double* t = tilt + kTiltResults * p;
+        if (e & 1) {
+          fx -= r[kFx];
+          fy -= r[kFy];
+          mz += r[kMjz];
+          mx += t[kMjx];
+          my += t[kMjy];
+        } else {
+          fx += r[kFx];
+          fy += r[kFy];
+          mz += r[kMiz];
+          mx += t[kMix];
+          my += t[kMiy];
+        }
+      }
+      out.mx[l] = mx;
+      out.my[l] = my;
     }
     out.fx[l] = fx;
     out.fy[l] = fy;
     out.mz[l] = mz;
-    // In the plane the moments about the horizontal axes are +-0: nothing to add (the sums
-    // start at +0 and stay so; the run does not store them, Simulation::gather).
-    if (!tilt_written_) continue;
-    double mx = out.mx[l], my = out.my[l];
-    for (std::int64_t k = k0; k < k1; ++k) {
-      const std::int64_t e = entries[k], p = e >> 1;
-      if (!intact[p]) continue;
-      const double* t = tilt + kTiltResults * p;
-      if (e & 1) {
-        mx += t[kMjx];
-        my += t[kMjy];
-      } else {
-        mx += t[kMix];
-        my += t[kMiy];
-      }
-    }
-    out.mx[l] = mx;
-    out.my[l] = my;
   }
   return true;
 }
