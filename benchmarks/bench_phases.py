@@ -217,6 +217,16 @@ def peak_rss() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
+def timed_run(sim, steps: int) -> tuple[float, float]:
+    """Wall and process CPU seconds (user + system, all threads) of sim.run(steps)."""
+    rb = resource.getrusage(resource.RUSAGE_SELF)
+    t0 = time.perf_counter()
+    sim.run(steps=steps)
+    wall = time.perf_counter() - t0
+    ra = resource.getrusage(resource.RUSAGE_SELF)
+    return wall, (ra.ru_utime - rb.ru_utime) + (ra.ru_stime - rb.ru_stime)
+
+
 def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bool,
           chunks_of: int) -> dict:
     import floes
@@ -257,13 +267,8 @@ def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bo
     chunks = []
     for _ in range(chunks_of):
         core.reset_profile()
-        rb = resource.getrusage(resource.RUSAGE_SELF)
-        t0 = time.perf_counter()
-        sim.run(steps=steps)
-        wall = time.perf_counter() - t0
-        ra = resource.getrusage(resource.RUSAGE_SELF)
-        chunks.append(dict(core.profile(), wall=wall, cpu=(ra.ru_utime - rb.ru_utime)
-                           + (ra.ru_stime - rb.ru_stime)))
+        wall, cpu = timed_run(sim, steps)
+        chunks.append(dict(core.profile(), wall=wall, cpu=cpu))
     prof = {"rebuilds": sum(c["rebuilds"] for c in chunks)}
     for key in ("seconds", "cpu_seconds"):
         prof[key] = {p: (np.mean if p == "neighbours" else min)([c[key][p] for c in chunks])
@@ -272,17 +277,10 @@ def child(case: str, n: int, threads: int, steps: int, cache: Path, overhead: bo
     wall, cpu = best["wall"], best["cpu"]
     # as many chunks with the timers off (the process CPU clock is a system call, 1-6 us a read,
     # ten reads a step), each of at least PLAIN_SECONDS: their least CPU time is the flatness
-    # figure (spread(), wall_ns())
+    # figure (spread(), cost_ns())
     core.set_profiling(False)
     plain_steps = max(steps, int(np.ceil(PLAIN_SECONDS * steps / wall)))
-    plain = []
-    for _ in range(chunks_of):
-        rb = resource.getrusage(resource.RUSAGE_SELF)
-        t0 = time.perf_counter()
-        sim.run(steps=plain_steps)
-        w = time.perf_counter() - t0
-        ra = resource.getrusage(resource.RUSAGE_SELF)
-        plain.append((w, (ra.ru_utime - rb.ru_utime) + (ra.ru_stime - rb.ru_stime)))
+    plain = [timed_run(sim, plain_steps) for _ in range(chunks_of)]
     out.update(
         chunks=chunks_of, wall=wall, cpu=cpu, plain_steps=plain_steps,
         wall_best=min(c[0] for c in plain), cpu_best=min(c[1] for c in plain),

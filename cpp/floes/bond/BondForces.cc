@@ -165,64 +165,63 @@ void BondForces::compute(const ForceContext& ctx) {
   any_failing_ = any != 0;
 }
 
-bool BondForces::gather_block(const Grains&, size_t i0, size_t m, double*,
-                              const GatherBlock& out) const {
-  const auto& B = bonds_;
-  if (B.size() == 0 || B.gather.offsets.empty()) return true;  // no bond: nothing to add
+namespace {
+/// The bond part of the gather for grains [i0, i0 + m): each sum in the order of the entries (by
+/// partner id). Tilt: the moments about the horizontal axes as well, in the same pass.
+template <bool Tilt>
+void gather_bonds(const Bonds& B, size_t i0, size_t m, const GatherBlock& out) {
   const std::uint8_t* intact = B.intact.data();
   const double* res = B.result.data();
   const double* tilt = B.tilt_result.data();
   const GatherIndex::Entry* entries = B.gather.entries.data();
-  // Each sum in the order of the entries (by partner id); in the plane the moments about the
-  // horizontal axes are +-0: nothing to add (the sums start at +0 and stay so; the run does not
-  // store them, Simulation::gather), else they are summed in the same pass over the entries.
   for (size_t l = 0; l < m; ++l) {
     const size_t i = i0 + l;
-    double fx = out.fx[l], fy = out.fy[l], mz = out.mz[l];
-    const std::int64_t k0 = B.gather.offsets[i], k1 = B.gather.offsets[i + 1];
-    if (!tilt_written_) {
-      for (std::int64_t k = k0; k < k1; ++k) {
-        const std::int64_t e = entries[k], p = e >> 1;
-        if (!intact[p]) continue;
-        const double* r = res + kBondResults * p;
-        if (e & 1) {
-          fx -= r[kFx];
-          fy -= r[kFy];
-          mz += r[kMjz];
-        } else {
-          fx += r[kFx];
-          fy += r[kFy];
-          mz += r[kMiz];
-        }
-      }
-    } else {
-      double mx = out.mx[l], my = out.my[l];
-      for (std::int64_t k = k0; k < k1; ++k) {
-        const std::int64_t e = entries[k], p = e >> 1;
-        if (!intact[p]) continue;
-        const double* r = res + kBondResults * p;
-        const double* t = tilt + kTiltResults * p;
-        if (e & 1) {
-          fx -= r[kFx];
-          fy -= r[kFy];
-          mz += r[kMjz];
+    double fx = out.fx[l], fy = out.fy[l], mz = out.mz[l], mx = 0.0, my = 0.0;
+    if constexpr (Tilt) {
+      mx = out.mx[l];
+      my = out.my[l];
+    }
+    for (std::int64_t k = B.gather.offsets[i]; k < B.gather.offsets[i + 1]; ++k) {
+      const std::int64_t e = entries[k], p = e >> 1;
+      if (!intact[p]) continue;
+      const double* r = res + kBondResults * p;
+      const double* t = tilt + kTiltResults * p;
+      if (e & 1) {
+        fx -= r[kFx];
+        fy -= r[kFy];
+        mz += r[kMjz];
+        if constexpr (Tilt) {
           mx += t[kMjx];
           my += t[kMjy];
-        } else {
-          fx += r[kFx];
-          fy += r[kFy];
-          mz += r[kMiz];
+        }
+      } else {
+        fx += r[kFx];
+        fy += r[kFy];
+        mz += r[kMiz];
+        if constexpr (Tilt) {
           mx += t[kMix];
           my += t[kMiy];
         }
       }
-      out.mx[l] = mx;
-      out.my[l] = my;
     }
     out.fx[l] = fx;
     out.fy[l] = fy;
     out.mz[l] = mz;
+    if constexpr (Tilt) {
+      out.mx[l] = mx;
+      out.my[l] = my;
+    }
   }
+}
+}  // namespace
+
+bool BondForces::gather_block(const Grains&, size_t i0, size_t m, double*,
+                              const GatherBlock& out) const {
+  if (bonds_.size() == 0 || bonds_.gather.offsets.empty()) return true;  // no bond: nothing to add
+  // In the plane the moments about the horizontal axes are +-0: nothing to add (the sums start
+  // at +0 and stay so; the run does not store them, Simulation::gather).
+  if (tilt_written_) gather_bonds<true>(bonds_, i0, m, out);
+  else gather_bonds<false>(bonds_, i0, m, out);
   return true;
 }
 
