@@ -3,6 +3,7 @@
 // path against the direct path, and the heave rate against a finite difference in time.
 #include <catch2/catch.hpp>
 
+#include "bits.h"
 #include "skips.h"
 
 #include "floes/forcing/FastMath.h"
@@ -10,6 +11,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 using namespace floes;
 using Catch::Matchers::WithinRel;
@@ -91,6 +93,28 @@ TEST_CASE("wave torque of one grain (Eq. 34 in rotation angles, diameter rule)")
   CHECK_THAT(F.fastest_rate(g), WithinRel(std::sqrt(c / g.Ix[0]), 1e-14));
 }
 
+TEST_CASE("wave torque at small and large tilts: M = -c tan(theta - theta_s)") {
+  // Eq. 34 in rotation angles with theta_s = (atan s2, -atan s1), for tilts on both sides of
+  // the small-angle sines' range (the block's kernel takes them below kSinCosSmall only).
+  const Waves W(one_wave(1.0, 10.0, 30.0 * kPi / 180.0, 0.3));
+  std::vector<double> scr(W.scratch_size());
+  W.prepare(2.0);
+  WaveSample s;
+  W.sample(5.0, 3.0, 2.0, false, scr.data(), s);
+  const double c = 0.25 * kPi * 0.5 * (910.0 + 1025.0) * 9.81 * 16.0;
+  for (auto [t1, t2] : {std::pair{0.01, -0.02}, {0.5, 0.77}, {-0.79, 0.3}, {2.5, -3.0}}) {
+    Grains g = one_grain(5.0, 3.0, 2.0, 1.0, 910.0);
+    g.tx[0] = t1;
+    g.ty[0] = t2;
+    Forcing F;
+    F.set_waves(Waves(one_wave(1.0, 10.0, 30.0 * kPi / 180.0, 0.3)));
+    F.apply(g, 2.0);
+    INFO("tilt (" << t1 << ", " << t2 << ")");
+    CHECK_THAT(g.mx[0], WithinRel(-c * std::tan(t1 - std::atan(s.s2)), 1e-12));
+    CHECK_THAT(g.my[0], WithinRel(-c * std::tan(t2 + std::atan(s.s1)), 1e-12));
+  }
+}
+
 TEST_CASE("fast sincos matches the library") {
   std::mt19937_64 gen(7);
   std::uniform_real_distribution<double> small(-10.0, 10.0), big(-9.9e5, 9.9e5);
@@ -108,6 +132,49 @@ TEST_CASE("fast sincos matches the library") {
     CHECK(std::abs(s - std::sin(x)) < 1e-16);
     CHECK(std::abs(c - std::cos(x)) < 1e-16);
   }
+}
+
+namespace {
+struct StdFma {  // the fused form the wave kernels use (one rounding on every target)
+  template <class T>
+  static T madd(const T& a, const T& b, const T& c) {
+    return std::fma(a, b, c);
+  }
+};
+
+/// Every x: sincos_small_t and sin_small_t give sincos_t's bits (madd M) below kSinCosSmall.
+template <class M>
+void check_small_forms(const std::vector<double>& xs) {
+  size_t differ = 0;
+  double first = 0.0;
+  for (double x : xs) {
+    double s, c, s1, c1;
+    fastmath::sincos_t<double, M>(x, s, c);
+    fastmath::sincos_small_t<double, M>(x, s1, c1);
+    const double s2 = fastmath::sin_small_t<double, M>(x);
+    const bool same =
+        test::same_bits(s1, s) && test::same_bits(c1, c) && test::same_bits(s2, s);
+    if (!same && differ++ == 0) first = x;
+  }
+  INFO("first x that differs: " << first);
+  CHECK(differ == 0);
+}
+}  // namespace
+
+TEST_CASE("small-argument sine and cosine: the bits of the general form") {
+  // the reduction is the identity below kSinCosSmall (nearest multiple of pi/2 is 0)
+  static_assert(fastmath::kSinCosSmall * 0.6366197723675814 < 0.5);
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(-fastmath::kSinCosSmall, fastmath::kSinCosSmall);
+  std::vector<double> xs{0.0, -0.0, 1e-310, -1e-310, 1e-8, -3e-5};
+  for (double x = fastmath::kSinCosSmall, k = 0; k < 50; ++k) {  // the last doubles below it
+    x = std::nextafter(x, 0.0);
+    xs.push_back(x);
+    xs.push_back(-x);
+  }
+  for (int k = 0; k < 100000; ++k) xs.push_back(u(gen));
+  check_small_forms<fastmath::PlainMadd>(xs);  // the wave torque's
+  check_small_forms<StdFma>(xs);              // the wave kernels'
 }
 
 TEST_CASE("disk factor 2 J1(z)/z: table against the library") {
@@ -277,14 +344,18 @@ TEST_CASE("lattice path equals the direct path") {
 TEST_CASE("direct path: slopes are the central difference across the diameter") {
   Waves D(lattice_spec(false, WaveAverage::Diameter, 40.0));
   std::vector<double> s(D.scratch_size());
-  const double t = 50.0, x = 31.0, y = -7.0, r = 9.0;  // after the ramp
+  const double t = 50.0, x = 31.0, y = -7.0;  // after the ramp
   D.prepare(t);
-  WaveSample a;
-  D.sample(x, y, r, false, s.data(), a);
-  const double d1 = (D.elevation(x + r, y, t) - D.elevation(x - r, y, t)) / (2 * r);
-  const double d2 = (D.elevation(x, y + r, t) - D.elevation(x, y - r, t)) / (2 * r);
-  CHECK_THAT(a.s1, WithinRel(d1, 1e-11));
-  CHECK_THAT(a.s2, WithinRel(d2, 1e-11));
+  // k_max r = 0.41, 1.4, 5.5: the radius factors' sines without and with the reduction
+  for (double r : {9.0, 30.0, 120.0}) {
+    WaveSample a;
+    D.sample(x, y, r, false, s.data(), a);
+    const double d1 = (D.elevation(x + r, y, t) - D.elevation(x - r, y, t)) / (2 * r);
+    const double d2 = (D.elevation(x, y + r, t) - D.elevation(x, y - r, t)) / (2 * r);
+    INFO("r = " << r);
+    CHECK_THAT(a.s1, WithinRel(d1, 1e-11));
+    CHECK_THAT(a.s2, WithinRel(d2, 1e-11));
+  }
 }
 
 TEST_CASE("disk rule: slope, current and heave are averages over the disk") {

@@ -17,13 +17,17 @@ namespace floes::fastmath {
 /// must use std::sin / std::cos.
 constexpr double kSinCosMax = 1.0e6;
 
-// select() and sincos_t(): the sine and cosine on a double or on vector lanes. The wave kernels
+// select(), sincos_t() and its small-argument forms: the sine and cosine on a double or on vector lanes. The wave kernels
 // include the same text once per instruction set (inside their namespace, so that the vector
 // code is compiled for that target, not lowered for the baseline before inlining).
 #include "floes/forcing/SinCos.inc"
 
 /// sin and cos of a double (|x| <= kSinCosMax).
 FLOES_ALWAYS_INLINE void sincos(double x, double& s, double& c) { sincos_t<double>(x, s, c); }
+/// The same bits for |x| < kSinCosSmall, a third of the work (no reduction).
+FLOES_ALWAYS_INLINE void sincos_small(double x, double& s, double& c) {
+  sincos_small_t<double>(x, s, c);
+}
 
 /// The disk average of a plane wave over a disk of radius r: 2 J1(z)/z with z = k r (1 at z = 0).
 /// A cubic Hermite table on [0, kZMax] built once from std::cyl_bessel_j (error < 2e-12),

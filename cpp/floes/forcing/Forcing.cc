@@ -4,6 +4,8 @@
 #include "floes/forcing/FastMath.h"
 
 #include <algorithm>
+#include <array>
+#include <utility>
 
 namespace floes {
 
@@ -204,17 +206,19 @@ bool Forcing::add_block(const Grains& g, size_t i0, size_t n, double* scratch, d
   if (mask == 0) return ok;
   // tilts beyond the fast sine's range (a run about to fail): their torque is redone with the
   // library's sines, from the torque-free moments
-  int big_tilt = 0;  // an int reduction: the scan vectorises
-  if (waves)
-    for (size_t l = 0; l < n; ++l)
-      big_tilt |= ((std::abs(in.tx[l]) < fastmath::kSinCosMax) &
-                   (std::abs(in.ty[l]) < fastmath::kSinCosMax)) ? 0 : 1;
+  // every tilt below kSinCosSmall; some beyond kSinCosMax
+  bool small_tilt = false, big_tilt = false;
+  if (waves) {
+    small_tilt = FLOES_SIMD_DISPATCH(isa_, tilts_below, in, n, fastmath::kSinCosSmall);
+    big_tilt = !small_tilt && !FLOES_SIMD_DISPATCH(isa_, tilts_below, in, n, fastmath::kSinCosMax);
+  }
   alignas(64) double mx0[B], my0[B];
   if (big_tilt) {
     std::copy(mx, mx + n, mx0);
     std::copy(my, my + n, my0);
   }
-  FLOES_SIMD_DISPATCH(isa_, terms, mask, drag_, in, n, fx, fy, mx, my, mz);
+  const int small = small_tilt ? 16 : 0;  // the sines of small tilts: the same bits
+  FLOES_SIMD_DISPATCH(isa_, terms, mask | small, drag_, in, n, fx, fy, mx, my, mz);
   if (big_tilt)
     for (size_t l = 0; l < n; ++l) {
       if (std::abs(in.tx[l]) < fastmath::kSinCosMax && std::abs(in.ty[l]) < fastmath::kSinCosMax)

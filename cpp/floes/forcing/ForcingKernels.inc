@@ -8,7 +8,7 @@
 
 namespace FLOES_ISA {
 
-template <bool Drag, bool Coriolis, bool LatField, bool Waves>
+template <bool Drag, bool Coriolis, bool LatField, bool Waves, bool SmallTilt>
 void block_terms(const DragParams& D, const BlockInputs& in, size_t n, double* __restrict fx,
                  double* __restrict fy, double* __restrict mx, double* __restrict my,
                  double* __restrict mz) {
@@ -59,8 +59,13 @@ void block_terms(const DragParams& D, const BlockInputs& in, size_t n, double* _
       const double c = 0.25 * kPi * 0.5 * (rho + in.rw) * in.grav * r * r * r * r;
       const double a1 = in.tx[l], a2 = in.ty[l];
       double sn1, cs1, sn2, cs2;
-      fastmath::sincos(a1, sn1, cs1);
-      fastmath::sincos(a2, sn2, cs2);
+      if constexpr (SmallTilt) {  // every tilt of the block below kSinCosSmall: the same bits
+        fastmath::sincos_small(a1, sn1, cs1);
+        fastmath::sincos_small(a2, sn2, cs2);
+      } else {
+        fastmath::sincos(a1, sn1, cs1);
+        fastmath::sincos(a2, sn2, cs2);
+      }
       // (tan a - tan b)/(1 + tan a tan b) with tan a = sin a / cos a: one division, not two
       mx[l] -= c * (sn1 - in.s2[l] * cs1) / (cs1 + sn1 * in.s2[l]);
       my[l] -= c * (sn2 + in.s1[l] * cs2) / (cs2 - sn2 * in.s1[l]);
@@ -68,23 +73,35 @@ void block_terms(const DragParams& D, const BlockInputs& in, size_t n, double* _
   }
 }
 
+/// Whether every tilt of the block is below `limit` in magnitude (NaN fails): 64-bit OR
+/// reductions of one comparison per element, which the compiler vectorises.
+inline bool tilts_below(const BlockInputs& in, size_t n, double limit) {
+  std::int64_t fail = 0;
+  for (size_t l = 0; l < n; ++l) fail |= std::abs(in.tx[l]) < limit ? 0 : 1;
+  for (size_t l = 0; l < n; ++l) fail |= std::abs(in.ty[l]) < limit ? 0 : 1;
+  return fail == 0;
+}
+
 using BlockFn = void (*)(const DragParams&, const BlockInputs&, size_t, double*, double*, double*,
                          double*, double*);
 
 template <int Mask>
 constexpr BlockFn block_fn() {
-  return &block_terms<(Mask & 1) != 0, (Mask & 2) != 0, (Mask & 4) != 0, (Mask & 8) != 0>;
+  return &block_terms<(Mask & 1) != 0, (Mask & 2) != 0, (Mask & 4) != 0, (Mask & 8) != 0,
+                      (Mask & 16) != 0>;
 }
 
-/// Adds the terms of `mask` (1 drag, 2 Coriolis, 4 latitude field, 8 waves) to fx .. mz[0..n)
-/// (the torque with the fast sine: tilts beyond its range are the caller's to redo).
+template <int... Masks>
+constexpr std::array<BlockFn, sizeof...(Masks)> block_fns(std::integer_sequence<int, Masks...>) {
+  return {block_fn<Masks>()...};
+}
+
+/// Adds the terms of `mask` (1 drag, 2 Coriolis, 4 latitude field, 8 waves, 16 with waves:
+/// every tilt below kSinCosSmall) to fx .. mz[0..n) (the torque with the fast sine: tilts
+/// beyond its range are the caller's to redo).
 inline void terms(int mask, const DragParams& D, const BlockInputs& in, size_t n, double* fx,
                   double* fy, double* mx, double* my, double* mz) {
-  static constexpr BlockFn kFns[16] = {
-      block_fn<0>(),  block_fn<1>(),  block_fn<2>(),  block_fn<3>(),
-      block_fn<4>(),  block_fn<5>(),  block_fn<6>(),  block_fn<7>(),
-      block_fn<8>(),  block_fn<9>(),  block_fn<10>(), block_fn<11>(),
-      block_fn<12>(), block_fn<13>(), block_fn<14>(), block_fn<15>()};
+  static constexpr auto kFns = block_fns(std::make_integer_sequence<int, 32>{});
   kFns[mask](D, in, n, fx, fy, mx, my, mz);
 }
 

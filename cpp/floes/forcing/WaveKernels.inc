@@ -34,11 +34,35 @@ struct FusedMadd {
   }
 };
 
-/// The vectorisable sine and cosine (|x| <= kSinCosMax).
+/// The vectorisable sine and cosine (|x| <= kSinCosMax). sc_r and sin_r take the radius
+/// factors' arguments (k r, k_x r, ...): here any, in FastTrigSmallR below kSinCosSmall.
 struct FastTrig {
   template <class T>
   static FLOES_ALWAYS_INLINE void sc(const T& x, T& s, T& c) {
     sincos_t<T, FusedMadd>(x, s, c);  // this target's copy
+  }
+  template <class T>
+  static FLOES_ALWAYS_INLINE void sc_r(const T& x, T& s, T& c) {
+    sincos_t<T, FusedMadd>(x, s, c);
+  }
+  template <class T>
+  static FLOES_ALWAYS_INLINE T sin_r(const T& x) {
+    T s, c;
+    sincos_t<T, FusedMadd>(x, s, c);
+    return s;
+  }
+};
+
+/// FastTrig where every radius factor's argument is below kSinCosSmall (the grains of a block
+/// small against the shortest wave: block() checks k r): the same bits without the reduction.
+struct FastTrigSmallR : FastTrig {
+  template <class T>
+  static FLOES_ALWAYS_INLINE void sc_r(const T& x, T& s, T& c) {
+    sincos_small_t<T, FusedMadd>(x, s, c);
+  }
+  template <class T>
+  static FLOES_ALWAYS_INLINE T sin_r(const T& x) {
+    return sin_small_t<T, FusedMadd>(x);
   }
 };
 
@@ -48,6 +72,8 @@ struct LibTrig {
     s = std::sin(x);
     c = std::cos(x);
   }
+  static FLOES_ALWAYS_INLINE void sc_r(double x, double& s, double& c) { sc(x, s, c); }
+  static FLOES_ALWAYS_INLINE double sin_r(double x) { return std::sin(x); }
 };
 
 /// The disk factor 2 J1(z)/z (a table lookup per lane).
@@ -68,6 +94,18 @@ FLOES_ALWAYS_INLINE vdouble gather(const double* v, const vdouble& idx) {
   vdouble out;
   for (int l = 0; l < kLanes; ++l) out[l] = v[static_cast<int>(idx[l])];
   return out;
+#endif
+}
+
+/// Whether every lane of a comparison's result is true (NaN lanes compare false).
+template <class Mask>
+FLOES_ALWAYS_INLINE bool all_lanes(const Mask& m) {
+#if FLOES_LANES == 8
+  return _mm512_movepi64_mask((__m512i)m) == 0xFF;
+#elif FLOES_LANES == 4
+  return _mm256_movemask_pd(_mm256_castsi256_pd((__m256i)m)) == 0xF;
+#else
+  return m[0] != 0 && m[1] != 0;
 #endif
 }
 
@@ -114,12 +152,15 @@ FLOES_ALWAYS_INLINE void cpow(const T& qr, const T& qi, long m, T& zr, T& zi) {
   }
 }
 
-/// exp(i k0 v) and exp(i dk v): two sines, or one and a power when k0 = m dk.
-template <class T, class Trig>
+/// exp(i k0 v) and exp(i dk v): two sines, or one and a power when k0 = m dk. Radius: v is a
+/// radius factor's argument (Trig::sc_r).
+template <class T, class Trig, bool Radius = false>
 FLOES_ALWAYS_INLINE void first_terms(const WaveKernelData& K, const T& v, T& zr, T& zi, T& qr,
                                      T& qi) {
-  Trig::sc(K.dk * v, qi, qr);
+  if constexpr (Radius) Trig::sc_r(K.dk * v, qi, qr);
+  else Trig::sc(K.dk * v, qi, qr);
   if (K.m > 0) cpow(qr, qi, K.m, zr, zi);
+  else if constexpr (Radius) Trig::sc_r(K.k0 * v, zi, zr);
   else Trig::sc(K.k0 * v, zi, zr);
 }
 
@@ -143,7 +184,7 @@ void lattice(const WaveKernelData& K, const T& x, const T& y, const T& r, T* __r
     for (size_t f = 0; f < nf; ++f) disk_factor(J, K.kf[f] * r, G[f]);
   } else if constexpr (Current || Heave) {
     T ps, pc, qs, qc;
-    first_terms<T, Trig>(K, r, pc, ps, qc, qs);
+    first_terms<T, Trig, true>(K, r, pc, ps, qc, qs);
     const T inv_r = 1.0 / r;  // products, not divisions, per frequency
     for (size_t f = 0; f < nf; ++f) {
       G[f] = (ps * inv_r) * K.inv_kf[f];
@@ -168,11 +209,11 @@ void lattice(const WaveKernelData& K, const T& x, const T& y, const T& r, T* __r
     if constexpr (kXY) {
       const T a = cd * r, b = sd * r;
       T sa, ca, sq, cq;
-      first_terms<T, Trig>(K, a, ca, sa, cq, sq);
+      first_terms<T, Trig, true>(K, a, ca, sa, cq, sq);
       X1 = sa;
       X0 = sa * cq - ca * sq;  // sin(k_{-1} a)
       CX = 2.0 * cq;
-      first_terms<T, Trig>(K, b, ca, sa, cq, sq);
+      first_terms<T, Trig, true>(K, b, ca, sa, cq, sq);
       Y1 = sa;
       Y0 = sa * cq - ca * sq;
       CY = 2.0 * cq;
@@ -251,17 +292,11 @@ void direct(const WaveKernelData& K, const T& x, const T& y, const T& r, T* __re
       Fx = K.kx[j] * Gk;
       Fy = K.ky[j] * Gk;
     } else {
-      T unused;
       if constexpr (Slope) {
-        Trig::sc(K.kx[j] * r, Fx, unused);
-        Trig::sc(K.ky[j] * r, Fy, unused);
-        Fx = Fx * inv_r;
-        Fy = Fy * inv_r;
+        Fx = Trig::sin_r(K.kx[j] * r) * inv_r;
+        Fy = Trig::sin_r(K.ky[j] * r) * inv_r;
       }
-      if constexpr (Current || Heave) {
-        Trig::sc(K.k[j] * r, Gk, unused);
-        Gk = (Gk * inv_r) * K.inv_k[j];
-      }
+      if constexpr (Current || Heave) Gk = (Trig::sin_r(K.k[j] * r) * inv_r) * K.inv_k[j];
     }
     if constexpr (Slope) {
       const T as = K.a[j] * S;
@@ -317,10 +352,14 @@ void block(const WaveKernelData& K, size_t n, const double* x, const double* y, 
     }
     // every argument of the fast sine is bounded by k_max (|x| + |y| + r) + pi
     const vdouble bound = K.kmax * (select(vx < 0.0, -vx, vx) + select(vy < 0.0, -vy, vy) + vr);
-    bool slow = false;
-    for (size_t l = 0; l < m; ++l) slow |= !(bound[l] + 4.0 < fastmath::kSinCosMax);
+    // (idle lanes, a grain of radius 1 at the origin, pass both tests)
+    const bool slow = !all_lanes(bound + 4.0 < fastmath::kSinCosMax);
     vdouble o[5];
-    one<vdouble, FastTrig, Disk, Slope, Current, Heave>(K, vx, vy, vr, G, o);
+    // the diameter rule's radius factors: every argument is bounded by kr_max r
+    bool small_r = false;
+    if constexpr (!Disk) small_r = all_lanes(K.kr_max * vr < kSinCosSmall);
+    if (small_r) one<vdouble, FastTrigSmallR, Disk, Slope, Current, Heave>(K, vx, vy, vr, G, o);
+    else one<vdouble, FastTrig, Disk, Slope, Current, Heave>(K, vx, vy, vr, G, o);
     for (int q = 0; q < 5; ++q) {
       if (out[q] == nullptr) continue;
       if (m == static_cast<size_t>(kLanes)) std::memcpy(out[q] + i0, &o[q], sizeof(vdouble));

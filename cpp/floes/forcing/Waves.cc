@@ -202,6 +202,7 @@ void Waves::prepare(double t) const {
   K_.S = S_;
   K_.dS = dS_;
   K_.kmax = kmax_;
+  K_.kr_max = std::max({kmax_, k0_, dk_});  // |k_x|, |k_y| <= k; lattice: k0, dk (a = c_d r)
   K_.nf = static_cast<size_t>(nf_);
   K_.nd = static_cast<size_t>(nd_);
   K_.k0 = k0_;

@@ -54,6 +54,7 @@ struct WaveKernelData {
                *ux = nullptr, *uy = nullptr, *orb = nullptr, *c = nullptr, *pr = nullptr,
                *pi = nullptr;
   double S = 1.0, dS = 0.0, kmax = 0.0;
+  double kr_max = 0.0;  // bounds every radius factor's argument per unit radius [rad/m]
   size_t nf = 0, nd = 0;  // lattice (nf = 0: none); pr, pi by f * nd + d
   double k0 = 0.0, dk = 0.0;
   long m = 0;  // k0 = m dk (an integer m >= 1), else 0
