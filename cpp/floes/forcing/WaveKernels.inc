@@ -15,6 +15,59 @@ namespace FLOES_ISA {
 
 constexpr int kLanes = FLOES_LANES;
 typedef double vdouble __attribute__((vector_size(kLanes * sizeof(double))));
+typedef decltype(vdouble{} < vdouble{}) vmask;  // a comparison's lanes
+
+/// Two registers of lanes as one value. block() evaluates kWide = 2 kLanes grains at a time so
+/// that the long dependent chains of the kernels (the sine's polynomials, the lattice's
+/// recurrences over frequencies) of two registers interleave instead of waiting on each
+/// other's latency. Every operation is the same elementwise operation on each register: a
+/// grain's bits do not depend on which of the two registers holds it.
+constexpr int kWide = 2 * kLanes;
+struct wmask {
+  vmask a, b;
+};
+struct wdouble {
+  vdouble a, b;
+  FLOES_ALWAYS_INLINE double get(int l) const { return l < kLanes ? a[l] : b[l - kLanes]; }
+  FLOES_ALWAYS_INLINE void set(int l, double v) {
+    if (l < kLanes) a[l] = v;
+    else b[l - kLanes] = v;
+  }
+};
+#define FLOES_WIDE_OP(op)                                                                  \
+  FLOES_ALWAYS_INLINE wdouble operator op(const wdouble& x, const wdouble& y) {            \
+    return {x.a op y.a, x.b op y.b};                                                       \
+  }                                                                                        \
+  FLOES_ALWAYS_INLINE wdouble operator op(const wdouble& x, double y) {                    \
+    return {x.a op y, x.b op y};                                                           \
+  }                                                                                        \
+  FLOES_ALWAYS_INLINE wdouble operator op(double x, const wdouble& y) {                    \
+    return {x op y.a, x op y.b};                                                           \
+  }                                                                                        \
+  FLOES_ALWAYS_INLINE wdouble& operator op##=(wdouble& x, const wdouble& y) {              \
+    x.a = x.a op y.a;                                                                      \
+    x.b = x.b op y.b;                                                                      \
+    return x;                                                                              \
+  }
+FLOES_WIDE_OP(+)
+FLOES_WIDE_OP(-)
+FLOES_WIDE_OP(*)
+FLOES_WIDE_OP(/)
+#undef FLOES_WIDE_OP
+#define FLOES_WIDE_CMP(op)                                                                 \
+  FLOES_ALWAYS_INLINE wmask operator op(const wdouble& x, double y) {                      \
+    return {x.a op y, x.b op y};                                                           \
+  }
+FLOES_WIDE_CMP(<)
+FLOES_WIDE_CMP(>)
+FLOES_WIDE_CMP(==)
+#undef FLOES_WIDE_CMP
+FLOES_ALWAYS_INLINE wdouble operator-(const wdouble& x) { return {-x.a, -x.b}; }
+FLOES_ALWAYS_INLINE wmask operator|(const wmask& x, const wmask& y) { return {x.a | y.a, x.b | y.b}; }
+FLOES_ALWAYS_INLINE wmask operator&(const wmask& x, const wmask& y) { return {x.a & y.a, x.b & y.b}; }
+FLOES_ALWAYS_INLINE wdouble select(const wmask& m, const wdouble& x, const wdouble& y) {
+  return {m.a ? x.a : y.a, m.b ? x.b : y.b};
+}
 
 /// Fused multiply-adds, rounded once: the same bits on every target (the instruction in the SIMD
 /// variants, std::fma in the baseline; simd::fma), so the kernels may use them and still agree
@@ -26,6 +79,12 @@ FLOES_ALWAYS_INLINE vdouble fmadd(const vdouble& a, const vdouble& b, const vdou
 }
 FLOES_ALWAYS_INLINE vdouble fmsub(const vdouble& a, const vdouble& b, const vdouble& c) {
   return FLOES_FMADD(a, b, -c);  // negation is exact
+}
+FLOES_ALWAYS_INLINE wdouble fmadd(const wdouble& x, const wdouble& y, const wdouble& z) {
+  return {fmadd(x.a, y.a, z.a), fmadd(x.b, y.b, z.b)};
+}
+FLOES_ALWAYS_INLINE wdouble fmsub(const wdouble& x, const wdouble& y, const wdouble& z) {
+  return {fmsub(x.a, y.a, z.a), fmsub(x.b, y.b, z.b)};
 }
 struct FusedMadd {
   template <class T>
@@ -98,8 +157,7 @@ FLOES_ALWAYS_INLINE vdouble gather(const double* v, const vdouble& idx) {
 }
 
 /// Whether every lane of a comparison's result is true (NaN lanes compare false).
-template <class Mask>
-FLOES_ALWAYS_INLINE bool all_lanes(const Mask& m) {
+FLOES_ALWAYS_INLINE bool all_lanes(const vmask& m) {
 #if FLOES_LANES == 8
   return _mm512_movepi64_mask((__m512i)m) == 0xFF;
 #elif FLOES_LANES == 4
@@ -108,6 +166,13 @@ FLOES_ALWAYS_INLINE bool all_lanes(const Mask& m) {
   return m[0] != 0 && m[1] != 0;
 #endif
 }
+FLOES_ALWAYS_INLINE bool all_lanes(const wmask& w) { return all_lanes(vmask(w.a & w.b)); }
+
+/// Lane l of one register or of two.
+FLOES_ALWAYS_INLINE double lane(const vdouble& v, int l) { return v[l]; }
+FLOES_ALWAYS_INLINE double lane(const wdouble& v, int l) { return v.get(l); }
+FLOES_ALWAYS_INLINE void set_lane(vdouble& v, int l, double x) { v[l] = x; }
+FLOES_ALWAYS_INLINE void set_lane(wdouble& v, int l, double x) { v.set(l, x); }
 
 /// The table's lookup on lanes: the same operations as DiskFactor::operator() per lane; lanes
 /// beyond the table take the library's Bessel function.
@@ -124,6 +189,11 @@ FLOES_ALWAYS_INLINE void disk_factor(const fastmath::DiskFactor& J, const vdoubl
                              gather(d + 1, k));
   for (int l = 0; l < kLanes; ++l)
     if (!(z[l] < DF::kZMax)) out[l] = DF::exact(z[l]);
+}
+FLOES_ALWAYS_INLINE void disk_factor(const fastmath::DiskFactor& J, const wdouble& z,
+                                     wdouble& out) {
+  disk_factor(J, z.a, out.a);
+  disk_factor(J, z.b, out.b);
 }
 
 // ------------------------------------------------------------------ lattice path
@@ -329,42 +399,45 @@ FLOES_ALWAYS_INLINE void one(const WaveKernelData& K, const T& x, const T& y, co
   else direct<T, Trig, Disk, Slope, Current, Heave>(K, x, y, r, out);
 }
 
-template <bool Disk, bool Slope, bool Current, bool Heave>
+/// The grains [0, n) by V = vdouble (one register of lanes at a time) or wdouble (two): the
+/// same bits either way.
+template <class V, bool Disk, bool Slope, bool Current, bool Heave>
 void block(const WaveKernelData& K, size_t n, const double* x, const double* y, const double* r,
            double* scr, double* const* out) {
-  // scratch: 4 nf lanes (64-byte aligned) and 4 nf doubles
+  constexpr int kL = sizeof(V) / sizeof(double);
+  // scratch: 4 nf V (64-byte aligned) and 4 nf doubles
   double* base = reinterpret_cast<double*>((reinterpret_cast<std::uintptr_t>(scr) + 63) & ~std::uintptr_t(63));
-  vdouble* G = reinterpret_cast<vdouble*>(base);
-  double* Gs = base + 4 * K.nf * kLanes;
-  for (size_t i0 = 0; i0 < n; i0 += kLanes) {
-    const size_t m = std::min<size_t>(kLanes, n - i0);
-    vdouble vx{}, vy{}, vr = vdouble{} + 1.0;  // idle lanes: a harmless grain at the origin
-    if (m == static_cast<size_t>(kLanes)) {
-      std::memcpy(&vx, x + i0, sizeof(vdouble));
-      std::memcpy(&vy, y + i0, sizeof(vdouble));
-      std::memcpy(&vr, r + i0, sizeof(vdouble));
+  V* G = reinterpret_cast<V*>(base);
+  double* Gs = base + 4 * K.nf * kL;
+  for (size_t i0 = 0; i0 < n; i0 += kL) {
+    const size_t m = std::min<size_t>(kL, n - i0);
+    V vx{}, vy{}, vr = V{} + 1.0;  // idle lanes: a harmless grain at the origin
+    if (m == static_cast<size_t>(kL)) {
+      std::memcpy(&vx, x + i0, sizeof(V));
+      std::memcpy(&vy, y + i0, sizeof(V));
+      std::memcpy(&vr, r + i0, sizeof(V));
     } else {
       for (size_t l = 0; l < m; ++l) {
-        vx[l] = x[i0 + l];
-        vy[l] = y[i0 + l];
-        vr[l] = r[i0 + l];
+        set_lane(vx, static_cast<int>(l), x[i0 + l]);
+        set_lane(vy, static_cast<int>(l), y[i0 + l]);
+        set_lane(vr, static_cast<int>(l), r[i0 + l]);
       }
     }
     // every argument of the fast sine is bounded by k_max (|x| + |y| + r) + pi
-    const vdouble bound = K.kmax * (select(vx < 0.0, -vx, vx) + select(vy < 0.0, -vy, vy) + vr);
+    const V bound = K.kmax * (select(vx < 0.0, -vx, vx) + select(vy < 0.0, -vy, vy) + vr);
     // (idle lanes, a grain of radius 1 at the origin, pass both tests)
     const bool slow = !all_lanes(bound + 4.0 < fastmath::kSinCosMax);
-    vdouble o[5];
+    V o[5];
     // the diameter rule's radius factors: every argument is bounded by kr_max r
     bool small_r = false;
     if constexpr (!Disk) small_r = all_lanes(K.kr_max * vr < kSinCosSmall);
-    if (small_r) one<vdouble, FastTrigSmallR, Disk, Slope, Current, Heave>(K, vx, vy, vr, G, o);
-    else one<vdouble, FastTrig, Disk, Slope, Current, Heave>(K, vx, vy, vr, G, o);
+    if (small_r) one<V, FastTrigSmallR, Disk, Slope, Current, Heave>(K, vx, vy, vr, G, o);
+    else one<V, FastTrig, Disk, Slope, Current, Heave>(K, vx, vy, vr, G, o);
     for (int q = 0; q < 5; ++q) {
       if (out[q] == nullptr) continue;
-      if (m == static_cast<size_t>(kLanes)) std::memcpy(out[q] + i0, &o[q], sizeof(vdouble));
+      if (m == static_cast<size_t>(kL)) std::memcpy(out[q] + i0, &o[q], sizeof(V));
       else
-        for (size_t l = 0; l < m; ++l) out[q][i0 + l] = o[q][l];
+        for (size_t l = 0; l < m; ++l) out[q][i0 + l] = lane(o[q], static_cast<int>(l));
     }
     if (!slow) continue;
     for (size_t l = 0; l < m; ++l) {  // lanes beyond the fast sine's range: the library
@@ -377,6 +450,20 @@ void block(const WaveKernelData& K, size_t n, const double* x, const double* y, 
         if (out[q] != nullptr) out[q][i] = so[q];
     }
   }
+}
+
+/// Two registers at a time where the work per grain is long (a lattice, or many components:
+/// 15 % and 6-11 % faster, docs/benchmarks.md), one where it is short (a few components: two
+/// were 30 % slower).
+constexpr size_t kWideComponents = 8;
+
+template <bool Disk, bool Slope, bool Current, bool Heave>
+void block(const WaveKernelData& K, size_t n, const double* x, const double* y, const double* r,
+           double* scr, double* const* out) {
+  if (K.nf > 0 || K.n >= kWideComponents)
+    block<wdouble, Disk, Slope, Current, Heave>(K, n, x, y, r, scr, out);
+  else
+    block<vdouble, Disk, Slope, Current, Heave>(K, n, x, y, r, scr, out);
 }
 
 template <bool Slope, bool Current, bool Heave>

@@ -227,7 +227,7 @@ inline void evaluate(int isa, const WaveKernelData& K, int mode, size_t n, const
 }  // namespace
 
 size_t Waves::scratch_size() const {
-  return 4 * static_cast<size_t>(nf_) * (8 + 1) + 8;  // up to 8 lanes, + 8: alignment
+  return 4 * static_cast<size_t>(nf_) * (16 + 1) + 8;  // up to 16 lanes (two registers), + 8: alignment
 }
 
 void Waves::sample_block(size_t n, const double* x, const double* y, const double* r,
