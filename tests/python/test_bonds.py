@@ -446,3 +446,44 @@ def test_grains_added_after_a_run_with_bonds():
     assert sim.grains.force[1, 0] == pytest.approx(f01 - f12, rel=1e-9, abs=1e-9 * abs(f12))
     assert sim.group_force([2])[0] == pytest.approx(f12, rel=1e-9)
     assert np.all(np.isfinite(sim.grains.position))
+
+
+def test_broken_bonds_leave_the_loop_and_change_no_bit():
+    """Once an eighth of the bonds in the loop's range has broken, the next evaluation stores the
+    broken bonds after the intact ones and the bond loop and the gather skip them (docs/design.md,
+    "Broken bonds"). A pulled sample whose bonds break and re-bond over and over (a scheduled
+    refreezing: the same grain pairs bonded again, half the table broken at the end) gives the
+    same state bit for bit as the same run with the bonds re-stored at other moments (a state
+    round trip every 30 steps)."""
+
+    def make():
+        sim = floes.Simulation(dt=5e-4, seed=4)
+        pos, rad = floes.sample.dense_packing(size=(200.0, 120.0), radius=(6.0, 18.0), seed=2)
+        sim.add_grains(position=pos, radius=rad, thickness=1.5, material=floes.Material())
+        bt = floes.BondType(tensile_strength=3e4, shear_strength=3e4, thickness_spread=0.3,
+                            retention=0.995)
+        sim.bond_neighbours(max_gap=1.0, bond_type=bt)
+        sim.schedule_bonding(max_gap=0.05, bond_type=bt, every=0.05)
+        y = sim.grains.position[:, 1]
+        sim.prescribe_motion(np.flatnonzero(y < 15), velocity=(0.0, 0.0))
+        sim.prescribe_motion(np.flatnonzero(y > 105),
+                             velocity=floes.Ramp((0.0, 0.0), (0.3, 0.6), 0.0, 0.2))
+        return sim
+
+    a, b = make(), make()
+    a.run(steps=600)
+    for _ in range(20):
+        b.run(steps=30)
+        b.set_state(b.state())  # the bonds refreshed now (broken ones stored last)
+    rows = len(a.bonds["i"])
+    assert len(a.failures) >= 40 and rows > 90  # re-bonded pairs: the table grew
+    assert rows - a.bond_count() > rows / 3  # many broken rows
+    sa, sb = a.state(), b.state()
+    assert sa.keys() == sb.keys()
+    for k in sa:
+        if isinstance(sa[k], np.ndarray):
+            assert np.array_equal(sa[k], sb[k], equal_nan=sa[k].dtype.kind == "f"), k
+        else:
+            assert sa[k] == sb[k], k
+    for name in ("position", "velocity", "omega", "force", "moment"):
+        assert np.array_equal(a.grains[name], b.grains[name]), name

@@ -93,20 +93,28 @@ void BondForces::schedule_bonding(double max_gap, int type, double every, std::v
 void BondForces::refresh() {
   auto& B = bonds_;
   const size_t nb = B.size();
-  // the bonds in the order of their grains' storage positions (Bonds.h): the bond loop then
-  // reads its grains and the gather its bonds' results nearly in memory order
+  // the intact bonds first, each part in the order of its grains' storage positions (Bonds.h):
+  // the bond loop then reads its grains and the gather its bonds' results nearly in memory
+  // order, and neither touches the broken ones (Bonds::live). Positions are below 2^31: bit 63
+  // is free for the broken flag; the table row breaks ties (a broken bond and a later one
+  // between the same grains), so that the order depends on the bonds alone.
   std::vector<std::uint64_t> key(nb);
   for (size_t p = 0; p < nb; ++p) {
     const auto a = static_cast<std::uint64_t>(g_.index_of[B.i[p]]);
     const auto b = static_cast<std::uint64_t>(g_.index_of[B.j[p]]);
-    key[p] = std::min(a, b) << 32 | std::max(a, b);
+    key[p] = std::uint64_t{B.intact[p] ? 0u : 1u} << 63 | std::min(a, b) << 32 | std::max(a, b);
   }
-  if (!std::is_sorted(key.begin(), key.end())) {
-    std::vector<size_t> order(nb);
-    std::iota(order.begin(), order.end(), size_t{0});
-    std::sort(order.begin(), order.end(), [&](size_t p, size_t q) { return key[p] < key[q]; });
+  const auto before = [&](size_t p, size_t q) {
+    return key[p] != key[q] ? key[p] < key[q] : B.row[p] < B.row[q];
+  };
+  std::vector<size_t> order(nb);
+  std::iota(order.begin(), order.end(), size_t{0});
+  if (!std::is_sorted(order.begin(), order.end(), before)) {
+    std::sort(order.begin(), order.end(), before);
     B.reorder(order);
   }
+  B.live = B.intact_count();
+  broken_live_ = 0;
   std::vector<Id> ka(nb), kb(nb);
   for (size_t p = 0; p < nb; ++p) {
     B.a[p] = g_.index_of[B.i[p]];
@@ -114,7 +122,7 @@ void BondForces::refresh() {
     ka[p] = B.j[p];
     kb[p] = B.i[p];
   }
-  build_gather(g_.size(), nb, B.a.data(), B.b.data(), ka, kb, B.gather);
+  build_gather(g_.size(), B.live, B.a.data(), B.b.data(), ka, kb, B.gather);
   for (size_t p = 0; p < nb; ++p) ParallelBond::prepare(B, p, g_, types_[B.type[p]]);
   dirty_ = false;
 }
@@ -122,7 +130,7 @@ void BondForces::refresh() {
 void BondForces::compute(const ForceContext& ctx) {
   if (dirty_) refresh();
   auto& B = bonds_;
-  const std::int64_t nb = static_cast<std::int64_t>(B.size());
+  const std::int64_t nb = static_cast<std::int64_t>(B.live);  // the rest are broken (Bonds.h)
   any_failing_ = false;
   if (nb == 0) return;
   const double dt = ctx.dt;
@@ -227,7 +235,7 @@ bool BondForces::gather_block(const Grains&, size_t i0, size_t m, double*,
 
 void BondForces::end_of_step(const ForceContext& ctx) {
   auto& B = bonds_;
-  const std::int64_t nb = static_cast<std::int64_t>(B.size());
+  const std::int64_t nb = static_cast<std::int64_t>(B.live);  // every intact bond is below
   const double t = ctx.time;
   if (any_failing_) {
     // the step's failures in the order of the bond table's rows
@@ -247,7 +255,11 @@ void BondForces::end_of_step(const ForceContext& ctx) {
       B.mode[p] = B.failing[p];
       failures_.push_back(Failure{t, B.i[p], B.j[p], px, py, B.failing[p], row});
     }
-    // No refresh of the gather lists: they skip broken bonds by their intact flag.
+    // The gather lists and the loop skip broken bonds by their intact flag; once an eighth of
+    // the live range has broken, the next evaluation stores them after the intact ones
+    // (refresh: a sort of the bonds, a few per cent of a step, amortised over many steps).
+    broken_live_ += found.size();
+    if (broken_live_ * kCompactFraction > B.live) dirty_ = true;
   }
   for (auto& sch : schedules_) {
     // a bonding due at time T happens at the end of the first step with time >= T

@@ -90,6 +90,10 @@ class BondForces final : public ForceComponent {
   // per bond type: retention of one step and the three strengths (reused: no allocation a step)
   std::vector<double> gamma_, strengths_;
   bool dirty_ = true;         // storage positions and gather lists to refresh
+  // bonds broken in the live range since the last refresh; more than live / kCompactFraction:
+  // refresh, which stores them after the intact ones (Bonds::live)
+  size_t broken_live_ = 0;
+  static constexpr size_t kCompactFraction = 8;
   std::uint64_t generation_ = 0;  // see generation()
   bool any_failing_ = false;  // some intact bond failed in the latest evaluation
   bool tilt_written_ = true;  // the latest evaluation wrote Bonds::tilt_result (not in the plane)

@@ -114,6 +114,11 @@ struct Bonds {
 
   // the two orders (see the top of this file; 32-bit: fewer than 2^30 bonds, GatherIndex)
   std::vector<std::int32_t> row, stored;
+  // Storage positions [live, size()) hold broken bonds only: BondForces::refresh() stores the
+  // broken bonds after the intact ones, and the bond loop and the gather lists cover [0, live)
+  // (bonds that broke since are skipped there by their intact flag), so that the bonds a
+  // fracture broke cost nothing a step.
+  size_t live = 0;
 
   size_t size() const { return i.size(); }
   /// Appends a bond (stored last, the table's next row).
