@@ -453,8 +453,9 @@ void block(const WaveKernelData& K, size_t n, const double* x, const double* y, 
 }
 
 /// Two registers at a time where the work per grain is long (a lattice, or many components:
-/// 15 % and 6-11 % faster, docs/benchmarks.md), one where it is short (a few components: two
-/// were 30 % slower).
+/// 11-15 % and 6-11 % faster), one where it is short (one regular component took 30 % longer
+/// on two registers). docs/benchmarks.md, "The wave kernels' small-argument sines and two
+/// registers".
 constexpr size_t kWideComponents = 8;
 
 template <bool Disk, bool Slope, bool Current, bool Heave>
