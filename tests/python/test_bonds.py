@@ -448,13 +448,13 @@ def test_grains_added_after_a_run_with_bonds():
     assert np.all(np.isfinite(sim.grains.position))
 
 
-def test_broken_bonds_leave_the_loop_and_change_no_bit():
+def test_broken_bonds_leave_the_loop_and_change_no_bit(threads):
     """Once an eighth of the bonds in the loop's range has broken, the next evaluation stores the
     broken bonds after the intact ones and the bond loop and the gather skip them (docs/design.md,
     "Broken bonds"). A pulled sample whose bonds break and re-bond over and over (a scheduled
     refreezing: the same grain pairs bonded again, half the table broken at the end) gives the
-    same state bit for bit as the same run with the bonds re-stored at other moments (a state
-    round trip every 30 steps)."""
+    same state bit for bit as the same run on two threads with the bonds re-stored at other
+    moments (a state round trip every 30 steps)."""
 
     def make():
         sim = floes.Simulation(dt=5e-4, seed=4)
@@ -470,8 +470,12 @@ def test_broken_bonds_leave_the_loop_and_change_no_bit():
                              velocity=floes.Ramp((0.0, 0.0), (0.3, 0.6), 0.0, 0.2))
         return sim
 
-    a, b = make(), make()
+    threads.parallel()  # thread even these small loops
+    threads.set(1)
+    a = make()
     a.run(steps=600)
+    threads.set(2)
+    b = make()
     for _ in range(20):
         b.run(steps=30)
         b.set_state(b.state())  # the bonds refreshed now (broken ones stored last)
