@@ -257,7 +257,7 @@ void BondForces::end_of_step(const ForceContext& ctx) {
     }
     // The gather lists and the loop skip broken bonds by their intact flag; once an eighth of
     // the live range has broken, the next evaluation stores them after the intact ones
-    // (refresh: a sort of the bonds, a few per cent of a step, amortised over many steps).
+    // (refresh: a sort of the bonds, amortised over the steps in which that eighth broke).
     broken_live_ += found.size();
     if (broken_live_ * kCompactFraction > B.live) dirty_ = true;
   }
